@@ -80,7 +80,8 @@ class Tree:
         parts = [self.apple_xyz, self.wood_vertices, self.base_xyz.reshape(1, 3)]
         if len(self.branch_p0):
             r = self.branch_radius_m.reshape(-1, 1)
-            parts += [self.branch_p0 - r, self.branch_p0 + r, self.branch_p1 - r, self.branch_p1 + r]
+            ends = (self.branch_p0, self.branch_p1)
+            parts += [e - r for e in ends] + [e + r for e in ends]
         pts = np.vstack([p for p in parts if len(p)])
         return np.array([pts.min(axis=0), pts.max(axis=0)])
 

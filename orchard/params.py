@@ -1,0 +1,74 @@
+"""Planner parameters: one validated, frozen dataclass that also loads from TOML."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Any
+
+from orchard.errors import InputError
+
+ZONING_METHODS = ("cover", "hopp")
+
+
+@dataclass(frozen=True)
+class PlanParams:
+    """How to plan. ``beta_m = None`` means the robot's own ``2 * reach_m``.
+
+    Budgets are counted in work (validity checks, iterations), never in wall
+    time, so that the same seed gives the same plan on any machine.
+    """
+
+    beta_m: float | None = None
+    zoning: str = "cover"
+    seed: int = 0
+    fleet: int = 1
+    ompl_budget_checks: int = 20_000
+    tour_effort: int = 200
+    stem_allowance_m: float = 0.05
+    move_margin_m: float = 0.6
+
+    def __post_init__(self) -> None:
+        if self.beta_m is not None and not (math.isfinite(self.beta_m) and self.beta_m > 0):
+            raise InputError(f"beta must be a positive number of metres, got {self.beta_m!r}")
+        if self.zoning not in ZONING_METHODS:
+            raise InputError(
+                f"zoning must be one of {', '.join(ZONING_METHODS)}, got {self.zoning!r}"
+            )
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if not isinstance(self.fleet, int) or self.fleet < 1:
+            raise InputError(f"fleet must be a positive number of robots, got {self.fleet!r}")
+        for name in ("ompl_budget_checks", "tour_effort"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise InputError(f"{name} must be a positive integer, got {value!r}")
+        for name in ("stem_allowance_m", "move_margin_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise InputError(f"{name} must be >= 0, got {value!r}")
+
+    def with_overrides(self, **changes: Any) -> PlanParams:
+        """A copy with the given fields changed; ``None`` values are ignored."""
+        return replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> PlanParams:
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise InputError("file not found", path) from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise InputError(f"not valid TOML: {exc}", path) from None
+        table = data.get("plan", data)
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(table) - known)
+        if unknown:
+            raise InputError(f"unknown plan parameter(s): {', '.join(unknown)}", path)
+        try:
+            return cls(**table)
+        except InputError as exc:
+            raise InputError(exc.problem, path) from None

@@ -1,0 +1,95 @@
+"""Moves: where they start and end, their length, collisions and row crossings."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from orchard.validate.findings import Finding
+from orchard.validate.sweep import MeshSweeper
+
+POS_TOL_M = 1e-6
+
+
+def _polyline_m(path: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) > 1 else 0.0
+
+
+def check_moves(plan: dict[str, Any], sweeper: MeshSweeper) -> list[Finding]:
+    findings: list[Finding] = []
+    centers = {z["id"]: np.asarray(z["center"], dtype=float) for z in plan["zones"]}
+    waypoints: list[np.ndarray] = []
+    for robot in plan["robots"]:
+        radius = float(robot["shoulder_radius_m"])
+        here = np.asarray(robot["depot"], dtype=float)
+        for i, step in enumerate(robot["route"]):
+            where = f"{robot['id']} step {i} ({step['zone']})"
+            path = np.asarray(step["move"]["path"], dtype=float).reshape(-1, 3)
+            if len(path) == 0 or not np.all(np.isfinite(path)):
+                findings.append(Finding("move", where, "path is empty or not finite"))
+                continue
+            if np.linalg.norm(path[0] - here) > POS_TOL_M:
+                findings.append(Finding("move", where, "does not start at the shoulder position"))
+            target = centers.get(step["zone"])
+            if target is not None and np.linalg.norm(path[-1] - target) > POS_TOL_M:
+                findings.append(Finding("move", where, "does not end at the zone centre"))
+            length = _polyline_m(path)
+            stated = float(step["move"]["length_m"])
+            if abs(length - stated) > 1e-6 * max(1.0, length):
+                findings.append(
+                    Finding("move", where, f"length_m {stated:.6f} but path is {length:.6f} m")
+                )
+            for k in range(len(path) - 1):
+                if sweeper.segment_hits(path[k], path[k + 1], radius):
+                    findings.append(
+                        Finding(
+                            "collision", where, f"segment {k} {path[k]} -> {path[k + 1]} hits wood"
+                        )
+                    )
+            waypoints.append(path)
+            here = path[-1] if target is None else target
+    if waypoints:
+        pts = np.vstack(waypoints)
+        inside = sweeper.inside(pts)
+        for p in pts[inside]:
+            findings.append(Finding("collision", "waypoint", f"{p.tolist()} lies inside wood"))
+    return findings
+
+
+def check_rows(plan: dict[str, Any]) -> list[Finding]:
+    """No move crosses a tree row except inside the cell of the tree it leaves or enters."""
+    world = plan["world"]
+    rows = world.get("rows", [])
+    if not rows:
+        return []
+    half = float(world.get("tree_spacing_m", 0.0)) / 2.0
+    tree_of_zone = {z["id"]: z["tree"] for z in plan["zones"]}
+    base = {t["id"]: np.asarray(t["base"], dtype=float) for t in world.get("tree_list", [])}
+    findings: list[Finding] = []
+    for robot in plan["robots"]:
+        previous_tree: str | None = None
+        for i, step in enumerate(robot["route"]):
+            tree = tree_of_zone.get(step["zone"])
+            allowed = [base[t] for t in (previous_tree, tree) if t in base]
+            path = np.asarray(step["move"]["path"], dtype=float).reshape(-1, 3)
+            for row in rows:
+                y = float(row["y_m"])
+                lo, hi = float(row["x_start_m"]) - half, float(row["x_end_m"]) + half
+                s = path[:, 1] - y
+                for k in np.flatnonzero(s[:-1] * s[1:] < 0):
+                    t = s[k] / (s[k] - s[k + 1])
+                    x = float(path[k, 0] + t * (path[k + 1, 0] - path[k, 0]))
+                    if not lo <= x <= hi:
+                        continue
+                    ok = any(abs(b[1] - y) < 1e-6 and abs(x - b[0]) <= half for b in allowed)
+                    if not ok:
+                        findings.append(
+                            Finding(
+                                "row",
+                                f"{robot['id']} step {i} ({step['zone']})",
+                                f"crosses row {row['index']} at x={x:.3f} m",
+                            )
+                        )
+            previous_tree = tree
+    return findings
