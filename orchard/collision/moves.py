@@ -1,0 +1,79 @@
+"""Shoulder moves: straight where the sweep is free, OMPL detours only where it is blocked."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from orchard.collision.detour import ompl_seed, plan_detour
+from orchard.collision.interfaces import Checker
+from orchard.collision.move import Move
+
+__all__ = ["Move", "MovePlanner"]
+
+
+class MovePlanner:
+    """Plans shoulder moves inside the box ``lo..hi`` and counts its work.
+
+    ``move(a, b, key=k)`` is a pure function of ``(a, b, seed, key)`` and the
+    scene: ``key`` (a stable integer such as a pair index) is mixed into the seed,
+    so results do not depend on the order of calls. Endpoints in wood give an
+    infeasible move; a blocked straight move is handed to :func:`plan_detour`.
+    """
+
+    def __init__(
+        self,
+        checker: Checker,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        *,
+        seed: int,
+        budget_checks: int = 3000,
+        optimize_checks: int = 1000,
+        simplify_checks: int = 300,
+        resolution_m: float = 0.01,
+        optimizer: str = "AORRTC",
+    ) -> None:
+        self.checker = checker
+        self.lo = np.asarray(lo, dtype=np.float64).reshape(3)
+        self.hi = np.asarray(hi, dtype=np.float64).reshape(3)
+        self.seed = int(seed)
+        self.budget_checks = int(budget_checks)
+        self.optimize_checks = int(optimize_checks)
+        self.simplify_checks = int(simplify_checks)
+        self.resolution_m = float(resolution_m)
+        self.optimizer = optimizer
+        self.n_moves = 0
+        self.n_straight_checks = 0
+        self.n_blocked = 0
+        self.n_ompl_calls = 0
+        self.n_infeasible = 0
+
+    def move(self, a: np.ndarray, b: np.ndarray, *, key: int = 0) -> Move:
+        """The move ``a -> b``: straight, detour or infeasible."""
+        a = np.asarray(a, dtype=np.float64).reshape(3)
+        b = np.asarray(b, dtype=np.float64).reshape(3)
+        self.n_moves += 1
+        if not (self.checker.point_free(a) and self.checker.point_free(b)):
+            self.n_infeasible += 1
+            return Move.infeasible(a, b)
+        self.n_straight_checks += 1
+        if self.checker.segment_free(a, b):
+            return Move.straight(a, b)
+        self.n_blocked += 1
+        self.n_ompl_calls += 1
+        move = plan_detour(
+            a,
+            b,
+            self.checker,
+            self.lo,
+            self.hi,
+            seed=ompl_seed(self.seed, key),
+            budget_checks=self.budget_checks,
+            optimize_checks=self.optimize_checks,
+            simplify_checks=self.simplify_checks,
+            resolution_m=self.resolution_m,
+            optimizer=self.optimizer,
+        )
+        if move.status == "infeasible":
+            self.n_infeasible += 1
+        return move

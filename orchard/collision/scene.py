@@ -1,0 +1,167 @@
+"""An FCL collision scene built from plain arrays: branch capsules and/or a wood mesh.
+
+Capsules become solid ``fcl.Capsule`` primitives and the mesh one ``BVHModel``,
+all in a ``DynamicAABBTreeCollisionManager``. A swept sphere along ``a -> b`` is
+exactly a capsule of the sphere's radius whose axis is the segment, so
+:meth:`FclScene.segment_free` is one collide of one query capsule. The query
+capsule is a single ``CollisionObject`` whose length and radius are changed in
+place (no new FCL objects per call: each new ``CollisionObject`` leaks ~32 bytes
+in python-fcl 0.7). A mesh BVH only sees surfaces, so points and sweeps that
+touch no surface are also tested for lying inside a closed mesh
+(:class:`~orchard.collision.inside.MeshInside`).
+
+FCL objects never leave the instance: build one ``FclScene`` per process from
+the arrays (it does not pickle).
+"""
+
+from __future__ import annotations
+
+import fcl
+import numpy as np
+
+from orchard.collision.capsules import as_capsules
+from orchard.collision.inside import MeshInside
+from orchard.errors import InputError
+
+
+def _quat_z_to(d: np.ndarray) -> np.ndarray:
+    """Quaternion ``(w, x, y, z)`` turning +z onto the unit vector ``d`` or onto ``-d``.
+
+    Capsules are symmetric, so the sign is chosen to keep the formula well conditioned.
+    """
+    if d[2] < 0.0:
+        d = -d
+    q = np.array([1.0 + d[2], -d[1], d[0], 0.0])
+    return q / np.linalg.norm(q)
+
+
+def _placed(p0: np.ndarray, p1: np.ndarray) -> tuple[float, fcl.Transform]:
+    """Length and transform of an FCL z-aligned capsule whose axis is ``p0 -> p1``."""
+    d = p1 - p0
+    length = float(np.sqrt(d @ d))
+    if length > 0.0:
+        tf = fcl.Transform(_quat_z_to(d / length), 0.5 * (p0 + p1))
+    else:
+        tf = fcl.Transform(p0.copy())
+    return length, tf
+
+
+def _stop_at_first(o1: fcl.CollisionObject, o2: fcl.CollisionObject, cdata: object) -> bool:
+    """Broadphase callback that ends the query at the first contact."""
+    if cdata.done:  # type: ignore[attr-defined]
+        return True
+    fcl.collide(o1, o2, cdata.request, cdata.result)  # type: ignore[attr-defined]
+    if cdata.result.is_collision:  # type: ignore[attr-defined]
+        cdata.done = True  # type: ignore[attr-defined]
+    return bool(cdata.done)  # type: ignore[attr-defined]
+
+
+class FclScene:
+    """Exact sphere and swept-sphere checks against wood (implements ``Checker``).
+
+    ``capsule_*``: branches and trunk as solid capsules ``(b, 3), (b, 3), (b,)``.
+    ``mesh_vertices``/``mesh_faces``: optional wood surface ``(v, 3)``, ``(f, 3)``.
+    ``sphere_radius_m``: radius of the swept shoulder sphere (body plus clearance).
+    ``mesh_inside_test``: also treat points inside the mesh as wood; ``None`` means
+    "when the mesh is watertight" (an open mesh has no inside).
+    """
+
+    def __init__(
+        self,
+        capsule_p0: np.ndarray,
+        capsule_p1: np.ndarray,
+        capsule_radius_m: np.ndarray,
+        mesh_vertices: np.ndarray | None = None,
+        mesh_faces: np.ndarray | None = None,
+        sphere_radius_m: float = 0.1,
+        mesh_inside_test: bool | None = None,
+    ) -> None:
+        if not (np.isfinite(sphere_radius_m) and sphere_radius_m >= 0.0):
+            raise InputError(f"sphere_radius_m must be >= 0, got {sphere_radius_m}")
+        self.sphere_radius_m = float(sphere_radius_m)
+        p0, p1, r = as_capsules(capsule_p0, capsule_p1, capsule_radius_m)
+        self.n_capsules = len(p0)
+        self.n_point_checks = 0
+        self.n_segment_checks = 0
+        self._geoms: list[fcl.CollisionGeometry] = []
+        objs: list[fcl.CollisionObject] = []
+        for i in range(len(p0)):
+            length, tf = _placed(p0[i], p1[i])
+            geom = fcl.Capsule(float(r[i]), length) if r[i] > 0 else fcl.Capsule(1e-12, length)
+            self._geoms.append(geom)
+            objs.append(fcl.CollisionObject(geom, tf))
+        self._inside: MeshInside | None = None
+        self.n_faces = 0
+        if (mesh_vertices is None) != (mesh_faces is None):
+            raise InputError("mesh_vertices and mesh_faces must be given together")
+        if mesh_vertices is not None and mesh_faces is not None:
+            v = np.ascontiguousarray(np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3))
+            f = np.ascontiguousarray(np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3))
+            if len(f):
+                if not np.all(np.isfinite(v)):
+                    raise InputError("mesh_vertices must be finite")
+                if f.min() < 0 or f.max() >= len(v):
+                    raise InputError(
+                        f"mesh_faces must index 0..{len(v) - 1}, got {f.min()}..{f.max()}"
+                    )
+                bvh = fcl.BVHModel()
+                bvh.beginModel(len(v), len(f))
+                bvh.addSubModel(v, f.astype(np.int32))
+                bvh.endModel()
+                self._geoms.append(bvh)
+                objs.append(fcl.CollisionObject(bvh, fcl.Transform()))
+                self.n_faces = len(f)
+                inside = MeshInside(v, f)
+                use = inside.watertight if mesh_inside_test is None else mesh_inside_test
+                self._inside = inside if use else None
+        self._objects = objs
+        self._manager = fcl.DynamicAABBTreeCollisionManager()
+        if objs:
+            self._manager.registerObjects(objs)
+        self._manager.setup()
+        self._query_geom = fcl.Capsule(max(self.sphere_radius_m, 1e-12), 0.0)
+        self._query = fcl.CollisionObject(self._query_geom, fcl.Transform())
+
+    @property
+    def mesh_inside_test(self) -> bool:
+        """Whether points inside the (closed) mesh count as wood."""
+        return self._inside is not None
+
+    def _hits(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
+        if not self._objects:
+            return False
+        length, tf = _placed(a, b)
+        self._query_geom.radius = max(float(radius_m), 1e-12)
+        self._query_geom.lz = length
+        self._query_geom.computeLocalAABB()
+        self._query.setTransform(tf)
+        cdata = fcl.CollisionData(request=fcl.CollisionRequest(), result=fcl.CollisionResult())
+        self._manager.collide(self._query, cdata, _stop_at_first)
+        if cdata.result.is_collision:
+            return True
+        # no surface contact: the whole swept sphere is on one side of the mesh surface
+        return self._inside is not None and self._inside.contains(a)
+
+    @staticmethod
+    def _point(x: np.ndarray) -> np.ndarray:
+        p = np.asarray(x, dtype=np.float64).reshape(3)
+        if not np.all(np.isfinite(p)):
+            raise InputError(f"point must be finite, got {p.tolist()}")
+        return p
+
+    def point_free(self, xyz: np.ndarray) -> bool:
+        """A sphere of ``sphere_radius_m`` at ``xyz`` touches no wood."""
+        self.n_point_checks += 1
+        p = self._point(xyz)
+        return not self._hits(p, p, self.sphere_radius_m)
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """A sphere of ``sphere_radius_m`` swept along ``a -> b`` touches no wood."""
+        return self.segment_free_radius(a, b, self.sphere_radius_m)
+
+    def segment_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
+        """A sphere of ``radius_m`` swept along ``a -> b`` touches no wood (the arm check)."""
+        if not (np.isfinite(radius_m) and radius_m >= 0.0):
+            raise InputError(f"radius_m must be >= 0, got {radius_m}")
+        self.n_segment_checks += 1
+        return not self._hits(self._point(a), self._point(b), radius_m)
