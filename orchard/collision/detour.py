@@ -141,11 +141,8 @@ def _clean(pts: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
     pts[0], pts[-1] = start, goal
     keep = np.ones(len(pts), dtype=bool)
     keep[1:] = np.any(np.diff(pts, axis=0) != 0.0, axis=1)
-    keep[-1] = True
     out = pts[keep]
-    if len(out) < 2 or np.any(out[0] != start):
-        out = np.vstack([start, out])
-    return out
+    return out if len(out) >= 2 else np.stack([start, goal])
 
 
 def _all_free(pts: np.ndarray, checker: Checker) -> bool:

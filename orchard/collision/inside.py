@@ -25,11 +25,13 @@ def mesh_is_closed(faces: np.ndarray) -> tuple[bool, bool]:
     f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     if len(f) == 0:
         return False, False
-    directed = np.stack([f, np.roll(f, -1, axis=1)], axis=2).reshape(-1, 2)
-    undirected = np.sort(directed, axis=1)
-    _, counts = np.unique(undirected, axis=0, return_counts=True)
-    watertight = bool(np.all(counts == 2))
-    consistent = watertight and len(np.unique(directed, axis=0)) == len(directed)
+    n = int(f.max()) + 1
+    a, b = f.reshape(-1), np.roll(f, -1, axis=1).reshape(-1)
+    undirected = np.sort(np.minimum(a, b) * n + np.maximum(a, b))
+    starts = np.flatnonzero(np.r_[True, undirected[1:] != undirected[:-1], True])
+    watertight = bool(np.all(np.diff(starts) == 2))
+    directed = np.sort(a * n + b)
+    consistent = watertight and bool(np.all(directed[1:] != directed[:-1]))
     return watertight, consistent
 
 
@@ -60,7 +62,7 @@ class MeshInside:
             self._cell = 1.0
             self._shape = (1, 1)
             self._start = np.zeros(2, dtype=np.int64)
-            self._ids = np.zeros(0, dtype=np.int64)
+            self._ids = np.zeros(0, dtype=np.int32)
             return
         ext = hi[:, :2] - lo[:, :2]
         if cell_m is None:
@@ -81,7 +83,7 @@ class MeshInside:
         gy = i0[tid, 1] + local // cx[tid]
         cell = gx * ny + gy
         order = np.argsort(cell, kind="stable")
-        self._ids = tid[order]
+        self._ids = tid[order].astype(np.int32)
         self._start = np.searchsorted(cell[order], np.arange(nx * ny + 1))
 
     def _faces_under(self, xy: np.ndarray) -> np.ndarray:

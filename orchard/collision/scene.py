@@ -16,6 +16,8 @@ the arrays (it does not pickle).
 
 from __future__ import annotations
 
+import math
+
 import fcl
 import numpy as np
 
@@ -73,7 +75,8 @@ class FclScene:
         capsule_radius_m: np.ndarray,
         mesh_vertices: np.ndarray | None = None,
         mesh_faces: np.ndarray | None = None,
-        sphere_radius_m: float = 0.1,
+        *,
+        sphere_radius_m: float,
         mesh_inside_test: bool | None = None,
     ) -> None:
         if not (np.isfinite(sphere_radius_m) and sphere_radius_m >= 0.0):
@@ -121,21 +124,38 @@ class FclScene:
         self._manager.setup()
         self._query_geom = fcl.Capsule(max(self.sphere_radius_m, 1e-12), 0.0)
         self._query = fcl.CollisionObject(self._query_geom, fcl.Transform())
+        self._request = fcl.CollisionRequest()  # read-only; a fresh result per call
 
     @property
     def mesh_inside_test(self) -> bool:
         """Whether points inside the (closed) mesh count as wood."""
         return self._inside is not None
 
+    def _place_query(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> None:
+        """Shape and move the one query capsule onto ``a -> b`` (plain floats: fast)."""
+        ax, ay, az = a.tolist()
+        bx, by, bz = b.tolist()
+        dx, dy, dz = bx - ax, by - ay, bz - az
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        geom = self._query_geom
+        geom.radius = max(float(radius_m), 1e-12)
+        geom.lz = length
+        geom.computeLocalAABB()
+        if length > 0.0:
+            if dz < 0.0:  # the capsule is symmetric: aim +z along -d instead
+                dx, dy, dz = -dx, -dy, -dz
+            w, x, y = 1.0 + dz / length, -dy / length, dx / length
+            n = math.sqrt(w * w + x * x + y * y)
+            self._query.setQuatRotation([w / n, x / n, y / n, 0.0])
+        else:
+            self._query.setQuatRotation([1.0, 0.0, 0.0, 0.0])
+        self._query.setTranslation(0.5 * (a + b))
+
     def _hits(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         if not self._objects:
             return False
-        length, tf = _placed(a, b)
-        self._query_geom.radius = max(float(radius_m), 1e-12)
-        self._query_geom.lz = length
-        self._query_geom.computeLocalAABB()
-        self._query.setTransform(tf)
-        cdata = fcl.CollisionData(request=fcl.CollisionRequest(), result=fcl.CollisionResult())
+        self._place_query(a, b, radius_m)
+        cdata = fcl.CollisionData(request=self._request, result=fcl.CollisionResult())
         self._manager.collide(self._query, cdata, _stop_at_first)
         if cdata.result.is_collision:
             return True

@@ -121,3 +121,18 @@ def test_scene_rejects_bad_input() -> None:
         FclScene(*NO_CAPS, sphere_radius_m=-1.0)
     empty = FclScene(*NO_CAPS, sphere_radius_m=0.1)
     assert empty.point_free(np.zeros(3)) and empty.segment_free(np.zeros(3), np.ones(3))
+
+
+def test_open_and_misoriented_meshes() -> None:
+    box = trimesh.creation.box(extents=[1, 1, 1])
+    open_faces = box.faces[1:]
+    assert MeshInside(box.vertices, open_faces).watertight is False
+    scene = FclScene(*NO_CAPS, box.vertices, open_faces, sphere_radius_m=0.05)
+    assert not scene.mesh_inside_test  # an open surface has no inside: surface checks only
+    assert scene.point_free(np.zeros(3))
+    flipped = box.faces.copy()
+    flipped[0] = flipped[0, ::-1]
+    inside = MeshInside(box.vertices, flipped)
+    assert inside.watertight and not inside.winding_consistent
+    assert inside.contains(np.array([0.1, 0.2, 0.05]))  # parity still works for one closed part
+    assert not inside.contains(np.array([0.1, 0.2, 0.7]))
