@@ -18,6 +18,7 @@ All OMPL objects are local to the call; none is stored or returned.
 from __future__ import annotations
 
 from collections.abc import Callable
+from traceback import format_exception
 
 import numpy as np
 from ompl import base as ob
@@ -49,6 +50,12 @@ class _Counter:
     def stop(self) -> bool:
         return self.n >= self.limit or self.error is not None
 
+    def fail(self, exc: BaseException) -> None:
+        """Keep ``exc`` without its traceback: the frames would keep OMPL objects alive."""
+        if self.error is None:
+            exc.add_note("raised inside an OMPL callback:\n" + "".join(format_exception(exc)))
+            self.error = exc.with_traceback(None)
+
 
 class _SweptMotion(ob.MotionValidator):
     """Exact motion check: the sphere swept along ``s1 -> s2`` (two-argument overload only)."""
@@ -72,8 +79,12 @@ def _phase(
     budget_checks: int,
     simplify_checks: int,
     resolution_m: float,
-) -> tuple[np.ndarray | None, int]:
-    """One seeded OMPL solve + simplify; returns ``(waypoints or None, checks used)``."""
+) -> tuple[np.ndarray | None, BaseException | None]:
+    """One seeded OMPL solve + simplify: ``(waypoints or None, error from a callback)``.
+
+    Errors are returned, not raised, so that no traceback keeps this frame's OMPL
+    objects alive.
+    """
     ou.RNG.setSeed(seed)
     counter = _Counter(budget_checks)
 
@@ -82,7 +93,7 @@ def _phase(
         try:
             return bool(checker.point_free(np.array([s[0], s[1], s[2]])))
         except BaseException as exc:  # must not unwind through C++
-            counter.error = counter.error or exc
+            counter.fail(exc)
             return False
 
     def motion_ok(s1: ob.State, s2: ob.State, overload3: bool) -> bool:
@@ -94,7 +105,7 @@ def _phase(
             b = np.array([s2[0], s2[1], s2[2]])
             return bool(checker.segment_free(a, b))
         except BaseException as exc:
-            counter.error = counter.error or exc
+            counter.fail(exc)
             return False
 
     space = ob.RealVectorStateSpace(3)
@@ -114,25 +125,22 @@ def _phase(
         g[i] = float(goal[i])
     ss.setStartAndGoalStates(s, g)
     ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    planner = og.RRTConnect(si) if planner_name == "RRTConnect" else getattr(og, planner_name)(si)
+    planner = getattr(og, planner_name)(si)
     ss.setPlanner(planner)
     ss.setup()
     ss.solve(ob.PlannerTerminationCondition(counter.stop))
-    if counter.error is not None:
-        raise counter.error
-    if not ss.haveExactSolutionPath():
-        return None, counter.n
-    used = counter.n
-    counter.limit = used + simplify_checks
+    if counter.error is not None or not ss.haveExactSolutionPath():
+        return None, counter.error
+    counter.limit = counter.n + simplify_checks
     ss.simplifySolution(ob.PlannerTerminationCondition(counter.stop))
     if counter.error is not None:
-        raise counter.error
+        return None, counter.error
     path = ss.getSolutionPath()
     pts = np.array(
         [[path.getState(i)[j] for j in range(3)] for i in range(path.getStateCount())],
         dtype=np.float64,
     )
-    return pts, counter.n
+    return pts, None
 
 
 def _clean(pts: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -201,10 +209,12 @@ def plan_detour(
             phases.append((optimizer, optimize_checks))
         best: np.ndarray | None = None
         for k, (name, budget) in enumerate(phases):
-            pts, _ = _phase(
+            pts, error = _phase(
                 name, a, b, checker, lo_, hi_, ompl_seed(seed, 0, k), budget,
                 simplify_checks, resolution_m,
             )  # fmt: skip
+            if error is not None:
+                raise error
             if pts is None:
                 if k == 0:
                     break  # RRTConnect found nothing: call it infeasible

@@ -138,3 +138,18 @@ def test_plan_detour_rejects_bad_boxes() -> None:
         plan_detour(np.array([5.0, 0, 1]), np.array([1.0, 0, 1]), ck, LO, HI, seed=0)
     with pytest.raises(InputError, match="lo < hi"):
         plan_detour(np.zeros(3), np.ones(3), ck, np.zeros(3), np.array([1, 0, 1]), seed=0)
+
+
+class _Exploding(CapsuleChecker):
+    """A checker that fails mid-plan: the error must come out of plan_detour, not crash."""
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        if self.n_segment_checks >= 5:
+            raise ValueError("scene went away")
+        return super().segment_free(a, b)
+
+
+def test_checker_errors_propagate_out_of_ompl() -> None:
+    ck = _Exploding(*wood(), RADIUS)
+    with pytest.raises(ValueError, match="scene went away"):
+        plan_detour(np.array([0.0, 0, 1]), np.array([1.0, 0, 1]), ck, LO, HI, seed=0, **BUDGET)
