@@ -2,7 +2,18 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from orchard.errors import InputError
+
+SIDES = ("left", "right", "both")
+
+# Fields that may be zero (a shoulder on the ground, no clearance margin, no safety
+# distance); every other number must be strictly positive.
+_MAY_BE_ZERO = frozenset({"clearance_m", "lift_min_m", "safety_distance_m"})
 
 
 @dataclass(frozen=True)
@@ -39,3 +50,43 @@ class Robot:
     def swept_radius_m(self) -> float:
         """Radius of the sphere swept along shoulder moves: body plus clearance."""
         return self.shoulder_radius_m + self.clearance_m
+
+    def validate(
+        self, source: str | Path | None = None, keys: Mapping[str, str] | None = None
+    ) -> Robot:
+        """Check every value; return ``self`` or raise :class:`InputError`.
+
+        Numbers must be finite and > 0 (``clearance_m``, ``lift_min_m`` and
+        ``safety_distance_m`` may be 0), ``lift_min_m < lift_max_m`` and ``side``
+        one of ``left``, ``right``, ``both``. ``keys`` maps field names to the names
+        used in messages (e.g. ``reach_m`` -> ``arm.reach_m`` for a TOML file).
+        """
+        label = dict(keys or {})
+
+        def fail(name: str, problem: str) -> InputError:
+            return InputError(f"{label.get(name, name)} {problem}", source)
+
+        if not isinstance(self.name, str) or not self.name:
+            raise fail("name", f"must be a non-empty string, got {self.name!r}")
+        for f in fields(self):
+            if f.name in ("name", "side"):
+                continue
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise fail(f.name, f"must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise fail(f.name, f"must be a finite number, got {value!r}")
+            if f.name in _MAY_BE_ZERO:
+                if value < 0:
+                    raise fail(f.name, f"must be >= 0, got {value!r}")
+            elif value <= 0:
+                raise fail(f.name, f"must be > 0, got {value!r}")
+        if self.lift_min_m >= self.lift_max_m:
+            raise fail(
+                "lift_min_m",
+                f"must be below {label.get('lift_max_m', 'lift_max_m')}, "
+                f"got {self.lift_min_m!r} >= {self.lift_max_m!r}",
+            )
+        if self.side not in SIDES:
+            raise fail("side", f"must be one of {', '.join(SIDES)}, got {self.side!r}")
+        return self

@@ -1,0 +1,156 @@
+"""The drivable network of an orchard: aisle centre lines joined by two headland lines.
+
+Rows run along x at ``y = row0_y_m + r * row_spacing_m`` (``r = 0..n_rows-1``).
+Aisle ``a`` (``a = 0..n_rows``) is the line ``y = row0_y_m + (a - 0.5) * row_spacing_m``:
+aisle 0 lies south of the first row, aisle ``n_rows`` north of the last. The rows
+occupy ``x_west_m..x_east_m``; the headland lines run north-south at
+``x_west_m - headland_m / 2`` and ``x_east_m + headland_m / 2``. A base drives only
+on these lines, so it never crosses a tree row.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from orchard.errors import InputError
+from orchard.world.tree import World
+
+_SPACING_TOL_M = 1e-6
+
+
+@dataclass(frozen=True)
+class AislePoint:
+    """A base position: on aisle ``aisle`` at ``x_m`` (between the headland lines)."""
+
+    aisle: int
+    x_m: float
+
+
+@dataclass(frozen=True)
+class AisleLayout:
+    """Aisles and headlands of an orchard block, from plain numbers."""
+
+    n_rows: int
+    row0_y_m: float
+    row_spacing_m: float
+    x_west_m: float
+    x_east_m: float
+    headland_m: float
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_rows, bool) or not isinstance(self.n_rows, int) or self.n_rows < 1:
+            raise InputError(f"n_rows must be a positive integer, got {self.n_rows!r}")
+        for name in ("row0_y_m", "x_west_m", "x_east_m"):
+            if not math.isfinite(getattr(self, name)):
+                raise InputError(f"{name} must be finite, got {getattr(self, name)!r}")
+        for name in ("row_spacing_m", "headland_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"{name} must be > 0, got {value!r}")
+        if not self.x_east_m >= self.x_west_m:
+            raise InputError(
+                f"x_east_m must be >= x_west_m, got {self.x_east_m!r} < {self.x_west_m!r}"
+            )
+
+    @classmethod
+    def from_world(cls, world: World) -> AisleLayout:
+        """The layout of a world's rows (evenly spaced, as orchards are planted)."""
+        if not world.rows:
+            raise InputError(f"world {world.name!r} has no rows, so it has no aisles", world.source)
+        ys = np.sort(np.array([r.y_m for r in world.rows], dtype=np.float64))
+        spacing = float(world.row_spacing_m)
+        if len(ys) > 1:
+            gaps = np.diff(ys)
+            if np.ptp(gaps) > _SPACING_TOL_M or abs(gaps[0] - spacing) > _SPACING_TOL_M:
+                raise InputError(
+                    f"world {world.name!r}: rows must be {spacing!r} m apart, "
+                    f"got gaps {gaps.round(3).tolist()}",
+                    world.source,
+                )
+        return cls(
+            n_rows=len(ys),
+            row0_y_m=float(ys[0]),
+            row_spacing_m=spacing,
+            x_west_m=min(r.x_start_m for r in world.rows),
+            x_east_m=max(r.x_end_m for r in world.rows),
+            headland_m=float(world.headland_m),
+        )
+
+    @property
+    def n_aisles(self) -> int:
+        return self.n_rows + 1
+
+    @property
+    def west_x_m(self) -> float:
+        """x of the west headland line."""
+        return self.x_west_m - 0.5 * self.headland_m
+
+    @property
+    def east_x_m(self) -> float:
+        """x of the east headland line."""
+        return self.x_east_m + 0.5 * self.headland_m
+
+    def aisle_y(self, aisle: int | np.ndarray) -> np.ndarray:
+        """y of aisle centre line(s)."""
+        return self.row0_y_m + (np.asarray(aisle, dtype=np.float64) - 0.5) * self.row_spacing_m
+
+    def row_y(self, row: int | np.ndarray) -> np.ndarray:
+        """y of row line(s) (row 0 is the southmost)."""
+        return self.row0_y_m + np.asarray(row, dtype=np.float64) * self.row_spacing_m
+
+    @staticmethod
+    def side_aisle(row: int, side: str) -> int:
+        """The aisle a tree side is served from: ``south`` of row r is aisle r, ``north`` r+1."""
+        if side == "south":
+            return row
+        if side == "north":
+            return row + 1
+        raise InputError(f"tree side must be 'south' or 'north', got {side!r}")
+
+    def xy(self, aisle: np.ndarray, x_m: np.ndarray) -> np.ndarray:
+        """Base positions ``(n, 2)`` of aisle points given as arrays."""
+        return np.column_stack([np.asarray(x_m, dtype=np.float64), self.aisle_y(aisle)])
+
+    def check_points(self, aisle: np.ndarray, x_m: np.ndarray, what: str = "point") -> None:
+        """Raise :class:`InputError` for points off the aisle network."""
+        aisle = np.asarray(aisle)
+        x = np.asarray(x_m, dtype=np.float64)
+        bad = np.flatnonzero((aisle < 0) | (aisle > self.n_rows))
+        if len(bad):
+            raise InputError(
+                f"{what} {int(bad[0])}: aisle must be in 0..{self.n_rows}, got {aisle[bad[0]]!r}"
+            )
+        tol = 1e-9 * max(1.0, abs(self.west_x_m), abs(self.east_x_m))
+        bad = np.flatnonzero(
+            ~np.isfinite(x) | (x < self.west_x_m - tol) | (x > self.east_x_m + tol)
+        )
+        if len(bad):
+            raise InputError(
+                f"{what} {int(bad[0])}: x_m must lie between the headland lines "
+                f"{self.west_x_m!r}..{self.east_x_m!r}, got {float(x[bad[0]])!r}"
+            )
+
+
+def headland_depots(layout: AisleLayout, m: int) -> tuple[AislePoint, ...]:
+    """Start positions for ``m`` robots, spread over the headland ends of the aisles.
+
+    The ``2 * n_aisles`` aisle ends are listed in serpentine order (aisle 0 west,
+    aisle 0 east, aisle 1 east, aisle 1 west, aisle 2 west, ...); robot ``k`` gets
+    end ``floor(k * 2 * n_aisles / m)``, so robots start evenly along the serpentine
+    a fleet split walks. Deterministic; distinct ends for ``m <= 2 * n_aisles``.
+    """
+    n_ends = 2 * layout.n_aisles
+    if isinstance(m, bool) or not isinstance(m, int) or not 1 <= m <= n_ends:
+        raise InputError(
+            f"robots must be an integer in 1..{n_ends} (two headland ends per aisle), got {m!r}"
+        )
+    depots = []
+    for k in range(m):
+        end = (k * n_ends) // m
+        aisle, second = divmod(end, 2)
+        west = (aisle % 2 == 0) != bool(second)
+        depots.append(AislePoint(aisle, layout.west_x_m if west else layout.east_x_m))
+    return tuple(depots)

@@ -1,0 +1,291 @@
+"""Timelines: when each robot drives, works and waits, with safety waits inserted.
+
+A robot stands at a unit's access point ``(x_m, aisle y)`` from the moment it
+arrives until it drives off to its next unit (or, for its last unit, until the
+work ends). Two robots must never stand at units closer than the safety
+distance, nor at two units of the same tree, at overlapping times. Waits are
+taken where the robot already is (before it drives on), so a wait is itself
+standing and is checked too. Drives and depots (headland ends) are not checked:
+the headlands are the fleet's manoeuvring space, and after its last unit a robot
+is no longer counted (it may leave to a headland; that exit is not timed).
+
+Robots are scheduled one after another in priority order; each keeps the
+intervals of the robots before it free. A robot that cannot leave its current
+spot in time for a higher-priority robot arriving nearby goes back one step and
+arrives at that spot only after the other robot has left. Times only grow, and
+beyond the last committed interval nothing blocks, so this always terminates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from orchard.errors import InputError
+from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.travel import drive_lengths
+from orchard.fleet.work import UnitArrays, WorkUnit
+
+
+@dataclass(frozen=True)
+class Step:
+    """One unit of a robot's route: drive there, then work (``xy``: base position)."""
+
+    unit: int
+    unit_id: str
+    tree: str
+    xy: tuple[float, float]
+    drive_start_s: float
+    drive_end_s: float
+    work_start_s: float
+    work_end_s: float
+    drive_m: float
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """A robot's steps in order, from its depot."""
+
+    robot: int
+    depot: AislePoint
+    steps: tuple[Step, ...]
+
+    @property
+    def finish_s(self) -> float:
+        return self.steps[-1].work_end_s if self.steps else 0.0
+
+    @property
+    def wait_s(self) -> float:
+        """Total time spent waiting for other robots (standing still, not working)."""
+        ends = [0.0] + [s.work_end_s for s in self.steps[:-1]]
+        return float(sum(s.drive_start_s - e for s, e in zip(self.steps, ends, strict=True)))
+
+    @property
+    def drive_m(self) -> float:
+        return float(sum(s.drive_m for s in self.steps))
+
+    def leave_s(self, i: int) -> float:
+        """When the base leaves step ``i``'s spot: next drive start, or the end of work."""
+        return (
+            self.steps[i + 1].drive_start_s if i + 1 < len(self.steps) else self.steps[i].work_end_s
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Neighbours:
+    """Conflicting unit pairs as compressed rows: ``idx[ptr[u]:ptr[u + 1]]`` for unit ``u``."""
+
+    ptr: np.ndarray
+    idx: np.ndarray
+    owner: np.ndarray  # owner[k]: the unit whose row holds idx[k]
+
+    def of(self, u: int) -> np.ndarray:
+        return self.idx[self.ptr[u] : self.ptr[u + 1]]
+
+
+def conflict_neighbours(units: UnitArrays, safety_distance_m: float) -> Neighbours:
+    """Per unit, the other units it conflicts with: closer than the safety distance
+    (Euclidean, base positions) or of the same tree."""
+    n = len(units)
+    pairs = [np.zeros((0, 2), dtype=np.int64)]
+    if safety_distance_m > 0 and n:
+        close = cKDTree(units.xy).query_pairs(safety_distance_m, output_type="ndarray")
+        gap = np.hypot(*(units.xy[close[:, 0]] - units.xy[close[:, 1]]).T)
+        pairs.append(close[gap < safety_distance_m].astype(np.int64))
+    order = np.argsort(units.tree_code, kind="stable")
+    for group in np.split(order, np.flatnonzero(np.diff(units.tree_code[order])) + 1):
+        if len(group) > 1:
+            a, b = np.triu_indices(len(group), 1)
+            pairs.append(np.column_stack([group[a], group[b]]))
+    both = np.concatenate(pairs)
+    both = np.unique(np.concatenate([both, both[:, ::-1]]), axis=0)
+    ptr = np.searchsorted(both[:, 0], np.arange(n + 1))
+    return Neighbours(ptr=ptr, idx=both[:, 1].copy(), owner=both[:, 0].copy())
+
+
+def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float:
+    """Earliest ``t >= x`` with ``[t, t + length]`` overlapping no interval of ``busy``.
+
+    Any feasible ``t`` is at or after the end of every interval that ``[x, x + length]``
+    overlaps, so jumping to the latest such end loses nothing."""
+    while True:
+        ends = [y1 for y0, y1 in busy if x < y1 and y0 < x + length]
+        if not ends:
+            return x
+        x = max(ends)
+
+
+def _route_times(
+    route: np.ndarray,
+    drive_s: np.ndarray,
+    service_s: np.ndarray,
+    near: Neighbours,
+    stand: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Arrival times and departures of one route around the committed ``stand`` intervals."""
+    n = len(route)
+    arrive, leave = [0.0] * n, [0.0] * n  # leave[i]: drive start towards route[i]
+    lower = [0.0] * n
+    drive, service = drive_s.tolist(), service_s[route].tolist()
+    step_of = np.full(len(stand), -1)
+    step_of[route] = np.arange(n)
+    hit = np.flatnonzero(~np.isnan(stand[near.idx, 0]) & (step_of[near.owner] >= 0))
+    busy: dict[int, list[tuple[float, float]]] = {}
+    for step, y0, y1 in zip(
+        step_of[near.owner[hit]].tolist(),
+        stand[near.idx[hit], 0].tolist(),
+        stand[near.idx[hit], 1].tolist(),
+        strict=True,
+    ):
+        busy.setdefault(step, []).append((y0, y1))
+    i = 0
+    while i < n:
+        ready = arrive[i - 1] + service[i - 1] if i else 0.0
+        go = max(ready, lower[i])
+        x = go + drive[i]
+        if i in busy:
+            later = _earliest(x, service[i], busy[i])
+            x, go = later, (go if later == x else max(go, later - drive[i]))
+        if i - 1 in busy:
+            # Standing on at the previous spot until ``go``: the first interval near it
+            # that starts after the work there ends is a deadline.
+            after = [(y0, y1) for y0, y1 in busy[i - 1] if y0 >= ready and y1 > arrive[i - 1]]
+            if after:
+                y0, y1 = min(after)
+                if go > y0:
+                    lower[i - 1] = max(lower[i - 1], y1 - drive[i - 1])
+                    i -= 1
+                    continue
+        arrive[i], leave[i] = x, go
+        i += 1
+    return np.array(arrive), np.array(leave)
+
+
+def schedule_arrays(
+    routes: Sequence[Sequence[int]],
+    units: UnitArrays,
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    drive_speed_m_s: float,
+    near: Neighbours,
+    priority: Sequence[int],
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per robot ``(drive_m, leave_s, arrive_s)`` arrays, robots in ``priority`` order."""
+    stand = np.full((len(units), 2), np.nan)
+    out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = [
+        (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
+    ]
+    for r in priority:
+        route = np.asarray(routes[r], dtype=np.int64)
+        if not len(route):
+            continue
+        a = np.r_[depots[r].aisle, units.aisle[route]]
+        x = np.r_[depots[r].x_m, units.x_m[route]]
+        drive_m = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])
+        arrive, leave = _route_times(route, drive_m / drive_speed_m_s, units.service_s, near, stand)
+        stand[route, 0] = arrive
+        stand[route, 1] = np.r_[leave[1:], arrive[-1] + units.service_s[route[-1]]]
+        out[r] = (drive_m, leave, arrive)
+    return out
+
+
+def unconstrained_finish(
+    routes: Sequence[Sequence[int]],
+    units: UnitArrays,
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    drive_speed_m_s: float,
+) -> np.ndarray:
+    """Per robot finish time with no safety waits."""
+    finish = np.zeros(len(routes))
+    for r, route in enumerate(routes):
+        if len(route):
+            idx = np.asarray(route, dtype=np.int64)
+            a = np.r_[depots[r].aisle, units.aisle[idx]]
+            x = np.r_[depots[r].x_m, units.x_m[idx]]
+            drive = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]).sum()
+            finish[r] = drive / drive_speed_m_s + units.service_s[idx].sum()
+    return finish
+
+
+def default_priority(finish_s: np.ndarray) -> list[int]:
+    """Longest route first (ties by robot index): it gets no waits."""
+    return [int(r) for r in np.lexsort((np.arange(len(finish_s)), -finish_s))]
+
+
+def check_speed(drive_speed_m_s: float, safety_distance_m: float) -> None:
+    if not (np.isfinite(drive_speed_m_s) and drive_speed_m_s > 0):
+        raise InputError(f"drive_speed_m_s must be > 0, got {drive_speed_m_s!r}")
+    if not (np.isfinite(safety_distance_m) and safety_distance_m >= 0):
+        raise InputError(f"safety_distance_m must be >= 0, got {safety_distance_m!r}")
+
+
+def timelines_of(
+    times: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    routes: Sequence[Sequence[int]],
+    units: Sequence[WorkUnit],
+    arrays: UnitArrays,
+    depots: Sequence[AislePoint],
+) -> tuple[Timeline, ...]:
+    out = []
+    for r, ((drive_m, leave, arrive), route) in enumerate(zip(times, routes, strict=True)):
+        steps = []
+        for i, u in enumerate(route):
+            end = float(arrive[i] + arrays.service_s[u])
+            steps.append(
+                Step(
+                    unit=int(u),
+                    unit_id=units[u].id,
+                    tree=units[u].tree,
+                    xy=(float(arrays.xy[u, 0]), float(arrays.xy[u, 1])),
+                    drive_start_s=float(leave[i]),
+                    drive_end_s=float(arrive[i]),
+                    work_start_s=float(arrive[i]),
+                    work_end_s=end,
+                    drive_m=float(drive_m[i]),
+                )
+            )
+        out.append(Timeline(robot=r, depot=depots[r], steps=tuple(steps)))
+    return tuple(out)
+
+
+def schedule_routes(
+    routes: Sequence[Sequence[int]],
+    units: Sequence[WorkUnit],
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    drive_speed_m_s: float,
+    *,
+    safety_distance_m: float,
+    priority: Sequence[int] | None = None,
+) -> tuple[Timeline, ...]:
+    """Timelines of ``routes`` (unit indices per robot, robot ``r`` starting at
+    ``depots[r]``), with waits inserted so that no two robots stand in conflict
+    (see the module docstring). ``priority`` orders the robots (first: never
+    waits); default: longest route first."""
+    check_speed(drive_speed_m_s, safety_distance_m)
+    if len(routes) != len(depots):
+        raise InputError(f"{len(routes)} routes for {len(depots)} depots")
+    arrays = UnitArrays.of(units, layout)
+    layout.check_points(
+        np.array([d.aisle for d in depots]), np.array([d.x_m for d in depots]), what="depot"
+    )
+    seen = np.zeros(len(units), dtype=np.int64)
+    for route in routes:
+        if len(route) and (min(route) < 0 or max(route) >= len(units)):
+            raise InputError(f"route holds unit index out of 0..{len(units) - 1}: {list(route)}")
+        np.add.at(seen, np.asarray(route, dtype=np.int64), 1)
+    if np.any(seen > 1):
+        raise InputError(f"unit {units[int(np.argmax(seen > 1))].id!r} is in more than one route")
+    if priority is None:
+        priority = default_priority(
+            unconstrained_finish(routes, arrays, depots, layout, drive_speed_m_s)
+        )
+    if sorted(priority) != list(range(len(routes))):
+        raise InputError(f"priority must be a permutation of 0..{len(routes) - 1}, got {priority}")
+    near = conflict_neighbours(arrays, safety_distance_m)
+    times = schedule_arrays(routes, arrays, depots, layout, drive_speed_m_s, near, priority)
+    return timelines_of(times, routes, units, arrays, depots)

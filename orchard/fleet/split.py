@@ -1,0 +1,229 @@
+"""Min-makespan split of work units over a fleet of robots with their own depots.
+
+Hierarchical and fast (thousands of units in about a second):
+
+1. Order all units along a serpentine: aisle by aisle, alternating direction
+   (four variants: aisles south-north or north-south, first aisle west-east or
+   east-west). On the aisle network a serpentine is the natural single-robot
+   tour; windowed 2-opt found nothing to improve on it in our benchmarks.
+2. Cut the serpentine into one contiguous chunk per robot, minimising the
+   largest chunk cost (drive from the robot's depot to its chunk's first unit,
+   drives inside the chunk, service) exactly for a given chunk-to-robot order, by
+   bisection over prefix sums (:mod:`orchard.fleet.chunks`). A chunk may also be
+   run backwards when the robot's depot is nearer its far end ("reversal").
+3. Re-assign chunks to robots by a bottleneck assignment
+   (``scipy.optimize.linear_sum_assignment`` on thresholded costs) and cut again
+   for the new order, while the makespan drops. Start orders: robots sorted by
+   where their depot meets the serpentine, plus ``restarts`` random orders drawn
+   from ``seed``.
+4. Insert safety waits (:mod:`orchard.fleet.schedule`) into every distinct
+   candidate. For the best few, feed each robot's waits back into step 2 as a
+   late start (so work moves away from robots that must wait) and keep the plan
+   with the smallest makespan after waits.
+
+Contiguous chunks keep robots in different stretches of the orchard; what is
+left are crossings of two robots in neighbouring aisles (both sides of one
+tree), which cost at most about one unit's service time each.
+
+Robots end where their last unit is: no return to the depot is planned or timed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from orchard.errors import InputError
+from orchard.fleet.bounds import makespan_lower_bound
+from orchard.fleet.chunks import ChunkCosts
+from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.schedule import Timeline, check_speed, conflict_neighbours, timelines_of
+from orchard.fleet.travel import drive_lengths
+from orchard.fleet.waits import Routes, Scheduled, repair_waits, schedule_with_promotion
+from orchard.fleet.work import UnitArrays, WorkUnit
+
+__all__ = ["FleetPlan", "WorkUnit", "split_work"]
+
+MAX_ROUNDS = 20  # cut / re-assign rounds
+FEEDBACK_CANDIDATES = 3  # best candidates whose waits are fed back
+FEEDBACK_ROUNDS = 3
+
+
+@dataclass(frozen=True, eq=False)
+class FleetPlan:
+    """Routes per robot (unit indices in order) and their safety-checked timelines."""
+
+    routes: Routes
+    finish_s: np.ndarray  # per robot, including safety waits
+    makespan_s: float
+    lower_bound_s: float
+    efficiency: float  # lower_bound_s / makespan_s (1.0 when there is no work)
+    timelines: tuple[Timeline, ...]
+
+
+def serpentine(units: UnitArrays, north_first: bool, east_first: bool) -> np.ndarray:
+    """Unit indices aisle by aisle, alternating direction over the non-empty aisles."""
+    aisles = np.unique(units.aisle)
+    if north_first:
+        aisles = aisles[::-1]
+    rank = np.empty(int(units.aisle.max()) + 1, dtype=np.int64)
+    rank[aisles] = np.arange(len(aisles))
+    r = rank[units.aisle]
+    direction = np.where((r % 2 == 0) != east_first, 1.0, -1.0)
+    return np.lexsort((np.arange(len(units)), direction * units.x_m, r))
+
+
+def bottleneck_assignment(cost: np.ndarray) -> np.ndarray:
+    """Robot per chunk minimising the largest cost, then the sum among those."""
+    values = np.unique(cost)
+    lo, hi = 0, len(values) - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        rows, cols = linear_sum_assignment(cost > values[mid])
+        if (cost[rows, cols] > values[mid]).any():
+            lo = mid + 1
+        else:
+            hi = mid
+    penalty = float(cost.sum()) + 1.0
+    rows, cols = linear_sum_assignment(np.where(cost > values[lo], penalty, cost))
+    return cols[np.argsort(rows)]
+
+
+def _chunking(costs: ChunkCosts, pi: np.ndarray, reversal: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Alternate exact cuts and bottleneck re-assignment while the makespan drops.
+
+    Returns chunk boundaries and the robot of each chunk."""
+    best_span, best = np.inf, (costs.partition(pi, reversal), pi)
+    for _ in range(MAX_ROUNDS):
+        bounds = costs.partition(pi, reversal)
+        cost = costs.cost_matrix(bounds, reversal)
+        pi_new = bottleneck_assignment(cost)
+        span = float(cost[np.arange(len(pi)), pi_new].max())
+        if not span < best_span * (1.0 - 1e-12):
+            break
+        best_span, best, pi = span, (bounds, pi_new), pi_new
+    return best
+
+
+@dataclass(frozen=True, eq=False)
+class _Setup:
+    """One serpentine with its chunk costs, a start order and the reversal setting."""
+
+    order: np.ndarray
+    costs: ChunkCosts
+    pi0: np.ndarray
+    reversal: bool
+
+    def routes(self, delay_s: np.ndarray | None = None) -> tuple[Routes, np.ndarray]:
+        costs = self.costs if delay_s is None else self.costs.delayed(delay_s)
+        bounds, pi = _chunking(costs, self.pi0, self.reversal)
+        routes: list[tuple[int, ...]] = [() for _ in pi]
+        for k, j in enumerate(pi):
+            s, e = int(bounds[k]), int(bounds[k + 1])
+            chunk = self.order[s:e]
+            if costs.cost(int(j), s, e, self.reversal)[1]:
+                chunk = chunk[::-1]
+            routes[int(j)] = tuple(int(u) for u in chunk)
+        return tuple(routes), pi
+
+
+def _setups(
+    units: UnitArrays,
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    v: float,
+    rng: np.random.Generator,
+    restarts: int,
+) -> list[_Setup]:
+    m = len(depots)
+    d_aisle = np.array([p.aisle for p in depots], dtype=np.int64)
+    d_x = np.array([p.x_m for p in depots], dtype=np.float64)
+    random_orders = [rng.permutation(m) for _ in range(restarts)]
+    out = []
+    for north_first in (False, True):
+        for east_first in (False, True):
+            order = serpentine(units, north_first, east_first)
+            a, x = units.aisle[order], units.x_m[order]
+            step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
+            start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
+            costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
+            meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
+            for pi0 in [meet, *random_orders]:
+                for reversal in (False, True):
+                    out.append(_Setup(order, costs, pi0, reversal))
+    return out
+
+
+def split_work(
+    units: Sequence[WorkUnit],
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    drive_speed_m_s: float,
+    *,
+    safety_distance_m: float,
+    seed: int = 0,
+    restarts: int = 2,
+) -> FleetPlan:
+    """Split ``units`` over one robot per depot, minimising the makespan.
+
+    All robots drive at ``drive_speed_m_s`` on the aisle network of ``layout``
+    and keep ``safety_distance_m`` (see :mod:`orchard.fleet.schedule`). ``seed``
+    draws ``restarts`` extra random chunk-to-robot start orders. Same inputs and
+    seed give the same plan. Robot ``r`` starts at ``depots[r]`` and ends at its
+    last unit; robots with no work finish at 0.
+    """
+    check_speed(drive_speed_m_s, safety_distance_m)
+    if not depots:
+        raise InputError("a fleet needs at least one robot (depot), got none")
+    if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 0:
+        raise InputError(f"restarts must be an integer >= 0, got {restarts!r}")
+    layout.check_points(
+        np.array([d.aisle for d in depots]), np.array([d.x_m for d in depots]), what="depot"
+    )
+    arrays = UnitArrays.of(units, layout)
+    m, v = len(depots), float(drive_speed_m_s)
+    if not len(arrays):
+        timelines = tuple(Timeline(robot=r, depot=d, steps=()) for r, d in enumerate(depots))
+        return FleetPlan(tuple(() for _ in depots), np.zeros(m), 0.0, 0.0, 1.0, timelines)
+    near = conflict_neighbours(arrays, safety_distance_m)
+    done: dict[Routes, Scheduled] = {}
+
+    def evaluate(routes: Routes) -> Scheduled:
+        if routes not in done:
+            done[routes] = schedule_with_promotion(routes, arrays, depots, layout, v, near)
+        return done[routes]
+
+    ranked = []
+    for index, setup in enumerate(
+        _setups(arrays, depots, layout, v, np.random.default_rng(seed), restarts)
+    ):
+        routes, _ = setup.routes()
+        ranked.append((evaluate(routes).span_s, index, setup, routes))
+    ranked.sort(key=lambda c: (c[0], c[1]))
+    picked: list[tuple[_Setup, Routes]] = []
+    for _, _, setup, routes in ranked:
+        if all(routes != r for _, r in picked) and len(picked) < FEEDBACK_CANDIDATES:
+            picked.append((setup, routes))
+    for setup, routes in picked:
+        delay = np.zeros(m)
+        for _ in range(FEEDBACK_ROUNDS):
+            delay = delay + evaluate(routes).wait_s
+            routes, _ = setup.routes(delay)
+            evaluate(routes)
+    best = min(done.values(), key=lambda s: s.span_s)  # first of equals: insertion order
+    best = repair_waits(best, evaluate, arrays.service_s)
+    timelines = timelines_of(best.times, best.routes, units, arrays, depots)
+    finish = np.array([t.finish_s for t in timelines])
+    lower = makespan_lower_bound(arrays, depots, layout, v)
+    span = float(finish.max())
+    return FleetPlan(
+        routes=best.routes,
+        finish_s=finish,
+        makespan_s=span,
+        lower_bound_s=lower,
+        efficiency=lower / span if span > 0 else 1.0,
+        timelines=timelines,
+    )

@@ -1,0 +1,116 @@
+"""Fewer safety waits: robot priorities and local reordering around waits."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.schedule import (
+    Neighbours,
+    default_priority,
+    schedule_arrays,
+    unconstrained_finish,
+)
+from orchard.fleet.work import UnitArrays
+
+PROMOTIONS = 2  # times a waiting critical robot is moved to the front of the priority
+REPAIR_EVALUATIONS = 24  # schedules tried by repair_waits
+
+Routes = tuple[tuple[int, ...], ...]
+RobotTimes = tuple[np.ndarray, np.ndarray, np.ndarray]  # drive_m, drive start, arrival
+
+
+@dataclass(frozen=True, eq=False)
+class Scheduled:
+    """Routes with safety-checked times; ``wait_s`` per robot."""
+
+    span_s: float
+    routes: Routes
+    times: list[RobotTimes]
+    finish_s: np.ndarray
+    wait_s: np.ndarray
+
+    def step_waits(self, service_s: np.ndarray, robot: int) -> np.ndarray:
+        """Wait before each step of ``robot`` (standing, before driving on)."""
+        _, leave, arrive = self.times[robot]
+        route = np.asarray(self.routes[robot], dtype=np.int64)
+        if not len(route):
+            return np.zeros(0)
+        ready = np.r_[0.0, arrive[:-1] + service_s[route[:-1]]]
+        return leave - ready
+
+
+def schedule_with_promotion(
+    routes: Routes,
+    units: UnitArrays,
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    v: float,
+    near: Neighbours,
+) -> Scheduled:
+    """Schedule longest route first; while the critical robot had to wait, move it to
+    the front of the priority and schedule again (``PROMOTIONS`` times at most)."""
+    raw = unconstrained_finish(routes, units, depots, layout, v)
+    priority = default_priority(raw)
+    best: Scheduled | None = None
+    for _ in range(PROMOTIONS + 1):
+        times = schedule_arrays(routes, units, depots, layout, v, near, priority)
+        finish = np.array(
+            [
+                t[2][-1] + units.service_s[r[-1]] if r else 0.0
+                for t, r in zip(times, routes, strict=True)
+            ]
+        )
+        span = float(finish.max(initial=0.0))
+        if best is None or span < best.span_s:
+            best = Scheduled(span, routes, times, finish, finish - raw)
+        critical = int(np.argmax(finish))
+        if finish[critical] <= raw[critical] or priority[0] == critical:
+            break
+        priority = [critical] + [r for r in priority if r != critical]
+    assert best is not None
+    return best
+
+
+def _moves(route: tuple[int, ...], i: int) -> list[tuple[int, ...]]:
+    """Small reorders around step ``i``: swap with the next or previous unit, or
+    serve it two units later."""
+    r = list(route)
+    out = []
+    if i + 1 < len(r):
+        out.append(r[:i] + [r[i + 1], r[i]] + r[i + 2 :])
+    if i >= 1:
+        out.append(r[: i - 1] + [r[i], r[i - 1]] + r[i + 1 :])
+    if i + 2 < len(r):
+        out.append(r[:i] + [r[i + 1], r[i + 2], r[i]] + r[i + 3 :])
+    return [tuple(m) for m in out]
+
+
+def repair_waits(
+    plan: Scheduled, evaluate: Callable[[Routes], Scheduled], service_s: np.ndarray
+) -> Scheduled:
+    """Reorder units locally around the waits of the critical robot while the
+    makespan drops, within ``REPAIR_EVALUATIONS`` schedules (first improvement)."""
+    budget = REPAIR_EVALUATIONS
+    while budget > 0:
+        robot = int(np.argmax(plan.finish_s))
+        waits = plan.step_waits(service_s, robot)
+        improved = False
+        for i in np.flatnonzero(waits > 1e-9).tolist():
+            for route in _moves(plan.routes[robot], i):
+                if budget <= 0:
+                    return plan
+                budget -= 1
+                routes = plan.routes[:robot] + (route,) + plan.routes[robot + 1 :]
+                trial = evaluate(routes)
+                if trial.span_s < plan.span_s - 1e-9:
+                    plan, improved = trial, True
+                    break
+            if improved:
+                break
+        if not improved:
+            return plan
+    return plan

@@ -1,0 +1,158 @@
+"""Multi-robot split: invariants, bounds, serpentines, determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fleet_problems import orchard_units
+
+from orchard.errors import InputError
+from orchard.fleet import (
+    AisleLayout,
+    AislePoint,
+    WorkUnit,
+    find_conflicts,
+    headland_depots,
+    makespan_lower_bound,
+    split_work,
+)
+from orchard.fleet.schedule import unconstrained_finish
+from orchard.fleet.work import UnitArrays
+
+
+def _assert_valid(plan, units, depots, layout) -> None:  # type: ignore[no-untyped-def]
+    assert len(plan.routes) == len(depots)
+    done = sorted(u for route in plan.routes for u in route)
+    assert done == list(range(len(units)))  # every unit exactly once
+    assert plan.makespan_s == pytest.approx(plan.finish_s.max())
+    assert plan.lower_bound_s <= plan.makespan_s + 1e-9
+    assert plan.efficiency == pytest.approx(plan.lower_bound_s / plan.makespan_s)
+    arrays = UnitArrays.of(units, layout)
+    raw = unconstrained_finish(plan.routes, arrays, depots, layout, 1.0)
+    assert (plan.finish_s >= raw - 1e-9).all()  # waits only add
+    for tl, route in zip(plan.timelines, plan.routes, strict=True):
+        assert tuple(s.unit for s in tl.steps) == route
+        assert tl.finish_s == pytest.approx(plan.finish_s[tl.robot])
+        t = 0.0
+        for s in tl.steps:
+            assert t <= s.drive_start_s <= s.drive_end_s <= s.work_start_s <= s.work_end_s
+            assert s.work_end_s - s.work_start_s == pytest.approx(units[s.unit].service_s)
+            assert s.drive_end_s - s.drive_start_s == pytest.approx(s.drive_m)
+            t = s.work_end_s
+
+
+def _is_serpentine(route: tuple[int, ...], units: list[WorkUnit]) -> bool:
+    aisles = [units[u].aisle for u in route]
+    if aisles != sorted(aisles) and aisles != sorted(aisles, reverse=True):
+        return False
+    directions = []
+    for a in dict.fromkeys(aisles):
+        xs = [units[u].x_m for u in route if units[u].aisle == a]
+        if xs == sorted(xs):
+            directions.append(1)
+        elif xs == sorted(xs, reverse=True):
+            directions.append(-1)
+        else:
+            return False
+    return all(d1 != d2 for d1, d2 in zip(directions, directions[1:], strict=False))
+
+
+@pytest.mark.parametrize("m", [2, 4, 8])
+def test_symmetric_problem_is_near_the_lower_bound(m: int) -> None:
+    layout, units = orchard_units(8, 30, service=None)
+    depots = headland_depots(layout, m)
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0)
+    _assert_valid(plan, units, depots, layout)
+    assert plan.makespan_s <= 1.03 * plan.lower_bound_s
+    assert find_conflicts(plan.timelines, 2.0) == []
+
+
+@pytest.mark.parametrize(("m", "seed"), [(3, 0), (4, 1), (6, 2)])
+def test_random_problem_invariants(m: int, seed: int) -> None:
+    layout, units = orchard_units(5, 20, per_side=2, seed=seed)
+    depots = headland_depots(layout, m)
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0, seed=seed)
+    _assert_valid(plan, units, depots, layout)
+    assert plan.efficiency > 0.9
+    assert find_conflicts(plan.timelines, 2.0) == []
+
+
+def test_one_robot_drives_a_single_serpentine() -> None:
+    layout, units = orchard_units(4, 12, seed=5)
+    depots = headland_depots(layout, 1)
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0)
+    _assert_valid(plan, units, depots, layout)
+    assert _is_serpentine(plan.routes[0], units)
+    assert plan.timelines[0].wait_s == 0.0
+    # Starting at the west end of aisle 0: the first aisle runs west to east.
+    assert units[plan.routes[0][0]].aisle == 0
+    total = sum(u.service_s for u in units)
+    assert plan.makespan_s == pytest.approx(total + plan.timelines[0].drive_m)
+
+
+def test_more_robots_than_units() -> None:
+    layout, units = orchard_units(2, 1, seed=1)  # 4 units
+    depots = headland_depots(layout, 6)
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0)
+    _assert_valid(plan, units, depots, layout)
+    idle = [r for r, route in enumerate(plan.routes) if not route]
+    assert len(idle) >= 2
+    assert all(plan.finish_s[r] == 0.0 for r in idle)
+
+
+def test_no_units() -> None:
+    layout, _ = orchard_units(2, 3)
+    plan = split_work([], headland_depots(layout, 2), layout, 1.0, safety_distance_m=2.0)
+    assert plan.routes == ((), ()) and plan.makespan_s == 0.0 and plan.efficiency == 1.0
+
+
+def test_two_units_two_robots_hand_solved() -> None:
+    layout = AisleLayout(1, 0.0, 4.0, 0.0, 10.0, 4.0)  # aisles at y = -2 and 2
+    units = [WorkUnit("a", "t0", 0, 1.0, 50.0), WorkUnit("b", "t9", 1, 9.0, 30.0)]
+    depots = (AislePoint(0, -2.0), AislePoint(1, 12.0))
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0)
+    assert plan.routes == ((0,), (1,))
+    np.testing.assert_allclose(plan.finish_s, [3.0 + 50.0, 3.0 + 30.0])
+    assert plan.lower_bound_s == pytest.approx(53.0)  # unit a from its nearest depot
+    assert plan.efficiency == pytest.approx(1.0)
+
+
+def test_lower_bound_terms_hand_solved() -> None:
+    layout = AisleLayout(1, 0.0, 4.0, 0.0, 10.0, 4.0)
+    units = [WorkUnit(f"u{i}", f"t{i}", 0, float(i), 10.0) for i in range(5)]  # 1 m apart
+    arrays = UnitArrays.of(units, layout)
+    one = (AislePoint(0, -2.0),)
+    # One robot: 50 s service + every unit is entered from at least 1 m away.
+    assert makespan_lower_bound(arrays, one, layout, 1.0) == pytest.approx(50.0 + 5.0)
+    two = (AislePoint(0, -2.0), AislePoint(0, 12.0))
+    assert makespan_lower_bound(arrays, two, layout, 1.0) == pytest.approx((50.0 + 5.0) / 2)
+    # Slowly: u4 is 6 m from the nearer depot, 10 s + 6 m / 0.05 m/s beats (50 + 100) / 2.
+    slow = makespan_lower_bound(arrays, two, layout, 0.05)
+    assert slow == pytest.approx(10.0 + 120.0)
+
+
+def test_same_seed_same_plan_and_seeds_stay_valid() -> None:
+    layout, units = orchard_units(4, 15, per_side=2, seed=7)
+    depots = headland_depots(layout, 4)
+    a = split_work(units, depots, layout, 1.0, safety_distance_m=2.0, seed=3)
+    b = split_work(units, depots, layout, 1.0, safety_distance_m=2.0, seed=3)
+    assert a.routes == b.routes
+    assert a.timelines == b.timelines
+    assert a.finish_s.tobytes() == b.finish_s.tobytes()
+    c = split_work(units, depots, layout, 1.0, safety_distance_m=2.0, seed=4)
+    _assert_valid(c, units, depots, layout)
+
+
+def test_bad_inputs() -> None:
+    layout, units = orchard_units(2, 3)
+    depots = headland_depots(layout, 2)
+    with pytest.raises(InputError, match="at least one robot"):
+        split_work(units, (), layout, 1.0, safety_distance_m=2.0)
+    with pytest.raises(InputError, match="drive_speed_m_s must be > 0"):
+        split_work(units, depots, layout, 0.0, safety_distance_m=2.0)
+    with pytest.raises(InputError, match="unique"):
+        split_work(units + units[:1], depots, layout, 1.0, safety_distance_m=2.0)
+    with pytest.raises(InputError, match="aisle must be in"):
+        split_work([WorkUnit("x", "t", 7, 1.0, 1.0)], depots, layout, 1.0, safety_distance_m=2.0)
+    with pytest.raises(InputError, match="service_s must be >= 0"):
+        WorkUnit("x", "t", 0, 1.0, -1.0)
