@@ -1,0 +1,228 @@
+"""World files (TOML): load a world by catalog name or path, list the catalog.
+
+Schema (every length in metres; unknown keys are errors)::
+
+    name = "demo"            # optional, default: the file name without .toml
+    description = "..."      # optional one-line description (shown by list_worlds)
+    seed = 7                 # optional, integer >= 0, default 0
+
+    # exactly one of [orchard] or [tree]
+
+    [orchard]                # a block of rows of procedural trees
+    rows = 2                 # required, integer >= 1
+    trees_per_row = 3        # required, integer >= 1
+    row_spacing_m = 3.5      # required, > 0 (row to row, across y)
+    tree_spacing_m = 1.0     # required, >= 0.36 (tree to tree along the row, x)
+    form = "tall-spindle"    # required: tall-spindle | fruiting-wall | wide
+    headland_m = 5.0         # optional, >= 0, default 5.0
+    missing = [[1, 2]]       # optional [row, position] pairs without a tree
+    missing_fraction = 0.0   # optional, in [0, 1): seeded share of extra gaps
+    origin = [0.0, 0.0]      # optional x, y of row 0's first tree
+
+    [tree]                   # one free-standing tree, given by exactly one of:
+    preset = "paper-tree"    #   a preset (paper-tree: 349 apples, HOPP-like)
+    form = "wide"            #   a procedural form, with optional n_apples = 300
+    apples_csv = "a.csv"     #   files: apples_csv and/or whole_obj, optional wood_mesh,
+    wood_mesh = "tree.ply"   #   units = "m" | "cm" | "mm" | "ft" | "in" (default m);
+    whole_obj = "tree.obj"   #   relative paths resolve against the TOML file's folder
+    id = "t0"                # optional tree id, default "t0"
+
+Every problem raises :class:`~orchard.errors.InputError` whose message starts
+with the TOML file's path.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from orchard.catalog import catalog_dir, catalog_names, resolve
+from orchard.errors import InputError
+from orchard.world.loaders import tree_from_files
+from orchard.world.orchard import single_tree_world, tile_orchard
+from orchard.world.procedural import FORMS, grow_tree, paper_tree
+from orchard.world.tree import Tree, World
+from orchard.world.units import UNITS_M
+
+PRESETS = ("paper-tree",)
+_TOP_KEYS = {"name", "description", "seed", "orchard", "tree"}
+_ORCHARD_KEYS = {
+    "rows",
+    "trees_per_row",
+    "row_spacing_m",
+    "tree_spacing_m",
+    "form",
+    "headland_m",
+    "missing",
+    "missing_fraction",
+    "origin",
+}
+_ORCHARD_REQUIRED = ("rows", "trees_per_row", "row_spacing_m", "tree_spacing_m", "form")
+_TREE_KEYS = {"preset", "form", "n_apples", "apples_csv", "wood_mesh", "whole_obj", "units", "id"}
+_FILE_KEYS = ("apples_csv", "wood_mesh", "whole_obj")
+_TYPE_NAMES = {
+    int: "an integer",
+    float: "a number",
+    str: "a string",
+    list: "a list",
+    dict: "a table",
+}
+
+
+def _read(path: Path) -> dict[str, Any]:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"malformed TOML: {exc}", path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror}", path) from None
+
+
+def _unknown(table: dict[str, Any], allowed: set[str], where: str, path: Path) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        names = ", ".join(repr(k) for k in extra)
+        raise InputError(
+            f"unknown key(s) {names} in {where} (allowed: {', '.join(sorted(allowed))})", path
+        )
+
+
+def _typed(
+    table: dict[str, Any], key: str, kind: type | tuple[type, ...], where: str, path: Path
+) -> Any:
+    value = table[key]
+    bad = isinstance(value, bool) and kind is not bool
+    if bad or not isinstance(value, kind):
+        kinds = (kind,) if isinstance(kind, type) else kind
+        names = " or ".join(_TYPE_NAMES.get(k, k.__name__) for k in kinds)
+        if kinds == (int, float):
+            names = "a number"
+        raise InputError(f"{where}{key} must be {names}, got {value!r}", path)
+    return value
+
+
+def _file(table: dict[str, Any], key: str, path: Path) -> Path | None:
+    if key not in table:
+        return None
+    text = _typed(table, key, str, "[tree] ", path)
+    file = Path(text).expanduser()
+    if not file.is_absolute():
+        file = path.parent / file
+    if not file.is_file():
+        raise InputError(f"[tree] {key} file not found: {file}", path)
+    return file
+
+
+def _orchard(name: str, seed: int, table: dict[str, Any], path: Path) -> World:
+    _unknown(table, _ORCHARD_KEYS, "[orchard]", path)
+    lacking = [k for k in _ORCHARD_REQUIRED if k not in table]
+    if lacking:
+        raise InputError(f"[orchard] lacks required key(s) {', '.join(lacking)}", path)
+    w = "[orchard] "
+    number = (int, float)
+    args: dict[str, Any] = {
+        "rows": _typed(table, "rows", int, w, path),
+        "trees_per_row": _typed(table, "trees_per_row", int, w, path),
+        "row_spacing_m": _typed(table, "row_spacing_m", number, w, path),
+        "tree_spacing_m": _typed(table, "tree_spacing_m", number, w, path),
+        "form": _typed(table, "form", str, w, path),
+        "headland_m": _typed(table, "headland_m", number, w, path)
+        if "headland_m" in table
+        else 5.0,
+    }
+    if "missing" in table:
+        args["missing"] = [
+            tuple(p) if isinstance(p, list) else p for p in _typed(table, "missing", list, w, path)
+        ]
+    if "missing_fraction" in table:
+        args["missing_fraction"] = _typed(table, "missing_fraction", number, w, path)
+    if "origin" in table:
+        origin = _typed(table, "origin", list, w, path)
+        if len(origin) != 2 or not all(
+            isinstance(v, number) and not isinstance(v, bool) for v in origin
+        ):
+            raise InputError(f"[orchard] origin must be two numbers [x, y], got {origin!r}", path)
+        args["origin"] = tuple(float(v) for v in origin)
+    try:
+        return tile_orchard(name, seed=seed, **args)
+    except InputError as exc:
+        raise InputError(f"[orchard] {exc.problem}", path) from None
+
+
+def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
+    _unknown(table, _TREE_KEYS, "[tree]", path)
+    w = "[tree] "
+    tree_id = _typed(table, "id", str, w, path) if "id" in table else "t0"
+    sources = [k for k in ("preset", "form") if k in table] + (
+        ["files"] if any(k in table for k in _FILE_KEYS) else []
+    )
+    if len(sources) != 1:
+        raise InputError(
+            "[tree] needs exactly one of preset, form, or files (apples_csv / whole_obj / "
+            f"wood_mesh), got {', '.join(sources) or 'none'}",
+            path,
+        )
+    if sources[0] != "files" and "units" in table:
+        raise InputError("[tree] units applies to files only", path)
+    if sources[0] != "form" and "n_apples" in table:
+        raise InputError("[tree] n_apples applies to procedural trees (form) only", path)
+    try:
+        if sources[0] == "preset":
+            preset = _typed(table, "preset", str, w, path)
+            if preset not in PRESETS:
+                raise InputError(f"unknown preset {preset!r} (have: {', '.join(PRESETS)})")
+            return replace(paper_tree(seed), id=tree_id)
+        if sources[0] == "form":
+            form = _typed(table, "form", str, w, path)
+            if form not in FORMS:
+                raise InputError(f"unknown tree form {form!r} (have: {', '.join(FORMS)})")
+            n = _typed(table, "n_apples", int, w, path) if "n_apples" in table else None
+            return grow_tree(form, seed=seed, tree_id=tree_id, n_apples=n)
+        units = _typed(table, "units", str, w, path) if "units" in table else "m"
+        if units not in UNITS_M:
+            raise InputError(f"unknown unit {units!r} (use one of: {', '.join(UNITS_M)})")
+        files = {k: _file(table, k, path) for k in _FILE_KEYS}
+        return tree_from_files(tree_id, units=units, **files)
+    except InputError as exc:
+        raise InputError(f"[tree] {exc}", path) from None
+
+
+def world_from_toml(path: str | Path) -> World:
+    """The world a TOML file describes (schema in this module's docstring)."""
+    path = Path(path)
+    data = _read(path)
+    _unknown(data, _TOP_KEYS, "the top level", path)
+    name = _typed(data, "name", str, "", path) if "name" in data else path.stem
+    if "description" in data:
+        _typed(data, "description", str, "", path)
+    seed = _typed(data, "seed", int, "", path) if "seed" in data else 0
+    if seed < 0:
+        raise InputError(f"seed must be a non-negative integer, got {seed!r}", path)
+    kinds = [k for k in ("orchard", "tree") if k in data]
+    if len(kinds) != 1:
+        raise InputError(
+            f"a world needs exactly one [orchard] or [tree] table, got {len(kinds)}", path
+        )
+    table = _typed(data, kinds[0], dict, "", path)
+    if kinds[0] == "orchard":
+        return replace(_orchard(name, seed, table, path), source=str(path))
+    return single_tree_world(name, _tree(seed, table, path), source=str(path))
+
+
+def load_world(name_or_path: str | Path) -> World:
+    """A world from the catalog (``"demo"``) or from a TOML file path."""
+    return world_from_toml(resolve("worlds", name_or_path))
+
+
+def list_worlds() -> list[tuple[str, str]]:
+    """(name, one-line description) of every world in the built-in catalog."""
+    folder = catalog_dir("worlds")
+    out = []
+    for name in catalog_names("worlds"):
+        description = _read(folder / f"{name}.toml").get("description", "")
+        lines = str(description).strip().splitlines()
+        out.append((name, lines[0] if lines else ""))
+    return out

@@ -1,0 +1,152 @@
+"""Triangle meshes of trees and worlds (for collision checks, viewers and plan files).
+
+Capsules become closed low-poly capsule meshes that CIRCUMSCRIBE the true
+capsule: a revolved polygon whose meridian profile is tangent to the
+capsule's circle and whose cross-sections are regular ``SECTORS``-gons around
+circles (vertex radius scaled by ``1 / cos(pi / SECTORS)``). The mesh is
+convex and contains the whole true capsule, so a mesh collision check is
+conservative. Each capsule stays its own closed shell: shells of touching
+capsules overlap (no boolean union), so ray-parity inside tests on the
+combined mesh are unreliable where shells overlap; test the primitives or
+each shell instead.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from orchard.errors import InputError
+from orchard.world.tree import Tree, World
+
+SECTORS = 8  # polygon sides around the capsule axis
+RINGS = 2  # latitude rings per hemisphere; faces per capsule = 4 * RINGS * SECTORS
+
+
+def _capsule_template(sectors: int, rings: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit capsule template: local vertices, +1/-1 end flag per vertex, faces."""
+    delta = np.pi / (2 * rings)
+    theta = (np.arange(rings) + 0.5) * delta  # polar angles of the upper rings
+    rho = np.sin(theta) / np.cos(delta / 2)
+    z = np.cos(theta) / np.cos(delta / 2)
+    rho = np.concatenate([rho, rho[::-1]])
+    z = np.concatenate([z, -z[::-1]])
+    side = np.concatenate([np.ones(rings), -np.ones(rings)])
+    phi = 2 * np.pi * np.arange(sectors) / sectors
+    scale = 1.0 / np.cos(np.pi / sectors)
+    ring_xyz = np.stack(
+        [
+            np.outer(rho, np.cos(phi)) * scale,
+            np.outer(rho, np.sin(phi)) * scale,
+            np.repeat(z[:, None], sectors, axis=1),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    verts = np.vstack([[0.0, 0.0, 1.0], ring_xyz, [0.0, 0.0, -1.0]])
+    ends = np.concatenate([[1.0], np.repeat(side, sectors), [-1.0]])
+    last = len(verts) - 1
+    j = np.arange(sectors)
+    jn = (j + 1) % sectors
+    faces = [np.column_stack([np.zeros(sectors, int), 1 + j, 1 + jn])]
+    for k in range(2 * rings - 1):
+        a, b = 1 + k * sectors, 1 + (k + 1) * sectors
+        faces.append(np.column_stack([a + j, b + j, b + jn]))
+        faces.append(np.column_stack([a + j, b + jn, a + jn]))
+    lo = 1 + (2 * rings - 1) * sectors
+    faces.append(np.column_stack([np.full(sectors, last), lo + jn, lo + j]))
+    return verts, ends, np.vstack(faces).astype(np.int64)
+
+
+def capsule_mesh_arrays(
+    p0: np.ndarray, p1: np.ndarray, radius: np.ndarray, sectors: int = SECTORS, rings: int = RINGS
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and faces of circumscribing meshes of many capsules (one closed shell each)."""
+    p0 = np.asarray(p0, dtype=np.float64).reshape(-1, 3)
+    p1 = np.asarray(p1, dtype=np.float64).reshape(-1, 3)
+    radius = np.asarray(radius, dtype=np.float64).reshape(-1)
+    tv, tends, tf = _capsule_template(sectors, rings)
+    if len(p0) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+    axis = p1 - p0
+    half = np.linalg.norm(axis, axis=1) / 2.0
+    u = np.where(half[:, None] > 0, axis / np.where(half > 0, 2 * half, 1.0)[:, None], [0, 0, 1.0])
+    helper = np.where(np.abs(u[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = np.cross(u, helper)
+    e1 /= np.linalg.norm(e1, axis=1)[:, None]
+    e2 = np.cross(u, e1)
+    frame = np.stack([e1, e2, u], axis=1)  # (m, 3 local axes, 3 world)
+    local = np.einsum("vk,mkw->mvw", tv, frame) * radius[:, None, None]
+    shift = (tends[None, :, None] * half[:, None, None]) * u[:, None, :]
+    verts = ((p0 + p1) / 2.0)[:, None, :] + local + shift
+    faces = tf[None, :, :] + (np.arange(len(p0)) * len(tv))[:, None, None]
+    return verts.reshape(-1, 3), faces.reshape(-1, 3)
+
+
+def _mesh(parts: list[tuple[np.ndarray, np.ndarray]]) -> trimesh.Trimesh:
+    verts, faces, offset = [], [], 0
+    for v, f in parts:
+        if len(f) == 0:
+            continue
+        verts.append(v)
+        faces.append(f + offset)
+        offset += len(v)
+    if not faces:
+        return trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), process=False)
+    return trimesh.Trimesh(np.vstack(verts), np.vstack(faces), process=False)
+
+
+def _wood_parts(tree: Tree) -> list[tuple[np.ndarray, np.ndarray]]:
+    capsules = capsule_mesh_arrays(tree.branch_p0, tree.branch_p1, tree.branch_radius_m)
+    return [capsules, (tree.wood_vertices, tree.wood_faces)]
+
+
+def wood_mesh(tree: Tree) -> trimesh.Trimesh:
+    """All wood of one tree: circumscribing capsule meshes plus its loaded mesh."""
+    return _mesh(_wood_parts(tree))
+
+
+def apples_mesh(tree: Tree, subdivisions: int = 1) -> trimesh.Trimesh:
+    """Apples as icospheres (80 faces each by default), for pictures only."""
+    ico = trimesh.creation.icosphere(subdivisions=subdivisions)
+    v = np.asarray(ico.vertices)[None, :, :] * tree.apple_radius_m[:, None, None]
+    v = v + tree.apple_xyz[:, None, :]
+    f = (
+        np.asarray(ico.faces)[None, :, :]
+        + (np.arange(tree.n_apples) * len(ico.vertices))[:, None, None]
+    )
+    return _mesh([(v.reshape(-1, 3), f.reshape(-1, 3))])
+
+
+def obstacles_mesh(world: World) -> trimesh.Trimesh:
+    """All wood of all trees of a world as one mesh."""
+    parts: list[tuple[np.ndarray, np.ndarray]] = []
+    trees = world.trees
+    if trees:
+        p0 = np.vstack([t.branch_p0 for t in trees])
+        p1 = np.vstack([t.branch_p1 for t in trees])
+        r = np.concatenate([t.branch_radius_m for t in trees])
+        parts.append(capsule_mesh_arrays(p0, p1, r))
+        parts += [(t.wood_vertices, t.wood_faces) for t in trees]
+    return _mesh(parts)
+
+
+def write_obstacles(world: World, path: str | Path) -> Path:
+    """Write :func:`obstacles_mesh` as binary PLY (or GLB when ``path`` ends in .glb)."""
+    path = Path(path)
+    mesh = obstacles_mesh(world)
+    kind = path.suffix.lower().lstrip(".")
+    if kind not in ("ply", "glb"):
+        raise InputError(f"obstacle files are .ply or .glb, got {path.suffix!r}", path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if kind == "ply":
+            data = mesh.export(file_type="ply", encoding="binary")
+        else:
+            data = mesh.export(file_type="glb")
+        assert isinstance(data, bytes)
+        path.write_bytes(data)
+    except OSError as exc:
+        raise InputError(f"cannot write obstacle mesh: {exc.strerror}", path) from None
+    return path

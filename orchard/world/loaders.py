@@ -1,0 +1,234 @@
+"""Real trees from files: apple positions (CSV), wood meshes, whole OBJ models.
+
+Apple CSV format (``load_apples_csv``):
+
+- one apple per line: ``x, y, z`` and optionally a fourth size column;
+  fields separated by commas, semicolons, tabs or spaces (decided by the
+  first data line); blank lines and lines starting with ``#`` are skipped;
+- an optional header line names the columns in any order: ``x``, ``y``,
+  ``z`` and at most one of ``r`` / ``radius`` / ``rad`` (a radius) or
+  ``d`` / ``diameter`` / ``diam`` / ``dia`` (a diameter); names are
+  case-insensitive and may carry a unit suffix that is ignored (``x_cm``,
+  ``radius (mm)``); without a header a fourth column is a radius;
+- ``units`` (m, cm, mm, ft, in) applies to every length, sizes included;
+  apples without a size get ``default_radius_m``.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from orchard.errors import InputError
+from orchard.world.obj_split import split_apple_obj
+from orchard.world.tree import Tree
+from orchard.world.units import unit_factor
+
+_RADIUS_NAMES = {"r", "radius", "rad"}
+_DIAMETER_NAMES = {"d", "diameter", "diam", "dia"}
+_MESH_TYPES = ("obj", "ply", "stl", "glb", "gltf", "off")
+
+
+def _split(line: str) -> list[str]:
+    for sep in (",", ";", "\t"):
+        if sep in line:
+            return [f.strip() for f in line.split(sep)]
+    return line.split()
+
+
+def _column_name(field: str) -> str:
+    name = field.strip().strip('"').strip("'").lower()
+    return re.split(r"[\s_(\[]", name, maxsplit=1)[0]
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _header_columns(fields: list[str], path: Path, line_no: int) -> tuple[list[int], str | None]:
+    """Column indices of x, y, z, then the size column (if any) and its kind."""
+    names = [_column_name(f) for f in fields]
+    index: dict[str, int] = {}
+    kind: str | None = None
+    for i, (raw, name) in enumerate(zip(fields, names, strict=True)):
+        key = name
+        if name in _RADIUS_NAMES or name in _DIAMETER_NAMES:
+            key = "size"
+            if kind is not None:
+                raise InputError(f"line {line_no}: more than one size column ({raw!r})", path)
+            kind = "radius" if name in _RADIUS_NAMES else "diameter"
+        elif name not in ("x", "y", "z"):
+            raise InputError(
+                f"line {line_no}: unknown column {raw!r} (expected x, y, z and optionally "
+                "radius or diameter)",
+                path,
+            )
+        if key in index:
+            raise InputError(f"line {line_no}: column {raw!r} appears twice", path)
+        index[key] = i
+    missing = [c for c in ("x", "y", "z") if c not in index]
+    if missing:
+        raise InputError(f"line {line_no}: header lacks column(s) {', '.join(missing)}", path)
+    cols = [index["x"], index["y"], index["z"]] + ([index["size"]] if kind else [])
+    return cols, kind
+
+
+def load_apples_csv(
+    path: str | Path, units: str = "m", default_radius_m: float = 0.0375
+) -> tuple[np.ndarray, np.ndarray]:
+    """Apple centres (n, 3) and radii (n,) in metres from a CSV file (format above)."""
+    path = Path(path)
+    factor = unit_factor(units, path)
+    if not (np.isfinite(default_radius_m) and default_radius_m > 0):
+        raise InputError(f"default_radius_m must be > 0, got {default_radius_m!r}", path)
+    if not path.is_file():
+        raise InputError("file not found", path)
+    try:
+        lines = path.read_text(encoding="utf-8-sig").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read file: {exc}", path) from None
+    cols: list[int] | None = None
+    kind: str | None = None
+    width = 0
+    rows: list[list[float]] = []
+    for line_no, line in enumerate(lines, start=1):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        fields = _split(text)
+        if cols is None:
+            if not any(_is_number(f) for f in fields):
+                cols, kind = _header_columns(fields, path, line_no)
+                width = len(fields)
+                continue
+            if len(fields) not in (3, 4):
+                raise InputError(
+                    f"line {line_no}: expected 3 columns (x, y, z) or 4 (x, y, z, radius), "
+                    f"got {len(fields)}",
+                    path,
+                )
+            width = len(fields)
+            cols, kind = list(range(width)), ("radius" if width == 4 else None)
+        if len(fields) != width:
+            raise InputError(f"line {line_no}: expected {width} columns, got {len(fields)}", path)
+        values = []
+        for c in cols:
+            try:
+                v = float(fields[c])
+            except ValueError:
+                raise InputError(f"line {line_no}: not a number: {fields[c]!r}", path) from None
+            if not np.isfinite(v):
+                raise InputError(f"line {line_no}: value must be finite, got {fields[c]!r}", path)
+            values.append(v)
+        if kind is not None and values[3] <= 0:
+            raise InputError(f"line {line_no}: {kind} must be > 0, got {fields[cols[3]]!r}", path)
+        rows.append(values)
+    if not rows:
+        raise InputError("no apples in file", path)
+    data = np.asarray(rows, dtype=np.float64)
+    xyz = data[:, :3] * factor
+    if kind is None:
+        radius = np.full(len(xyz), float(default_radius_m))
+    else:
+        radius = data[:, 3] * factor * (0.5 if kind == "diameter" else 1.0)
+    return xyz, radius
+
+
+def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (metres) and triangle faces of a wood mesh (OBJ, PLY, STL, GLB, ...).
+
+    A file holding a scene of several parts is flattened with each part's
+    transform applied.
+    """
+    path = Path(path)
+    factor = unit_factor(units, path)
+    if not path.is_file():
+        raise InputError("file not found", path)
+    if path.suffix.lower().lstrip(".") not in _MESH_TYPES:
+        raise InputError(
+            f"unsupported mesh type {path.suffix!r} (use one of: {', '.join(_MESH_TYPES)})", path
+        )
+    try:
+        loaded = trimesh.load(path, process=False)
+    except Exception as exc:  # trimesh raises many kinds for corrupt files
+        raise InputError(f"cannot read mesh: {exc}", path) from None
+    if isinstance(loaded, trimesh.Scene):
+        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
+    elif isinstance(loaded, trimesh.Trimesh):
+        meshes = [loaded]
+    else:
+        meshes = []
+    meshes = [m for m in meshes if len(m.faces)]
+    if not meshes:
+        raise InputError("mesh holds no triangles", path)
+    mesh = meshes[0] if len(meshes) == 1 else trimesh.util.concatenate(meshes)
+    assert isinstance(mesh, trimesh.Trimesh)
+    vertices = np.asarray(mesh.vertices, dtype=np.float64) * factor
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if not np.all(np.isfinite(vertices)):
+        raise InputError("mesh has non-finite vertex coordinates", path)
+    return vertices, faces
+
+
+def _base_of(wood: np.ndarray, apples: np.ndarray) -> np.ndarray:
+    """Trunk base guess: centre of the lowest 2 % of wood (else under the apples' centre)."""
+    if len(wood):
+        low = wood[wood[:, 2] <= np.quantile(wood[:, 2], 0.02)]
+        return np.array([*np.median(low[:, :2], axis=0), float(wood[:, 2].min())])
+    return np.array([*apples[:, :2].mean(axis=0), 0.0])
+
+
+def tree_from_files(
+    tree_id: str,
+    apples_csv: str | Path | None = None,
+    wood_mesh: str | Path | None = None,
+    whole_obj: str | Path | None = None,
+    units: str = "m",
+) -> Tree:
+    """A loaded tree: apples from ``apples_csv`` or ``whole_obj``, wood from the meshes.
+
+    ``whole_obj`` (apples as separate parts, see :func:`split_apple_obj`)
+    cannot be combined with ``apples_csv``; ``wood_mesh`` adds wood to either.
+    Coordinates are used as they are (metres after ``units``; z up, ground
+    at z = 0 expected). ``base_xyz`` is estimated from the lowest wood.
+    """
+    if whole_obj is not None and apples_csv is not None:
+        raise InputError("give apples either in apples_csv or in whole_obj, not both", whole_obj)
+    if whole_obj is None and apples_csv is None:
+        raise InputError(f"tree {tree_id!r} needs apples_csv or whole_obj")
+    parts_v: list[np.ndarray] = []
+    parts_f: list[np.ndarray] = []
+    if whole_obj is not None:
+        xyz, radius, v, f = split_apple_obj(whole_obj, units=units)
+        parts_v.append(v)
+        parts_f.append(f)
+    else:
+        assert apples_csv is not None
+        xyz, radius = load_apples_csv(apples_csv, units=units)
+    if wood_mesh is not None:
+        v, f = load_wood_mesh(wood_mesh, units=units)
+        parts_v.append(v)
+        parts_f.append(f)
+    offset = np.cumsum([0] + [len(v) for v in parts_v])
+    vertices = np.vstack(parts_v) if parts_v else np.zeros((0, 3))
+    faces = (
+        np.vstack([f + o for f, o in zip(parts_f, offset, strict=False)])
+        if parts_f
+        else np.zeros((0, 3), dtype=np.int64)
+    )
+    return Tree(
+        id=tree_id,
+        base_xyz=_base_of(vertices, xyz),
+        apple_xyz=xyz,
+        apple_radius_m=radius,
+        wood_vertices=vertices,
+        wood_faces=faces,
+        form="loaded",
+    )

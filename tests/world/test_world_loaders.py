@@ -1,0 +1,132 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from orchard.errors import InputError
+from orchard.world import load_apples_csv, load_wood_mesh, tree_from_files
+
+
+def write(tmp_path: Path, text: str, name: str = "apples.csv") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_plain_xyz_in_metres_gets_default_radius(tmp_path: Path) -> None:
+    xyz, r = load_apples_csv(write(tmp_path, "# scan 1\n0,0,1\n\n1.5, 2, 3\n"))
+    assert np.array_equal(xyz, [[0, 0, 1], [1.5, 2, 3]])
+    assert np.array_equal(r, [0.0375, 0.0375])
+
+
+@pytest.mark.parametrize(
+    ("units", "factor"), [("cm", 0.01), ("mm", 0.001), ("ft", 0.3048), ("in", 0.0254)]
+)
+def test_units_apply_to_every_length(tmp_path: Path, units: str, factor: float) -> None:
+    xyz, r = load_apples_csv(write(tmp_path, "x,y,z,radius\n100,200,300,4\n"), units=units)
+    assert np.allclose(xyz, [[100 * factor, 200 * factor, 300 * factor]])
+    assert np.allclose(r, [4 * factor])
+
+
+def test_header_variants_order_and_diameter(tmp_path: Path) -> None:
+    xyz, r = load_apples_csv(write(tmp_path, "Z; Diameter_cm; x; y\n150; 8; 10; 20\n"), units="cm")
+    assert np.allclose(xyz, [[0.1, 0.2, 1.5]]) and np.allclose(r, [0.04])
+    xyz, r = load_apples_csv(write(tmp_path, "x y z r\n1 2 3 0.04\n"))
+    assert np.allclose(r, [0.04])
+    _, r = load_apples_csv(write(tmp_path, "0,0,1,0.036\n"))
+    assert np.allclose(r, [0.036])
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("", "no apples"),
+        ("# only a comment\nx,y,z\n", "no apples"),
+        ("1,2\n", "line 1: expected 3 columns"),
+        ("0,0,1\n1,2,3,4,5\n", "line 2: expected 3 columns, got 5"),
+        ("0,0,1\n1,abc,3\n", "line 2: not a number: 'abc'"),
+        ("0,0,1\n1,nan,3\n", "line 2: value must be finite"),
+        ("x,y,z\n1,2,inf\n", "line 2: value must be finite"),
+        ("x,y,z,r\n1,2,3,-0.04\n", "line 2: radius must be > 0"),
+        ("x,y,height\n1,2,3\n", "line 1: unknown column 'height'"),
+        ("x,y\n1,2\n", "header lacks column"),
+        ("x,y,z,r,d\n1,2,3,4,5\n", "more than one size column"),
+    ],
+)
+def test_bad_csv_raises_input_error_naming_the_file(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    path = write(tmp_path, text, "bad_apples.csv")
+    with pytest.raises(InputError, match=message) as info:
+        load_apples_csv(path)
+    assert "bad_apples.csv" in str(info.value)
+
+
+def test_missing_file_and_unknown_unit(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="nowhere.csv: file not found"):
+        load_apples_csv(tmp_path / "nowhere.csv")
+    path = write(tmp_path, "0,0,1\n", "ok.csv")
+    with pytest.raises(InputError, match="ok.csv: unknown unit 'yd'"):
+        load_apples_csv(path, units="yd")
+
+
+@pytest.mark.parametrize("ext", ["ply", "stl", "obj", "glb"])
+def test_load_wood_mesh_formats(tmp_path: Path, ext: str) -> None:
+    box = trimesh.creation.box((1.0, 2.0, 3.0))
+    path = tmp_path / f"wood.{ext}"
+    box.export(path)
+    v, f = load_wood_mesh(path)
+    assert len(f) == 12
+    assert np.allclose(np.ptp(v, axis=0), [1.0, 2.0, 3.0])
+    v_cm, _ = load_wood_mesh(path, units="cm")
+    assert np.allclose(np.ptp(v_cm, axis=0), [0.01, 0.02, 0.03])
+
+
+def test_load_wood_mesh_flattens_scenes_with_transforms(tmp_path: Path) -> None:
+    scene = trimesh.Scene()
+    box = trimesh.creation.box((1.0, 1.0, 1.0))
+    scene.add_geometry(
+        box, node_name="a", transform=trimesh.transformations.translation_matrix([5, 0, 0])
+    )
+    scene.add_geometry(
+        box, node_name="b", transform=trimesh.transformations.translation_matrix([0, 0, 2])
+    )
+    path = tmp_path / "scene.glb"
+    scene.export(path)
+    v, f = load_wood_mesh(path)
+    assert len(f) == 24
+    assert np.allclose(v.min(axis=0), [-0.5, -0.5, -0.5]) and np.allclose(
+        v.max(axis=0), [5.5, 0.5, 2.5]
+    )
+
+
+def test_load_wood_mesh_errors(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="gone.ply: file not found"):
+        load_wood_mesh(tmp_path / "gone.ply")
+    junk = tmp_path / "junk.stl"
+    junk.write_bytes(b"\x00\x01 not a mesh")
+    with pytest.raises(InputError, match="junk.stl"):
+        load_wood_mesh(junk)
+    empty = tmp_path / "empty.obj"
+    empty.write_text("# nothing\n")
+    with pytest.raises(InputError, match="empty.obj"):
+        load_wood_mesh(empty)
+    other = tmp_path / "wood.txt"
+    other.write_text("x")
+    with pytest.raises(InputError, match="unsupported mesh type"):
+        load_wood_mesh(other)
+
+
+def test_tree_from_files_combines_apples_and_wood(tmp_path: Path) -> None:
+    csv = write(tmp_path, "x,y,z\n10,0,150\n-10,0,160\n")
+    trunk = trimesh.creation.cylinder(radius=5.0, height=200.0)
+    trunk.apply_translation([0, 0, 100.0])
+    trunk.export(tmp_path / "trunk.ply")
+    tree = tree_from_files("t3", apples_csv=csv, wood_mesh=tmp_path / "trunk.ply", units="cm")
+    assert tree.id == "t3" and tree.form == "loaded" and tree.n_apples == 2
+    assert np.allclose(tree.apple_xyz[0], [0.1, 0.0, 1.5])
+    assert tree.has_mesh and len(tree.branch_p0) == 0
+    assert np.allclose(tree.base_xyz, [0.0, 0.0, 0.0], atol=0.06)
+    with pytest.raises(InputError, match="needs apples_csv or whole_obj"):
+        tree_from_files("t0", wood_mesh=tmp_path / "trunk.ply")
