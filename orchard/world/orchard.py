@@ -3,6 +3,9 @@
 Row ``i`` runs along x at ``y = origin_y + i * row_spacing_m``; its tree at
 position ``j`` stands at ``x = origin_x + j * tree_spacing_m`` with id
 ``t{i * trees_per_row + j}``. Missing trees leave gaps; ids never shift.
+A row's ``x_start_m`` / ``x_end_m`` are its first and last planting
+positions (j = 0 and j = trees_per_row - 1), whether or not a tree stands
+there; a row whose trees are all missing is kept with no tree ids.
 Each position's tree seed and its missing draw come from
 ``SeedSequence(seed, spawn_key=(i, j, ...))``, so a tree's geometry does not
 depend on which other trees exist or how large the block is.

@@ -38,6 +38,12 @@ def test_slots_and_aisles_are_respected() -> None:
         assert hi[1] - t.base_xyz[1] < 3.5 / 2 and t.base_xyz[1] - lo[1] < 3.5 / 2
 
 
+def test_row_extent_is_the_planting_line_even_with_end_trees_missing() -> None:
+    world = tile_orchard("b", **BLOCK, missing=[(0, 0), (0, 3)] + [(2, j) for j in range(4)])
+    assert (world.rows[0].x_start_m, world.rows[0].x_end_m) == (0.0, 3.0)
+    assert world.rows[0].tree_ids == ("t1", "t2") and world.rows[2].tree_ids == ()
+
+
 def test_tree_geometry_does_not_depend_on_neighbours() -> None:
     full = tile_orchard("a", **BLOCK)
     gappy = tile_orchard("b", **{**BLOCK, "trees_per_row": 6}, missing=[(1, 0), (1, 2), (0, 3)])
