@@ -1,0 +1,95 @@
+"""DaskEngine on toy functions: results, ordering, errors, locking, lifecycle."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+
+import pytest
+from distributed import Client, LocalCluster
+from engine_toys import fail_on_three, overlap_probe, square
+
+from orchard.engine import dask_engine
+from orchard.engine.dask_engine import DaskEngine
+from orchard.engine.local import LocalEngine
+from orchard.errors import OrchardError, PlanningError
+
+
+@pytest.fixture(scope="module")
+def threaded_cluster() -> Iterator[str]:
+    """An existing cluster with one worker process of three threads."""
+    with LocalCluster(
+        n_workers=1, threads_per_worker=3, processes=True, dashboard_address=None
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
+def test_local_cluster_gives_every_result_once() -> None:
+    with DaskEngine(workers=2) as engine:
+        got = dict(engine(square, list(range(12))))
+        assert engine.client is not None
+        assert len(engine.client.nthreads()) == 2
+        assert set(engine.client.nthreads().values()) == {1}
+        again = dict(engine(square, [5, 6]))  # the same cluster serves a second call
+    assert engine.client is None
+    assert got == dict(LocalEngine(1)(square, list(range(12))))
+    assert again == {0: 25, 1: 36}
+
+
+def test_call_without_with_starts_and_stops_its_own_cluster() -> None:
+    engine = DaskEngine(workers=1)
+    assert dict(engine(square, [1, 2, 3])) == {0: 1, 1: 4, 2: 9}
+    assert engine.client is None
+
+
+def test_no_tasks_starts_nothing() -> None:
+    engine = DaskEngine(workers=1)
+    assert list(engine(square, [])) == []
+    assert engine.client is None
+
+
+def test_task_error_propagates_unchanged(threaded_cluster: str) -> None:
+    with pytest.raises(PlanningError, match="no plan for task 3"):
+        dict(DaskEngine(threaded_cluster)(fail_on_three, list(range(6))))
+
+
+def test_threads_of_one_worker_never_overlap(threaded_cluster: str) -> None:
+    with DaskEngine(threaded_cluster) as engine:
+        assert set(engine.client.nthreads().values()) == {3}
+        spans = sorted(r for _, r in engine(overlap_probe, list(range(6))))
+    assert len({pid for pid, _, _ in spans}) == 1
+    for (_, _, end), (_, start, _) in zip(spans, spans[1:], strict=False):
+        assert start >= end
+
+
+def test_existing_cluster_checks_orchard_version(
+    threaded_cluster: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(dask_engine, "__version__", "0.0.0-other")
+    with pytest.raises(OrchardError, match="same orchard version"):
+        DaskEngine(threaded_cluster).__enter__()
+
+
+def test_unreachable_scheduler_is_one_orchard_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(dask_engine, "CONNECT_TIMEOUT_S", 1)
+    with pytest.raises(
+        OrchardError, match=r"cannot reach the Dask scheduler at 'tcp://127\.0\.0\.1:9'"
+    ):
+        list(DaskEngine("tcp://127.0.0.1:9")(square, [1]))
+
+
+def test_missing_dask_says_how_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(OrchardError, match=r"pip install 'orchard\[dask\]'"):
+        list(DaskEngine(workers=1)(square, [1]))
+
+
+def test_bad_worker_count() -> None:
+    with pytest.raises(OrchardError, match="workers must be >= 1, got 0"):
+        DaskEngine(workers=0)
+
+
+def test_client_from_existing_cluster_is_not_shut_down(threaded_cluster: str) -> None:
+    assert dict(DaskEngine(threaded_cluster)(square, [2])) == {0: 4}
+    with Client(threaded_cluster) as client:  # the cluster still serves others
+        assert len(client.nthreads()) == 1
