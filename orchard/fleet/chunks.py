@@ -24,6 +24,12 @@ BISECTION_STEPS = 64
 BISECTION_REL_TOL = 1e-7  # stop when the bracket is this narrow (relative)
 
 
+def _reversed_ends(start: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """``start[j, e-1] + G[e-1]``: monotone in ``e`` by the triangle inequality; the
+    running maximum only removes rounding noise so that searchsorted is valid."""
+    return np.maximum.accumulate(start + G[None, :], axis=1)
+
+
 @dataclass(frozen=True, eq=False)
 class ChunkCosts:
     """Prefix sums of a unit sequence and depot distances, in seconds."""
@@ -42,14 +48,14 @@ class ChunkCosts:
         B = np.concatenate([[0.0], np.cumsum(step_s)])
         n = len(service_s)
         G = A[1:] + B[:n]
-        H = np.maximum.accumulate(start_s + G[None, :], axis=1)
-        return cls(n=n, K=A[:n] + B[:n], G=G, start=start_s, H=H)
+        return cls(n=n, K=A[:n] + B[:n], G=G, start=start_s, H=_reversed_ends(start_s, G))
 
     def delayed(self, delay_s: np.ndarray) -> ChunkCosts:
         """The same costs with robot ``j`` starting ``delay_s[j]`` later (non-empty chunks)."""
         start = self.start + np.asarray(delay_s, dtype=np.float64)[:, None]
-        H = np.maximum.accumulate(start + self.G[None, :], axis=1)
-        return ChunkCosts(n=self.n, K=self.K, G=self.G, start=start, H=H)
+        return ChunkCosts(
+            n=self.n, K=self.K, G=self.G, start=start, H=_reversed_ends(start, self.G)
+        )
 
     def cost(self, robot: int, s: int, e: int, reversal: bool) -> tuple[float, bool]:
         """Cost of positions ``s..e-1`` for ``robot`` and whether it runs them reversed."""

@@ -59,7 +59,15 @@ class AisleLayout:
     def from_world(cls, world: World) -> AisleLayout:
         """The layout of a world's rows (evenly spaced, as orchards are planted)."""
         if not world.rows:
-            raise InputError(f"world {world.name!r} has no rows, so it has no aisles", world.source)
+            raise InputError(
+                f"world {world.name!r} has no rows, so it has no aisles", world.source or None
+            )
+        if not world.headland_m > 0:
+            raise InputError(
+                f"world {world.name!r}: headland_m must be > 0 for robots to change aisles, "
+                f"got {world.headland_m!r}",
+                world.source or None,
+            )
         ys = np.sort(np.array([r.y_m for r in world.rows], dtype=np.float64))
         spacing = float(world.row_spacing_m)
         if len(ys) > 1:
@@ -68,7 +76,7 @@ class AisleLayout:
                 raise InputError(
                     f"world {world.name!r}: rows must be {spacing!r} m apart, "
                     f"got gaps {gaps.round(3).tolist()}",
-                    world.source,
+                    world.source or None,
                 )
         return cls(
             n_rows=len(ys),

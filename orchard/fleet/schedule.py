@@ -26,52 +26,9 @@ from scipy.spatial import cKDTree
 
 from orchard.errors import InputError
 from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.timeline import Step, Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays, WorkUnit
-
-
-@dataclass(frozen=True)
-class Step:
-    """One unit of a robot's route: drive there, then work (``xy``: base position)."""
-
-    unit: int
-    unit_id: str
-    tree: str
-    xy: tuple[float, float]
-    drive_start_s: float
-    drive_end_s: float
-    work_start_s: float
-    work_end_s: float
-    drive_m: float
-
-
-@dataclass(frozen=True)
-class Timeline:
-    """A robot's steps in order, from its depot."""
-
-    robot: int
-    depot: AislePoint
-    steps: tuple[Step, ...]
-
-    @property
-    def finish_s(self) -> float:
-        return self.steps[-1].work_end_s if self.steps else 0.0
-
-    @property
-    def wait_s(self) -> float:
-        """Total time spent waiting for other robots (standing still, not working)."""
-        ends = [0.0] + [s.work_end_s for s in self.steps[:-1]]
-        return float(sum(s.drive_start_s - e for s, e in zip(self.steps, ends, strict=True)))
-
-    @property
-    def drive_m(self) -> float:
-        return float(sum(s.drive_m for s in self.steps))
-
-    def leave_s(self, i: int) -> float:
-        """When the base leaves step ``i``'s spot: next drive start, or the end of work."""
-        return (
-            self.steps[i + 1].drive_start_s if i + 1 < len(self.steps) else self.steps[i].work_end_s
-        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,14 +44,19 @@ class Neighbours:
 
 
 def conflict_neighbours(units: UnitArrays, safety_distance_m: float) -> Neighbours:
-    """Per unit, the other units it conflicts with: closer than the safety distance
-    (Euclidean, base positions) or of the same tree."""
+    """Per unit, the other units it conflicts with: base positions (or any of their
+    shoulder points) closer than the safety distance (Euclidean), or the same tree."""
     n = len(units)
     pairs = [np.zeros((0, 2), dtype=np.int64)]
     if safety_distance_m > 0 and n:
         close = cKDTree(units.xy).query_pairs(safety_distance_m, output_type="ndarray")
         gap = np.hypot(*(units.xy[close[:, 0]] - units.xy[close[:, 1]]).T)
         pairs.append(close[gap < safety_distance_m].astype(np.int64))
+    if safety_distance_m > 0 and len(units.shoulder_xy):
+        close = cKDTree(units.shoulder_xy).query_pairs(safety_distance_m, output_type="ndarray")
+        gap = np.hypot(*(units.shoulder_xy[close[:, 0]] - units.shoulder_xy[close[:, 1]]).T)
+        owners = units.shoulder_owner[close[gap < safety_distance_m]]
+        pairs.append(owners[owners[:, 0] != owners[:, 1]])
     order = np.argsort(units.tree_code, kind="stable")
     for group in np.split(order, np.flatnonzero(np.diff(units.tree_code[order])) + 1):
         if len(group) > 1:
@@ -246,6 +208,7 @@ def timelines_of(
                     work_start_s=float(arrive[i]),
                     work_end_s=end,
                     drive_m=float(drive_m[i]),
+                    shoulder_xy=units[u].shoulder_xy,
                 )
             )
         out.append(Timeline(robot=r, depot=depots[r], steps=tuple(steps)))

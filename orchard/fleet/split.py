@@ -40,7 +40,8 @@ from orchard.errors import InputError
 from orchard.fleet.bounds import makespan_lower_bound
 from orchard.fleet.chunks import ChunkCosts
 from orchard.fleet.layout import AisleLayout, AislePoint
-from orchard.fleet.schedule import Timeline, check_speed, conflict_neighbours, timelines_of
+from orchard.fleet.schedule import check_speed, conflict_neighbours, timelines_of
+from orchard.fleet.timeline import Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.waits import Routes, Scheduled, repair_waits, schedule_with_promotion
 from orchard.fleet.work import UnitArrays, WorkUnit
@@ -96,15 +97,16 @@ def _chunking(costs: ChunkCosts, pi: np.ndarray, reversal: bool) -> tuple[np.nda
     """Alternate exact cuts and bottleneck re-assignment while the makespan drops.
 
     Returns chunk boundaries and the robot of each chunk."""
-    best_span, best = np.inf, (costs.partition(pi, reversal), pi)
+    best_span, best = np.inf, None
     for _ in range(MAX_ROUNDS):
         bounds = costs.partition(pi, reversal)
         cost = costs.cost_matrix(bounds, reversal)
         pi_new = bottleneck_assignment(cost)
         span = float(cost[np.arange(len(pi)), pi_new].max())
-        if not span < best_span * (1.0 - 1e-12):
+        if best is not None and not span < best_span * (1.0 - 1e-12):
             break
         best_span, best, pi = span, (bounds, pi_new), pi_new
+    assert best is not None
     return best
 
 
@@ -117,7 +119,8 @@ class _Setup:
     pi0: np.ndarray
     reversal: bool
 
-    def routes(self, delay_s: np.ndarray | None = None) -> tuple[Routes, np.ndarray]:
+    def routes(self, delay_s: np.ndarray | None = None) -> Routes:
+        """Chunk routes per robot; ``delay_s[j]``: robot ``j`` counted as starting later."""
         costs = self.costs if delay_s is None else self.costs.delayed(delay_s)
         bounds, pi = _chunking(costs, self.pi0, self.reversal)
         routes: list[tuple[int, ...]] = [() for _ in pi]
@@ -127,7 +130,7 @@ class _Setup:
             if costs.cost(int(j), s, e, self.reversal)[1]:
                 chunk = chunk[::-1]
             routes[int(j)] = tuple(int(u) for u in chunk)
-        return tuple(routes), pi
+        return tuple(routes)
 
 
 def _setups(
@@ -200,7 +203,7 @@ def split_work(
     for index, setup in enumerate(
         _setups(arrays, depots, layout, v, np.random.default_rng(seed), restarts)
     ):
-        routes, _ = setup.routes()
+        routes = setup.routes()
         ranked.append((evaluate(routes).span_s, index, setup, routes))
     ranked.sort(key=lambda c: (c[0], c[1]))
     picked: list[tuple[_Setup, Routes]] = []
@@ -211,7 +214,7 @@ def split_work(
         delay = np.zeros(m)
         for _ in range(FEEDBACK_ROUNDS):
             delay = delay + evaluate(routes).wait_s
-            routes, _ = setup.routes(delay)
+            routes = setup.routes(delay)
             evaluate(routes)
     best = min(done.values(), key=lambda s: s.span_s)  # first of equals: insertion order
     best = repair_waits(best, evaluate, arrays.service_s)

@@ -18,7 +18,10 @@ class WorkUnit:
     """Work done with the base parked at ``(aisle, x_m)``, taking ``service_s`` seconds.
 
     ``id`` is stable, e.g. ``t12:south``; ``tree`` names the tree the work belongs
-    to (units of one tree never run on two robots at once).
+    to (units of one tree never run on two robots at once). ``shoulder_xy``
+    optionally lists the (x, y) of the shoulder positions (zone centres) used
+    while doing the unit; when given, two units also conflict when any of these
+    points of one is closer than the safety distance to any of the other's.
     """
 
     id: str
@@ -26,6 +29,7 @@ class WorkUnit:
     aisle: int
     x_m: float
     service_s: float
+    shoulder_xy: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         if isinstance(self.aisle, bool) or not isinstance(self.aisle, int | np.integer):
@@ -34,6 +38,15 @@ class WorkUnit:
             raise InputError(f"work unit {self.id}: x_m must be finite, got {self.x_m!r}")
         if not (math.isfinite(self.service_s) and self.service_s >= 0):
             raise InputError(f"work unit {self.id}: service_s must be >= 0, got {self.service_s!r}")
+        points = np.asarray(self.shoulder_xy, dtype=np.float64)
+        if len(self.shoulder_xy) and (points.ndim != 2 or points.shape[1] != 2):
+            raise InputError(
+                f"work unit {self.id}: shoulder_xy must be (x, y) pairs, got {self.shoulder_xy!r}"
+            )
+        if not np.isfinite(points).all():
+            raise InputError(
+                f"work unit {self.id}: shoulder_xy must be finite, got {self.shoulder_xy!r}"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,6 +58,8 @@ class UnitArrays:
     service_s: np.ndarray  # (n,) float64
     tree_code: np.ndarray  # (n,) int64, equal for units of one tree
     xy: np.ndarray  # (n, 2) base positions
+    shoulder_xy: np.ndarray  # (p, 2) shoulder points of all units
+    shoulder_owner: np.ndarray  # (p,) the unit of each shoulder point
 
     @classmethod
     def of(cls, units: Sequence[WorkUnit], layout: AisleLayout) -> UnitArrays:
@@ -64,6 +79,12 @@ class UnitArrays:
             service_s=np.array([u.service_s for u in units], dtype=np.float64),
             tree_code=np.asarray(tree_code, dtype=np.int64).reshape(-1),
             xy=layout.xy(aisle, x),
+            shoulder_xy=np.array(
+                [p for u in units for p in u.shoulder_xy], dtype=np.float64
+            ).reshape(-1, 2),
+            shoulder_owner=np.array(
+                [i for i, u in enumerate(units) for _ in u.shoulder_xy], dtype=np.int64
+            ),
         )
 
     def __len__(self) -> int:

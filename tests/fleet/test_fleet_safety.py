@@ -15,7 +15,9 @@ from orchard.fleet import (
     WorkUnit,
     drive_path,
     find_conflicts,
+    headland_depots,
     schedule_routes,
+    split_work,
 )
 
 LAYOUT = AisleLayout(2, 0.0, 3.5, 0.0, 20.0, 6.0)  # aisles at y = -1.75, 1.75, 5.25
@@ -143,3 +145,70 @@ def test_schedule_input_errors() -> None:
         schedule_routes(routes, units, depots[:1], LAYOUT, 1.0, safety_distance_m=2.0)
     with pytest.raises(InputError, match="priority"):
         schedule_routes(routes, units, depots, LAYOUT, 1.0, safety_distance_m=2.0, priority=[0, 0])
+
+
+def test_shoulder_points_conflict_across_a_row() -> None:
+    # Tree t5 south side from aisle 0, tree t6 north side from aisle 1: bases 3.6 m apart,
+    # but the shoulders reach into the row and come within 1.1 m of each other.
+    south = WorkUnit("t5:s", "t5", 0, 5.0, 60.0, shoulder_xy=((5.0, -0.5), (5.3, -0.4)))
+    north = WorkUnit("t6:n", "t6", 1, 6.0, 60.0, shoulder_xy=((6.0, 0.5),))
+    depots = [AislePoint(0, LAYOUT.west_x_m), AislePoint(1, LAYOUT.west_x_m)]
+    naive = [_without_waits(r, (r,), [south, north], depots[r]) for r in range(2)]
+    assert find_conflicts(naive, 2.0) == []  # no shoulder points recorded: bases only
+    timed = schedule_routes(
+        [(0,), (1,)], [south, north], depots, LAYOUT, 1.0, safety_distance_m=2.0
+    )
+    (conflict,) = find_conflicts(
+        [
+            Timeline(
+                tl.robot,
+                tl.depot,
+                tuple(
+                    Step(
+                        s.unit,
+                        s.unit_id,
+                        s.tree,
+                        s.xy,
+                        8.0,
+                        9.0,
+                        9.0,
+                        69.0,
+                        s.drive_m,
+                        s.shoulder_xy,
+                    )
+                    for s in tl.steps
+                ),
+            )
+            for tl in timed
+        ],
+        2.0,
+    )
+    assert conflict.distance_m == pytest.approx(np.hypot(0.7, 0.9)) and not conflict.same_tree
+    assert find_conflicts(timed, 2.0) == []
+    assert timed[0].steps[0].shoulder_xy == south.shoulder_xy
+    assert max(t.wait_s for t in timed) > 0  # one of them waited for the other
+
+
+def test_split_respects_shoulder_points() -> None:
+    layout, units = orchard_units(4, 12, seed=2)
+    with_points = [
+        WorkUnit(
+            u.id,
+            u.tree,
+            u.aisle,
+            u.x_m,
+            u.service_s,
+            shoulder_xy=(
+                (
+                    u.x_m,
+                    float(layout.aisle_y(u.aisle))
+                    + (1.3 if u.id.split(":")[1] == "south" else -1.3),
+                ),
+            ),
+        )
+        for u in units
+    ]
+    depots = headland_depots(layout, 4)
+    plan = split_work(with_points, depots, layout, 1.0, safety_distance_m=2.0)
+    assert find_conflicts(plan.timelines, 2.0) == []
+    assert sorted(u for r in plan.routes for u in r) == list(range(len(units)))

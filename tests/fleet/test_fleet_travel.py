@@ -122,6 +122,8 @@ def test_from_world() -> None:
     assert layout.aisle_y(1) == pytest.approx(3.75)
     with pytest.raises(InputError, match="no rows"):
         AisleLayout.from_world(World("single", ()))
+    with pytest.raises(InputError, match="headland_m must be > 0"):
+        AisleLayout.from_world(World("h", (), rows=rows, row_spacing_m=3.5, headland_m=0.0))
     uneven = (rows[0], rows[1], Row(2, 20.0, 0.0, 30.0, ()))
     with pytest.raises(InputError, match="apart"):
         AisleLayout.from_world(World("u", (), rows=uneven, row_spacing_m=3.5, headland_m=8.0))
