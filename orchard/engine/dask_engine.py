@@ -152,6 +152,8 @@ class DaskEngine:
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=None,
+                # no dashboard, and its HTTP server on a free port, not 8787
+                scheduler_kwargs={"dashboard_address": ":0"},
                 silence_logs=DASK_LOG_LEVEL,
             )
         try:

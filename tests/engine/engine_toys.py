@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import time
 
 from orchard.errors import PlanningError
@@ -28,3 +29,16 @@ def overlap_probe(x: int) -> tuple[int, float, float]:
     start = time.monotonic()
     time.sleep(0.2)
     return os.getpid(), start, time.monotonic()
+
+
+def die_once(marker: str) -> str:
+    """Kill this worker process the first time (``marker`` file absent), then succeed."""
+    if not os.path.exists(marker):
+        with open(marker, "w") as f:
+            f.write("died")
+        os.kill(os.getpid(), signal.SIGKILL)
+    return "ok"
+
+
+def always_die(_: object) -> None:
+    os.kill(os.getpid(), signal.SIGKILL)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import logging
 import sys
 from collections.abc import Iterator
+from pathlib import Path
 
+import dask
 import pytest
 from distributed import Client, LocalCluster
-from engine_toys import fail_on_three, overlap_probe, square
+from engine_toys import always_die, die_once, fail_on_three, overlap_probe, square
 
 from orchard.engine import dask_engine
 from orchard.engine.dask_engine import DaskEngine
@@ -93,3 +96,30 @@ def test_client_from_existing_cluster_is_not_shut_down(threaded_cluster: str) ->
     assert dict(DaskEngine(threaded_cluster)(square, [2])) == {0: 4}
     with Client(threaded_cluster) as client:  # the cluster still serves others
         assert len(client.nthreads()) == 1
+
+
+@pytest.fixture(scope="module")
+def fragile_cluster() -> Iterator[str]:
+    """An existing cluster whose scheduler gives up on a task after one worker death."""
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):  # read at start
+        cluster = LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": ":0"},
+            silence_logs=logging.CRITICAL,
+        )
+    with cluster:
+        yield cluster.scheduler_address
+
+
+def test_killed_worker_task_is_submitted_again(fragile_cluster: str, tmp_path: Path) -> None:
+    marker = tmp_path / "died"
+    assert dict(DaskEngine(fragile_cluster)(die_once, [str(marker)])) == {0: "ok"}
+    assert marker.exists()
+
+
+def test_task_that_keeps_killing_workers_stops_the_run(fragile_cluster: str) -> None:
+    with pytest.raises(OrchardError, match=r"task 0 killed 2 round\(s\) of Dask workers"):
+        list(DaskEngine(fragile_cluster)(always_die, [0]))
