@@ -1,0 +1,160 @@
+"""Minimum set cover over a sparse 0/1 matrix (rows = sets, columns = apples).
+
+* ``lp_bound``: the LP relaxation (HiGHS) with a certified dual bound: the
+  duals are clipped and scaled until dual feasible, so ``sum(y)`` is a valid
+  lower bound on every cover whatever the LP solver's tolerances.
+* ``round_cover`` / ``greedy_cover``: covers from the LP solution and the
+  classic greedy, both with redundant sets removed.
+* ``exact_cover``: proves or improves an incumbent with the set-cover ILP
+  (``scipy.optimize.milp``, node-limited). Sets whose LP reduced cost rules
+  them out of any cover smaller than the incumbent are dropped first (exact
+  reduced-cost fixing); the ILP asks for a cover with at most ``k - 1`` sets.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, linprog, milp
+from scipy.sparse import csr_matrix, vstack
+
+from orchard.zones.coverage import drop_dominated
+
+DEFAULT_NODE_LIMIT = 2_000
+DEFAULT_TIME_LIMIT_S = 60.0  # safety valve only; the node limit is the budget
+DEFAULT_MAX_ILP_SETS = 600  # larger reduced problems are not handed to the ILP
+_EPS = 1e-7
+
+
+@dataclass(frozen=True, eq=False)
+class LPBound:
+    """Certified LP lower bound ``value`` with the LP solution and reduced costs."""
+
+    value: float
+    x: np.ndarray
+    reduced_cost: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class CoverSolution:
+    """Chosen rows (ascending); ``optimal`` when no cover with fewer sets exists."""
+
+    rows: np.ndarray
+    optimal: bool
+    ilp_ran: bool
+    ilp_sets: int  # sets left after reduced-cost fixing
+
+
+def lp_bound(mat: csr_matrix) -> LPBound:
+    """LP relaxation ``min sum x : mat.T x >= 1, x >= 0`` with a certified dual bound."""
+    m, n = mat.shape
+    res = linprog(
+        np.ones(m), A_ub=-mat.T.tocsr(), b_ub=-np.ones(n), bounds=(0.0, None), method="highs"
+    )
+    if res.status != 0 or res.x is None:
+        raise ValueError(f"set-cover LP failed: {res.message}")
+    y = np.maximum(-np.asarray(res.ineqlin.marginals, dtype=np.float64), 0.0)
+    load = np.asarray(mat @ y).ravel()
+    peak = float(load.max()) if load.size else 0.0
+    if peak > 1.0:
+        y = y / peak
+        load = load / peak
+    return LPBound(value=float(y.sum()), x=np.asarray(res.x), reduced_cost=1.0 - load)
+
+
+def _prune(mat: csr_matrix, rows: list[int]) -> np.ndarray:
+    """Drop sets whose every apple is covered by another chosen set (last chosen first)."""
+    cover = np.asarray(mat[rows].sum(axis=0)).ravel() if rows else np.zeros(mat.shape[1])
+    kept = list(rows)
+    for r in reversed(rows):
+        cols = mat.indices[mat.indptr[r] : mat.indptr[r + 1]]
+        if np.all(cover[cols] > 1):
+            cover[cols] -= 1
+            kept.remove(r)
+    return np.sort(np.asarray(kept, dtype=np.int64))
+
+
+def greedy_cover(mat: csr_matrix) -> np.ndarray:
+    """Greedy: take the set covering most uncovered apples (lowest row on ties), then prune."""
+    uncovered = np.ones(mat.shape[1], dtype=bool)
+    csc = mat.tocsc()
+    gain = np.asarray(mat.sum(axis=1)).ravel()
+    chosen: list[int] = []
+    while uncovered.any():
+        r = int(np.argmax(gain))
+        if gain[r] <= 0:
+            raise ValueError("set cover infeasible: an apple is in no set")
+        chosen.append(r)
+        cols = mat.indices[mat.indptr[r] : mat.indptr[r + 1]]
+        newly = cols[uncovered[cols]]
+        uncovered[newly] = False
+        gain -= np.asarray(csc[:, newly].sum(axis=1)).ravel()
+    return _prune(mat, chosen)
+
+
+def round_cover(mat: csr_matrix, x: np.ndarray) -> np.ndarray:
+    """Take sets by decreasing LP value until all apples are covered, then prune."""
+    order = np.lexsort((np.arange(len(x)), -x))
+    covered = np.zeros(mat.shape[1], dtype=bool)
+    chosen: list[int] = []
+    for r in order:
+        cols = mat.indices[mat.indptr[r] : mat.indptr[r + 1]]
+        if covered[cols].all():
+            continue
+        chosen.append(int(r))
+        covered[cols] = True
+        if covered.all():
+            break
+    if not covered.all():
+        raise ValueError("set cover infeasible: an apple is in no set")
+    return _prune(mat, chosen)
+
+
+def exact_cover(
+    mat: csr_matrix,
+    incumbent: np.ndarray,
+    bound: LPBound,
+    node_limit: int = DEFAULT_NODE_LIMIT,
+    time_limit_s: float = DEFAULT_TIME_LIMIT_S,
+    max_ilp_sets: int = DEFAULT_MAX_ILP_SETS,
+) -> CoverSolution:
+    """Prove ``incumbent`` minimal or find a smaller cover with the node-limited ILP."""
+    k = len(incumbent)
+    if np.ceil(bound.value - _EPS) >= k:
+        return CoverSolution(rows=incumbent, optimal=True, ilp_ran=False, ilp_sets=0)
+    target = k - 1
+    # any cover with <= target sets uses only sets with reduced cost <= target - bound
+    alive = np.flatnonzero(bound.reduced_cost <= target - bound.value + _EPS)
+    if len(alive) > max_ilp_sets or node_limit <= 0:
+        return CoverSolution(rows=incumbent, optimal=False, ilp_ran=False, ilp_sets=len(alive))
+    sub, alive = drop_dominated(mat[alive], alive)
+    if np.any(np.asarray(sub.sum(axis=0)).ravel() == 0):  # some apple cannot be covered
+        return CoverSolution(rows=incumbent, optimal=True, ilp_ran=False, ilp_sets=len(alive))
+    m = len(alive)
+    rows_a = vstack([sub.T.tocsr(), csr_matrix(np.ones((1, m)))]).tocsr()
+    lb = np.r_[np.ones(sub.shape[1]), -np.inf]
+    ub = np.r_[np.full(sub.shape[1], np.inf), float(target)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OptimizeWarning)
+        res = milp(
+            c=np.ones(m),
+            constraints=LinearConstraint(rows_a, lb=lb, ub=ub),
+            integrality=np.ones(m),
+            bounds=Bounds(0.0, 1.0),
+            options={
+                "node_limit": int(node_limit),
+                "time_limit": float(time_limit_s),
+                "mip_rel_gap": 0.0,
+            },
+        )
+    if res.status == 2:  # infeasible: no cover with fewer sets
+        return CoverSolution(rows=incumbent, optimal=True, ilp_ran=True, ilp_sets=m)
+    if res.x is not None:
+        chosen = alive[np.flatnonzero(res.x > 0.5)]
+        if np.all(np.asarray(mat[chosen].sum(axis=0)).ravel() >= 1) and len(chosen) < k:
+            return CoverSolution(
+                rows=np.sort(chosen), optimal=res.status == 0, ilp_ran=True, ilp_sets=m
+            )
+    return CoverSolution(rows=incumbent, optimal=False, ilp_ran=True, ilp_sets=m)

@@ -1,0 +1,49 @@
+"""Set cover helpers against brute force."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from scipy.sparse import csr_matrix
+
+from orchard.zones.setcover import exact_cover, greedy_cover, lp_bound, round_cover
+
+
+def _brute(mat: np.ndarray) -> int:
+    m = mat.shape[0]
+    for size in range(1, m + 1):
+        for rows in itertools.combinations(range(m), size):
+            if mat[list(rows)].any(axis=0).all():
+                return size
+    raise AssertionError("infeasible")
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_exact_cover_matches_brute_force(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    dense = rng.uniform(size=(10, 12)) < 0.3
+    dense[rng.integers(10, size=12), np.arange(12)] = True  # every column coverable
+    mat = csr_matrix(dense.astype(np.float64))
+    bound = lp_bound(mat)
+    best = _brute(dense)
+    assert bound.value <= best + 1e-9
+    greedy = greedy_cover(mat)
+    rounded = round_cover(mat, bound.x)
+    for rows in (greedy, rounded):
+        assert dense[rows].any(axis=0).all()
+    inc = greedy if len(greedy) <= len(rounded) else rounded
+    sol = exact_cover(mat, inc, bound, max_ilp_sets=1000)
+    assert dense[sol.rows].any(axis=0).all()
+    assert sol.optimal and len(sol.rows) == best
+
+
+def test_lp_bound_certified_on_triangle() -> None:
+    # three sets, each pair of three elements: LP optimum 1.5, ILP 2
+    mat = csr_matrix(np.array([[1, 1, 0], [0, 1, 1], [1, 0, 1]], dtype=np.float64))
+    bound = lp_bound(mat)
+    assert bound.value == pytest.approx(1.5)
+    assert np.all(bound.reduced_cost >= -1e-12)
+    sol = exact_cover(mat, np.array([0, 1, 2]), bound, max_ilp_sets=10)
+    assert sol.optimal and len(sol.rows) == 2
