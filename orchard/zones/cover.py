@@ -50,6 +50,7 @@ class CoverResult:
     rounding_k: int
     ilp_k: int  # zones after the exact stage (before the local search)
     ilp_ran: bool
+    ilp_sets: int  # candidate sets left for the ILP after reduced-cost fixing
     removed: int  # zones emptied by the local search
 
 
@@ -105,5 +106,6 @@ def cover_zones(
         rounding_k=len(rounded),
         ilp_k=k_ilp,
         ilp_ran=sol.ilp_ran,
+        ilp_sets=sol.ilp_sets,
         removed=k_ilp - (int(labels.max()) + 1),
     )

@@ -25,6 +25,7 @@ from orchard.zones.kmeans import RADIUS_ATOL_M, compact_labels, two_means
 
 DEFAULT_IMPROVE_CHECKS = 4_000  # enclosing-ball evaluations the local search may spend
 RECEIVERS_PER_APPLE = 6
+MERGE_REACH = 3.0  # zones whose centres are within this many radii are merge partners
 
 
 class _LiveTree:
@@ -136,8 +137,15 @@ def _empty_pass(st: _State) -> bool:
 
 
 def _fits(st: _State, pts: np.ndarray) -> bool:
+    """Whether the apples fit in one zone; cheap bounds first, exact ball when needed."""
+    p = st.xyz[pts]
+    if np.max(np.linalg.norm(p - p.mean(axis=0), axis=1)) <= st.radius:
+        return True  # a ball of radius beta/2 around the centroid holds them
+    far = p[int(np.argmax(np.linalg.norm(p - p[0], axis=1)))]
+    if np.max(np.linalg.norm(p - far, axis=1)) > 2.0 * st.radius + 2.0 * RADIUS_ATOL_M:
+        return False  # two apples farther apart than beta
     st.budget[0] -= 1
-    return min_enclosing_ball(st.xyz[pts]).radius_m <= st.radius + RADIUS_ATOL_M
+    return min_enclosing_ball(p).radius_m <= st.radius + RADIUS_ATOL_M
 
 
 def _cover_in(st: _State, rest: np.ndarray, balls: int) -> list[np.ndarray] | None:
@@ -185,7 +193,7 @@ def _merge_pass(st: _State, t: int) -> bool:
     if len(live) < t:
         return False
     centres = np.stack([st.balls[z].center for z in live])  # type: ignore[union-attr]
-    close = cKDTree(centres).query_pairs(4.0 * st.radius, output_type="ndarray")
+    close = cKDTree(centres).query_pairs(MERGE_REACH * st.radius, output_type="ndarray")
     nbr: dict[int, set[int]] = {z: set() for z in live}
     for a, b in close:
         nbr[live[a]].add(live[b])

@@ -24,7 +24,7 @@ from orchard.zones.coverage import drop_dominated
 
 DEFAULT_NODE_LIMIT = 2_000
 DEFAULT_TIME_LIMIT_S = 60.0  # safety valve only; the node limit is the budget
-DEFAULT_MAX_ILP_SETS = 600  # larger reduced problems are not handed to the ILP
+DEFAULT_MAX_ILP_SETS = 400  # larger reduced problems (after fixing) skip the ILP
 _EPS = 1e-7
 
 
@@ -127,9 +127,9 @@ def exact_cover(
     target = k - 1
     # any cover with <= target sets uses only sets with reduced cost <= target - bound
     alive = np.flatnonzero(bound.reduced_cost <= target - bound.value + _EPS)
+    sub, alive = drop_dominated(mat[alive], alive)
     if len(alive) > max_ilp_sets or node_limit <= 0:
         return CoverSolution(rows=incumbent, optimal=False, ilp_ran=False, ilp_sets=len(alive))
-    sub, alive = drop_dominated(mat[alive], alive)
     if np.any(np.asarray(sub.sum(axis=0)).ravel() == 0):  # some apple cannot be covered
         return CoverSolution(rows=incumbent, optimal=True, ilp_ran=False, ilp_sets=len(alive))
     m = len(alive)
