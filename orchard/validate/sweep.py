@@ -2,7 +2,8 @@
 
 A capsule aligned with a segment is the exact volume a sphere sweeps along
 it. A mesh BVH only reports surface contact, so waypoints are also tested for
-lying inside the (closed) wood mesh with a ray-parity test from trimesh.
+lying inside the (closed) wood mesh with a winding-number ray test (a geometry
+primitive shared with the collision layer, not a planner decision).
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import fcl
 import numpy as np
 import trimesh
+
+from orchard.collision import MeshInside
 
 
 def _rotation_z_to(direction: np.ndarray) -> np.ndarray:
@@ -38,6 +41,9 @@ class MeshSweeper:
             )
             bvh.endModel()
             self._wood = fcl.CollisionObject(bvh, fcl.Transform())
+            self._inside = MeshInside(
+                np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
+            )
 
     def segment_hits(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         """True when a sphere of ``radius_m`` swept from ``a`` to ``b`` touches the mesh."""
@@ -56,7 +62,7 @@ class MeshSweeper:
         return fcl.collide(fcl.CollisionObject(geom, tf), self._wood, request, result) > 0
 
     def inside(self, points: np.ndarray) -> np.ndarray:
-        """Which points lie inside the wood mesh (ray parity)."""
+        """Which points lie inside the wood mesh."""
         if self._empty or len(points) == 0:
             return np.zeros(len(points), dtype=bool)
-        return np.asarray(self._mesh.contains(np.asarray(points, dtype=np.float64)), dtype=bool)
+        return np.array([self._inside.contains(p) for p in np.asarray(points, dtype=np.float64)])

@@ -1,0 +1,148 @@
+"""The ``orchard`` command: parses arguments, calls the library, prints. Nothing else.
+
+Every user error is an :class:`~orchard.errors.OrchardError`; it is printed as
+one line on stderr and the exit code is 2. ``orchard validate`` exits 1 when
+it finds problems.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from orchard.errors import OrchardError
+
+EXIT_FINDINGS = 1
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="orchard", description="Harvest planning for apple-picking robots.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    plan = sub.add_parser("plan", help="plan a world and write DIR/plan.json")
+    plan.add_argument("world", nargs="?", help="catalog world name or path to a world TOML")
+    plan.add_argument("--apples", metavar="CSV", help="plan your own tree/row from an apple CSV")
+    plan.add_argument("--units", default="m", help="length unit of --apples (m|cm|mm|ft|in)")
+    plan.add_argument("--wood", metavar="MESH", help="wood mesh (OBJ/PLY/STL/GLB) for --apples")
+    plan.add_argument("--robot", default="ur5-lift", help="catalog robot name or robot TOML")
+    plan.add_argument("--beta", type=float, help="zone diameter in m (default: 2 x arm reach)")
+    plan.add_argument("--zoning", choices=("cover", "hopp"), help="zoning method")
+    plan.add_argument("--seed", type=int, help="random seed (same seed, same plan)")
+    plan.add_argument("--fleet", type=int, help="number of robots")
+    plan.add_argument("--params", metavar="TOML", help="planner parameters file")
+    plan.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    plan.add_argument("--engine", choices=("local", "dask"), default="local")
+    plan.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler to use")
+    plan.add_argument("--resume", action="store_true", help="reuse finished trees in DIR")
+    plan.add_argument("--out", metavar="DIR", help="output folder (default: out/WORLD)")
+    plan.add_argument("--quiet", action="store_true", help="no progress output")
+
+    validate = sub.add_parser("validate", help="re-check a written plan independently")
+    validate.add_argument("plan_dir", metavar="PLAN_DIR")
+
+    show = sub.add_parser("show", help="draw one tree of a written plan")
+    show.add_argument("plan_dir", metavar="PLAN_DIR")
+    show.add_argument("--tree", required=True, help="tree id, e.g. t0")
+    show.add_argument("--out", metavar="PNG", help="picture file (default: PLAN_DIR/tree-ID.png)")
+
+    sub.add_parser("worlds", help="list the world catalog")
+    sub.add_parser("robots", help="list the robot catalog")
+    return parser
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from orchard.run import PlanRequest, run_plan
+
+    if (args.world is None) == (args.apples is None):
+        raise OrchardError("give either a WORLD or --apples FILE.csv (not both, not neither)")
+    request = PlanRequest(
+        world=args.world,
+        apples_csv=args.apples,
+        units=args.units,
+        wood_mesh=args.wood,
+        robot=args.robot,
+        params_file=args.params,
+        overrides={
+            "beta_m": args.beta,
+            "zoning": args.zoning,
+            "seed": args.seed,
+            "fleet": args.fleet,
+        },
+        out_dir=args.out,
+        workers=args.workers,
+        engine=args.engine,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        quiet=args.quiet,
+    )
+    result = run_plan(request)
+    print(result.summary)
+    print(f"\nwrote {result.out_dir}")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from orchard.validate import validate_plan
+
+    findings = validate_plan(args.plan_dir)
+    for finding in findings:
+        print(finding)
+    if findings:
+        print(f"{len(findings)} finding(s) in {args.plan_dir}", file=sys.stderr)
+        return EXIT_FINDINGS
+    print(f"{args.plan_dir}: plan is valid")
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    from orchard.report.pictures import draw_tree_from_folder
+
+    out = draw_tree_from_folder(Path(args.plan_dir), args.tree, args.out)
+    print(f"wrote {out}")
+    return 0
+
+
+def _cmd_catalog(kind: str) -> int:
+    if kind == "worlds":
+        from orchard.world import list_worlds
+
+        rows = list_worlds()
+    else:
+        from orchard.fleet import list_robots
+
+        rows = list_robots()
+    width = max((len(name) for name, _ in rows), default=0)
+    for name, description in rows:
+        print(f"{name.ljust(width)}  {description}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "plan":
+            return _cmd_plan(args)
+        if args.command == "validate":
+            return _cmd_validate(args)
+        if args.command == "show":
+            return _cmd_show(args)
+        return _cmd_catalog(args.command)
+    except OrchardError as exc:
+        print(f"orchard: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("orchard: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

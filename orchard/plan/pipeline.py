@@ -1,0 +1,68 @@
+"""The one flow: world + robot -> per-tree plans -> fleet routes -> a Plan."""
+
+from __future__ import annotations
+
+from orchard.engine.local import Engine, LocalEngine, Progress
+from orchard.fleet.robot import Robot
+from orchard.params import PlanParams
+from orchard.plan.fleet_stage import fleet_routes
+from orchard.plan.metrics import plan_metrics
+from orchard.plan.results import Plan, TreePlan
+from orchard.plan.store import TreeStore
+from orchard.plan.tasks import run_task, tree_tasks
+from orchard.world.tree import World
+
+
+def plan_trees(
+    world: World,
+    robot: Robot,
+    params: PlanParams,
+    *,
+    engine: Engine | None = None,
+    progress: Progress | None = None,
+    store: TreeStore | None = None,
+) -> list[TreePlan]:
+    """HOPP stages per tree (zones, free centres, reach, tours, collision-aware moves).
+
+    With a ``store``, finished trees are kept as they arrive and trees already in
+    it are not planned again (``--resume``).
+    """
+    tasks = tree_tasks(world, robot, params)
+    results: list[TreePlan | None] = [None] * len(tasks)
+    todo = []
+    for i, task in enumerate(tasks):
+        cached = store.load(task) if store else None
+        if cached is None:
+            todo.append(i)
+        else:
+            results[i] = cached
+    done = len(tasks) - len(todo)
+    if progress:
+        progress(done, len(tasks))
+    for k, plan in (engine or LocalEngine(1))(run_task, [tasks[i] for i in todo]):
+        i = todo[k]
+        results[i] = plan
+        if store:
+            store.save(tasks[i], plan)
+        done += 1
+        if progress:
+            progress(done, len(tasks))
+    return [r for r in results if r is not None]
+
+
+def plan_world(
+    world: World,
+    robot: Robot,
+    params: PlanParams | None = None,
+    *,
+    engine: Engine | None = None,
+    progress: Progress | None = None,
+    store: TreeStore | None = None,
+) -> Plan:
+    """Plan the harvest of ``world`` by ``params.fleet`` robots of model ``robot``."""
+    params = params or PlanParams()
+    beta_m = params.beta_m if params.beta_m is not None else robot.beta_m
+    trees = plan_trees(world, robot, params, engine=engine, progress=progress, store=store)
+    routes, lower_bound_s = fleet_routes(world, robot, params, trees)
+    metrics = plan_metrics(trees, routes, lower_bound_s)
+    return Plan(world, robot, params, beta_m, tuple(trees), routes, metrics)

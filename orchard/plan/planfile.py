@@ -1,0 +1,156 @@
+"""The plan file: ``plan.json`` in the format of docs/plan-format.md, written atomically.
+
+Floats are rounded to nanometres / nanoseconds (9 decimals) so that the text is
+stable; the same plan object always gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from orchard.plan.results import Plan, RobotRoute
+
+FORMAT = "orchard-plan/1"
+OBSTACLES_FILE = "obstacles.ply"
+
+
+def _r(x: float) -> float:
+    value = round(float(x), 9)
+    return 0.0 if value == 0 else value
+
+
+def _xyz(p: np.ndarray) -> list[float]:
+    return [_r(v) for v in np.asarray(p).reshape(-1)]
+
+
+def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
+    robot = plan.robot
+    return {
+        "id": route.id,
+        "model": robot.name,
+        "depot": _xyz(route.depot),
+        "shoulder_radius_m": _r(robot.shoulder_radius_m),
+        "clearance_m": _r(robot.clearance_m),
+        "shoulder_speed_m_s": robot.shoulder_speed_m_s,
+        "drive_speed_m_s": robot.drive_speed_m_s,
+        "arm_speed_m_s": robot.arm_speed_m_s,
+        "pick_s": robot.pick_s,
+        "safety_distance_m": robot.safety_distance_m,
+        "route": [
+            {
+                "zone": s.zone,
+                "unit": s.unit,
+                "base": _xyz(s.base_xy),
+                "move": {
+                    "path": [_xyz(p) for p in s.move.path],
+                    "length_m": _r(s.move.length_m),
+                    "time_s": _r(s.move_s),
+                    "shoulder_m": _r(s.shoulder_m),
+                    "drive_m": _r(s.drive_m),
+                    "status": s.move.status,
+                },
+                "picks": list(s.picks),
+                "arm_m": _r(s.arm_m),
+                "start_s": _r(s.start_s),
+                "end_s": _r(s.end_s),
+            }
+            for s in route.steps
+        ],
+        "finish_s": _r(route.finish_s),
+    }
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The plan as JSON-ready data (the contract's fields and ours)."""
+    world = plan.world
+    apples, zones = [], []
+    for tree in world.trees:
+        for i, p in enumerate(tree.apple_xyz):
+            apples.append({"id": f"{tree.id}-a{i}", "tree": tree.id, "xyz": _xyz(p)})
+    for tp in plan.trees:
+        for z in tp.zones:
+            zones.append(
+                {
+                    "id": z.id,
+                    "tree": tp.tree,
+                    "side": z.side,
+                    "center": _xyz(z.center),
+                    "apples": [f"{tp.tree}-a{a}" for a in sorted(z.picks)],
+                }
+            )
+    unreachable = [
+        {"apple": f"{tp.tree}-a{a}", "tree": tp.tree, "reason": reason}
+        for tp in plan.trees
+        for a, reason in tp.unreachable
+    ]
+    metrics = {k: (_r(v) if isinstance(v, float) else v) for k, v in asdict(plan.metrics).items()}
+    return {
+        "format": FORMAT,
+        "world": {
+            "name": world.name,
+            "trees": len(world.trees),
+            "apples": world.n_apples,
+            "rows": [
+                {
+                    "index": r.index,
+                    "y_m": _r(r.y_m),
+                    "x_start_m": _r(r.x_start_m),
+                    "x_end_m": _r(r.x_end_m),
+                }
+                for r in world.rows
+            ],
+            "row_spacing_m": _r(world.row_spacing_m),
+            "tree_spacing_m": _r(world.tree_spacing_m),
+            "headland_m": _r(world.headland_m),
+            "tree_list": [{"id": t.id, "base": _xyz(t.base_xyz)} for t in world.trees],
+        },
+        "beta_m": _r(plan.beta_m),
+        "zoning": plan.params.zoning,
+        "seed": plan.params.seed,
+        "obstacles": OBSTACLES_FILE,
+        "apples": apples,
+        "zones": zones,
+        "robots": [_route(r, plan) for r in plan.routes],
+        "unreachable": unreachable,
+        "metrics": metrics,
+    }
+
+
+def plan_json(plan: Plan) -> str:
+    return json.dumps(plan_to_dict(plan), indent=1, sort_keys=False) + "\n"
+
+
+def write_output(
+    out_dir: str | Path, files: dict[str, Callable[[Path], None]], *, keep: tuple[str, ...] = ()
+) -> Path:
+    """Write an output folder atomically: every file is written into a temporary
+    sibling folder that replaces ``out_dir`` only when all writers succeeded."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        for name, writer in files.items():
+            writer(tmp / name)
+        for name in keep:
+            if (out_dir / name).exists():
+                os.replace(out_dir / name, tmp / name)
+        if out_dir.exists():
+            old = out_dir.with_name(f".{out_dir.name}.old-{os.getpid()}")
+            os.replace(out_dir, old)
+            os.replace(tmp, out_dir)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out_dir

@@ -1,0 +1,105 @@
+"""Expand a fleet split (units per robot, unit start times) into zone-by-zone routes."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from orchard.fleet.robot import Robot
+from orchard.plan.results import PlannedMove, RobotRoute, RouteStep, SidePlan, ZonePlan
+
+DrivePath = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def _length(path: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) > 1 else 0.0
+
+
+def _join(*paths: np.ndarray) -> np.ndarray:
+    """Concatenate polylines that meet end to start, dropping repeated joints."""
+    pts: list[np.ndarray] = []
+    for path in paths:
+        for p in path:
+            if not pts or np.linalg.norm(pts[-1] - p) > 1e-12:
+                pts.append(p)
+    if len(pts) == 1:
+        pts.append(pts[0])
+    return np.array(pts)
+
+
+def unit_entry_s(
+    previous: SidePlan | None,
+    unit: SidePlan,
+    here: np.ndarray,
+    drive: DrivePath,
+    robot: Robot,
+) -> float:
+    """Time from leaving the last zone (or the depot) until the base is at ``unit``'s access."""
+    exit_s = previous.moves[-1].length_m / robot.shoulder_speed_m_s if previous else 0.0
+    return exit_s + _length(drive(here, unit.access_xyz)) / robot.drive_speed_m_s
+
+
+def expand_route(
+    robot_id: str,
+    depot: np.ndarray,
+    units: Sequence[tuple[SidePlan, Sequence[ZonePlan]]],
+    access_s: Sequence[float],
+    drive: DrivePath,
+    robot: Robot,
+) -> RobotRoute:
+    """Zone steps of one robot. ``access_s[i]`` is when the base reaches unit ``i``'s access
+    point (the fleet schedule, waits included); every step's times follow from it."""
+    steps: list[RouteStep] = []
+    shoulder_here = np.asarray(depot, dtype=np.float64)
+    base_here = shoulder_here
+    previous: SidePlan | None = None
+    clock = 0.0
+    for (unit, unit_zones), arrive_s in zip(units, access_s, strict=True):
+        tree = unit.unit.split(":")[0]
+        exit_move = previous.moves[-1].path if previous else shoulder_here[None, :]
+        drive_path = drive(base_here, unit.access_xyz)
+        drive_m = _length(drive_path)
+        for k, zone in enumerate(unit_zones):
+            move = unit.moves[k]
+            if k == 0:
+                path = _join(exit_move, drive_path, move.path)
+                shoulder_m = (previous.moves[-1].length_m if previous else 0.0) + move.length_m
+                leg_drive_m = drive_m
+                move_s = shoulder_m / robot.shoulder_speed_m_s + drive_m / robot.drive_speed_m_s
+                start = max(clock, arrive_s - (move_s - move.length_m / robot.shoulder_speed_m_s))
+                status = (
+                    "detour"
+                    if move.status == "detour"
+                    or (previous is not None and previous.moves[-1].status == "detour")
+                    else "drive"
+                    if drive_m > 0
+                    else move.status
+                )
+            else:
+                path, shoulder_m, leg_drive_m = move.path, move.length_m, 0.0
+                move_s = shoulder_m / robot.shoulder_speed_m_s
+                start = clock
+                status = move.status
+            work_s = zone.arm_m / robot.arm_speed_m_s + len(zone.picks) * robot.pick_s
+            end = start + move_s + work_s
+            steps.append(
+                RouteStep(
+                    zone=zone.id,
+                    unit=unit.unit,
+                    move=PlannedMove(path, _length(path), status),
+                    shoulder_m=shoulder_m,
+                    drive_m=leg_drive_m,
+                    move_s=move_s,
+                    picks=tuple(f"{tree}-a{a}" for a in zone.picks),
+                    arm_m=zone.arm_m,
+                    start_s=start,
+                    end_s=end,
+                    base_xy=unit.access_xyz[:2].copy(),
+                )
+            )
+            clock = end
+        shoulder_here = unit_zones[-1].center if unit_zones else unit.access_xyz
+        base_here = unit.access_xyz
+        previous = unit
+    return RobotRoute(robot_id, np.asarray(depot, dtype=np.float64), tuple(steps), clock)

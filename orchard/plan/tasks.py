@@ -1,0 +1,55 @@
+"""Per-tree tasks: a tree plus the wood around it, as plain arrays for any worker."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from orchard.fleet.robot import Robot
+from orchard.params import PlanParams
+from orchard.plan.results import TreePlan
+from orchard.plan.sides import Layout
+from orchard.plan.tree_stage import Wood, plan_tree
+from orchard.world.tree import Tree, World
+
+
+@dataclass(frozen=True, eq=False)
+class TreeTask:
+    """Everything one worker needs to plan one tree; pickles cheaply (arrays only)."""
+
+    tree: Tree
+    wood: Wood
+    layout: Layout
+    robot: Robot
+    params: PlanParams
+
+
+def run_task(task: TreeTask) -> TreePlan:
+    return plan_tree(task.tree, task.wood, task.layout, task.robot, task.params)
+
+
+def layout_of(world: World) -> Layout:
+    return Layout(
+        row_spacing_m=world.row_spacing_m if world.rows else 0.0,
+        tree_spacing_m=world.tree_spacing_m,
+    )
+
+
+def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]:
+    """One task per tree with apples; its wood includes every tree whose box reaches
+    into the space this tree's shoulder may use."""
+    layout = layout_of(world)
+    boxes = np.array([t.bounds() for t in world.trees]).reshape(-1, 2, 3)
+    reach = np.array([max(layout.tree_spacing_m, 0.0), layout.row_spacing_m / 2.0, 0.0])
+    tasks = []
+    for i, tree in enumerate(world.trees):
+        if tree.n_apples == 0:
+            continue
+        margin = reach + params.move_margin_m + robot.swept_radius_m
+        lo, hi = boxes[i, 0] - margin, boxes[i, 1] + margin
+        near = np.all((boxes[:, 0] <= hi) & (boxes[:, 1] >= lo), axis=1)
+        near[i] = False
+        neighbours = [world.trees[j] for j in np.flatnonzero(near)]
+        tasks.append(TreeTask(tree, Wood.of([tree, *neighbours]), layout, robot, params))
+    return tasks

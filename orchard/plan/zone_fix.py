@@ -1,0 +1,121 @@
+"""Make zones workable: free shoulder positions, arms that reach, splits where needed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from orchard.collision import FclScene, reachable_from, relocate_center
+from orchard.zones import fit_zones
+
+UNREACHED = "arm path blocked by wood from every zone within reach"
+MAX_SPLIT_DEPTH = 4
+SPLIT_SHRINK = 0.8
+
+
+@dataclass(frozen=True, eq=False)
+class WorkZone:
+    center: np.ndarray
+    apples: np.ndarray  # apple indices of the tree
+
+
+@dataclass(frozen=True, eq=False)
+class FixedZones:
+    zones: tuple[WorkZone, ...]
+    unreachable: tuple[tuple[int, str], ...]
+    centers_moved: int
+    zones_split: int
+    apples_reassigned: int
+
+
+def free_zones(
+    xyz: np.ndarray,
+    groups: list[np.ndarray],
+    centers: np.ndarray,
+    beta_m: float,
+    scene: FclScene,
+    z_range_m: tuple[float, float],
+    seed: int,
+) -> tuple[list[WorkZone], list[tuple[int, str]], int, int]:
+    """Move each centre to free space keeping its apples in reach; split zones that cannot."""
+    out: list[WorkZone] = []
+    lost: list[tuple[int, str]] = []
+    moved = split = 0
+    stack = [(centers[i], groups[i], beta_m, 0) for i in range(len(groups))][::-1]
+    while stack:
+        center, apples, beta, depth = stack.pop()
+        fix = relocate_center(center, xyz[apples], beta_m, scene, z_range_m=z_range_m, seed=seed)
+        if fix.feasible:
+            moved += int(fix.moved)
+            out.append(WorkZone(np.asarray(fix.center, dtype=np.float64), apples))
+            continue
+        if len(apples) == 1 or depth >= MAX_SPLIT_DEPTH:
+            lost += [
+                (int(a), "no free shoulder position within reach and lift range") for a in apples
+            ]
+            continue
+        beta = beta * SPLIT_SHRINK
+        sub = fit_zones(xyz[apples], beta, method="cover", seed=seed)
+        split += 1
+        for z in reversed(range(sub.k)):
+            stack.append((sub.centers[z], apples[sub.members(z)], beta, depth + 1))
+    return out, lost, moved, split
+
+
+def assign_reach(
+    xyz: np.ndarray,
+    radius_m: np.ndarray,
+    zones: list[WorkZone],
+    beta_m: float,
+    scene: FclScene,
+    arm_radius_m: float,
+    stem_allowance_m: float,
+) -> tuple[list[WorkZone], list[tuple[int, str]], int]:
+    """Keep each apple in a zone whose arm can reach it; offer the others to other zones."""
+    half = beta_m / 2.0 + 1e-9
+    keep: list[list[int]] = [[] for _ in zones]
+    orphans: list[int] = []
+    for z, zone in enumerate(zones):
+        ok = reachable_from(
+            zone.center,
+            xyz[zone.apples],
+            radius_m[zone.apples],
+            scene,
+            arm_radius_m=arm_radius_m,
+            stem_allowance_m=stem_allowance_m,
+        )
+        for a, good in zip(zone.apples, ok, strict=True):
+            (keep[z] if good else orphans).append(int(a))
+    centers = np.array([z.center for z in zones]).reshape(-1, 3)
+    lost: list[tuple[int, str]] = []
+    reassigned = 0
+    for a in sorted(orphans):
+        d = np.linalg.norm(centers - xyz[a], axis=1)
+        near = [int(z) for z in np.argsort(d, kind="stable") if d[z] <= half]
+        home = next(
+            (
+                z
+                for z in near
+                if reachable_from(
+                    centers[z],
+                    xyz[a : a + 1],
+                    radius_m[a : a + 1],
+                    scene,
+                    arm_radius_m=arm_radius_m,
+                    stem_allowance_m=stem_allowance_m,
+                )[0]
+            ),
+            -1,
+        )
+        if home < 0:
+            lost.append((a, UNREACHED))
+        else:
+            keep[home].append(a)
+            reassigned += 1
+    result = [
+        WorkZone(zone.center, np.array(sorted(keep[z]), dtype=np.int64))
+        for z, zone in enumerate(zones)
+        if keep[z]
+    ]
+    return result, lost, reassigned

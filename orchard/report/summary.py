@@ -1,0 +1,95 @@
+"""Plain-text summaries of a plan, for the terminal and for summary.md."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from orchard.plan.results import Plan
+
+
+def _fmt_s(seconds: float) -> str:
+    h, rest = divmod(seconds, 3600.0)
+    m, s = divmod(rest, 60.0)
+    return f"{int(h)}:{int(m):02d}:{s:04.1f}" if h else f"{int(m)}:{s:04.1f}"
+
+
+def summary_rows(plan: Plan) -> list[tuple[str, str]]:
+    """(label, value) pairs: the plan's headline figures."""
+    m = plan.metrics
+    world = plan.world
+    return [
+        ("world", f"{world.name} ({len(world.trees)} trees, {world.n_apples} apples)"),
+        ("robot", f"{plan.robot.name} x {len(plan.routes)}"),
+        ("beta (zone diameter)", f"{plan.beta_m:.3f} m"),
+        ("zoning", plan.params.zoning),
+        ("zones", f"{m.zones} (lower bound {m.zones_lower_bound})"),
+        ("apples picked", f"{world.n_apples - m.unreachable}"),
+        ("unreachable apples", f"{m.unreachable}"),
+        ("shoulder moves", f"{m.shoulder_moves} ({m.shoulder_m:.2f} m)"),
+        ("arm path", f"{m.arm_m:.2f} m"),
+        ("drive path", f"{m.drive_m:.2f} m"),
+        ("moves checked", f"{m.straight_checks} straight, {m.blocked_moves} blocked"),
+        ("OMPL detours", f"{m.ompl_calls} calls, {m.infeasible_moves} infeasible"),
+        ("zone centres moved", f"{m.centers_moved} (zones split {m.zones_split})"),
+        ("makespan", f"{m.makespan_s:.1f} s ({_fmt_s(m.makespan_s)})"),
+        ("makespan lower bound", f"{m.makespan_lower_bound_s:.1f} s"),
+        ("efficiency", f"{100.0 * m.efficiency:.1f} %"),
+    ]
+
+
+def robot_rows(plan: Plan) -> list[tuple[str, str, str, str]]:
+    """(robot, zones, apples, finish) per robot."""
+    return [
+        (
+            r.id,
+            str(len(r.steps)),
+            str(sum(len(s.picks) for s in r.steps)),
+            f"{r.finish_s:.1f} s",
+        )
+        for r in plan.routes
+    ]
+
+
+def table(rows: Sequence[tuple[str, ...]], header: tuple[str, ...] | None = None) -> str:
+    """A fixed-width text table."""
+    all_rows = ([header] if header else []) + list(rows)
+    widths = [max(len(r[i]) for r in all_rows) for i in range(len(all_rows[0]))]
+    lines = [
+        "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in all_rows
+    ]
+    if header:
+        lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def summary_text(plan: Plan) -> str:
+    text = table(summary_rows(plan))
+    if len(plan.routes) > 1:
+        text += "\n\n" + table(robot_rows(plan), ("robot", "zones", "apples", "finish"))
+    return text
+
+
+def summary_markdown(plan: Plan) -> str:
+    """``summary.md``: the headline figures, per-robot finish times, unreachable apples."""
+    m = plan.metrics
+    lines = [f"# Harvest plan: {plan.world.name}", "", "| | |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in summary_rows(plan)]
+    lines += ["", "## Robots", "", "| robot | zones | apples | finish |", "|---|---|---|---|"]
+    lines += [f"| {' | '.join(r)} |" for r in robot_rows(plan)]
+    lines += ["", "## Unreachable apples", ""]
+    reasons: dict[str, int] = {}
+    for tree in plan.trees:
+        for _, reason in tree.unreachable:
+            reasons[reason] = reasons.get(reason, 0) + 1
+    if reasons:
+        lines += ["| reason | apples |", "|---|---|"]
+        lines += [f"| {r} | {n} |" for r, n in sorted(reasons.items())]
+    else:
+        lines.append(f"None: all {plan.world.n_apples} apples are picked.")
+    lines += [
+        "",
+        f"Makespan {m.makespan_s:.1f} s, lower bound {m.makespan_lower_bound_s:.1f} s, "
+        f"efficiency {100 * m.efficiency:.1f} %.",
+        "",
+    ]
+    return "\n".join(lines)
