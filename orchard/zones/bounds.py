@@ -9,10 +9,11 @@ maximum independent set (MIS) is the best bound of this kind.
 Steps: exact domination reduction of the graph (keeps the MIS size), greedy
 minimum-degree MIS, iterated (1,2)-swap local search (seeded), then a clique
 LP whose certified dual value bounds the MIS from above (cliques: the apples
-inside balls of radius ``beta/2`` centred on apples and on edge midpoints,
-which hold every edge). When the LP does not settle it and the reduced graph
-is small enough, the node-limited MIS ILP (``scipy.optimize.milp``) runs; its
-incumbent, if larger, becomes the bound.
+inside balls of radius ``beta/2`` centred on apples, plus balls on the
+midpoints of edges those miss, so every edge lies in some clique). When the
+LP does not settle it and the reduced graph is small enough, the node-limited
+MIS ILP (``scipy.optimize.milp``) runs; its incumbent, if larger, becomes the
+bound.
 """
 
 from __future__ import annotations
@@ -22,15 +23,15 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, linprog, milp
-from scipy.sparse import csr_matrix
+from scipy.sparse import csr_matrix, vstack
 from scipy.spatial import cKDTree
 
-from orchard.zones.coverage import coverage_matrix, drop_dominated
+from orchard.zones.coverage import coverage_matrix
 from orchard.zones.mis import greedy_mis, iterated_local_search, reduce_dominated
 
 DEFAULT_NODE_LIMIT = 1_000
 DEFAULT_TIME_LIMIT_S = 60.0  # safety valve only; the node limit is the budget
-DEFAULT_ILS_ITERATIONS = 200
+DEFAULT_ILS_ITERATIONS = 100
 DEFAULT_MAX_ILP_APPLES = 150  # reduced graphs larger than this skip the ILP
 _DENSE_MAX = 4_000  # local search only on reduced graphs up to this size
 _TOL_M = 2e-9  # pairs up to beta + this may share a zone (zone radius tolerance 1e-9)
@@ -56,13 +57,25 @@ def _adjacency(xyz: np.ndarray, beta_m: float) -> csr_matrix:
 
 
 def _cliques(xyz: np.ndarray, beta_m: float) -> csr_matrix:
-    """0/1 rows: apple sets inside balls of radius beta/2 that together hold every edge."""
+    """0/1 rows: apple sets inside balls of radius beta/2 that together hold every edge.
+
+    Balls centred on the apples first; each edge no such ball holds gets the
+    ball centred on its midpoint (which holds both ends).
+    """
     tree = cKDTree(xyz)
+    n = len(xyz)
+    radius = beta_m / 2.0 + _TOL_M / 2.0
+    own, _ = coverage_matrix(tree, n, xyz, radius)
     pairs = tree.query_pairs(beta_m + _TOL_M, output_type="ndarray")
-    centres = np.vstack([xyz, 0.5 * (xyz[pairs[:, 0]] + xyz[pairs[:, 1]])])
-    mat, keep = coverage_matrix(tree, len(xyz), centres, beta_m / 2.0 + _TOL_M / 2.0)
-    mat, _ = drop_dominated(mat, keep)
-    return mat
+    if len(pairs) == 0:
+        return own
+    together = (own.T @ own).tocsr()
+    held = np.asarray(together[pairs[:, 0], pairs[:, 1]]).ravel() > 0
+    loose = pairs[~held]
+    if len(loose) == 0:
+        return own
+    mids, _ = coverage_matrix(tree, n, 0.5 * (xyz[loose[:, 0]] + xyz[loose[:, 1]]), radius)
+    return vstack([own, mids]).tocsr()
 
 
 def _clique_lp_upper(cliques: csr_matrix) -> float:

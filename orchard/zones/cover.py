@@ -1,14 +1,21 @@
-"""Method "cover": zones from an exact set cover over many candidate ball centres.
+"""Method "cover": zones from a set cover over many candidate ball centres.
 
 Candidates: every apple, a grid over the apples' bounding box (spacing
-``beta/6``, lattice offset drawn from ``seed``), the midpoints of close apple
-pairs, and any extra centres given (e.g. the HOPP zones' ball centres, which
-guarantees no more zones than HOPP when the ILP is solved). Each candidate
-covers the apples within ``beta/2``. A greedy cover is the warm bound, the
-set-cover ILP (HiGHS, node-limited) the answer. Each apple joins its nearest
-chosen centre (which covers it), every zone is re-centred at its minimum
-enclosing ball, and a local search then tries to empty zones by moving their
-apples into neighbouring zones whose enclosing ball stays within ``beta/2``.
+``beta/6``, lattice offset drawn from ``seed``), midpoints of each apple with
+its nearest neighbours within ``beta/2``, and any extra centres given (the
+HOPP zones' ball centres). Each candidate covers the apples within ``beta/2``.
+
+1. LP relaxation with a certified dual bound (``setcover.lp_bound``).
+2. Heuristic cover: the better of LP rounding and greedy; each apple joins its
+   nearest chosen centre; the local search (``localsearch.improve_zones``)
+   empties and merges zones, giving ``local_k``.
+3. If the LP bound does not already show ``local_k`` minimal over the
+   candidates, the node-limited ILP looks for a cover with fewer sets (only
+   sets that reduced-cost fixing keeps; skipped above ``max_ilp_sets``); a
+   cover it finds goes through the same assignment and local search.
+
+``optimal`` means no cover by candidate balls has fewer zones than the result
+(the local search can go below the candidate optimum, never above it).
 """
 
 from __future__ import annotations
@@ -43,15 +50,15 @@ class CoverResult:
     """Labels (n,) numbered by smallest apple index, and how they were found."""
 
     labels: np.ndarray
-    optimal: bool  # no cover of the candidate balls uses fewer zones than the ILP stage's
+    optimal: bool  # no cover by candidate balls uses fewer zones than k
     lp_bound: float  # certified LP lower bound over the candidate balls
     n_candidates: int  # distinct candidate sets
     greedy_k: int
     rounding_k: int
-    ilp_k: int  # zones after the exact stage (before the local search)
+    local_k: int  # zones after the local search on the better heuristic cover
+    ilp_k: int  # size of the smaller cover the ILP found (0: none found or not run)
     ilp_ran: bool
     ilp_sets: int  # candidate sets left for the ILP after reduced-cost fixing
-    removed: int  # zones emptied by the local search
 
 
 def _candidates(xyz: np.ndarray, beta_m: float, seed: int, extra: np.ndarray) -> np.ndarray:
@@ -82,21 +89,23 @@ def cover_zones(
     greedy = greedy_cover(mat)
     rounded = round_cover(mat, bound.x)
     incumbent = rounded if len(rounded) <= len(greedy) else greedy
+    labels = improve_zones(
+        pts, _assign(pts, cands[keep[incumbent]], radius), beta_m, improve_checks
+    )
+    local_k = int(labels.max()) + 1
     sol = exact_cover(
         mat,
-        incumbent,
+        local_k,
         bound,
         node_limit=node_limit,
         time_limit_s=time_limit_s,
         max_ilp_sets=max_ilp_sets,
     )
-    centres = cands[keep[sol.rows]]
-    dist, labels = cKDTree(centres).query(pts)
-    if not np.all(dist <= radius * (1 + 1e-12)):  # pragma: no cover - guarded by the cover
-        raise AssertionError("set cover left an apple uncovered")
-    labels = compact_labels(labels.astype(np.int64))
-    k_ilp = int(labels.max()) + 1
-    labels = improve_zones(pts, labels, beta_m, improve_checks)
+    if sol.rows is not None:
+        better = _assign(pts, cands[keep[sol.rows]], radius)
+        better = improve_zones(pts, better, beta_m, improve_checks)
+        if better.max() < labels.max():
+            labels = better
     return CoverResult(
         labels=labels,
         optimal=sol.optimal,
@@ -104,8 +113,16 @@ def cover_zones(
         n_candidates=mat.shape[0],
         greedy_k=len(greedy),
         rounding_k=len(rounded),
-        ilp_k=k_ilp,
+        local_k=local_k,
+        ilp_k=0 if sol.rows is None else len(sol.rows),
         ilp_ran=sol.ilp_ran,
         ilp_sets=sol.ilp_sets,
-        removed=k_ilp - (int(labels.max()) + 1),
     )
+
+
+def _assign(xyz: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
+    """Each apple to its nearest chosen centre (one that covers it), zones renumbered."""
+    dist, labels = cKDTree(centres).query(xyz)
+    if not np.all(dist <= radius * (1 + 1e-12)):  # pragma: no cover - guarded by the cover
+        raise AssertionError("set cover left an apple uncovered")
+    return compact_labels(labels.astype(np.int64))

@@ -5,7 +5,7 @@
   lower bound on every cover whatever the LP solver's tolerances.
 * ``round_cover`` / ``greedy_cover``: covers from the LP solution and the
   classic greedy, both with redundant sets removed.
-* ``exact_cover``: proves or improves an incumbent with the set-cover ILP
+* ``exact_cover``: proves or improves an incumbent size with the set-cover ILP
   (``scipy.optimize.milp``, node-limited). Sets whose LP reduced cost rules
   them out of any cover smaller than the incumbent are dropped first (exact
   reduced-cost fixing); the ILP asks for a cover with at most ``k - 1`` sets.
@@ -39,9 +39,13 @@ class LPBound:
 
 @dataclass(frozen=True, eq=False)
 class CoverSolution:
-    """Chosen rows (ascending); ``optimal`` when no cover with fewer sets exists."""
+    """A cover smaller than the incumbent (rows ascending) or None.
 
-    rows: np.ndarray
+    ``optimal``: no cover uses fewer sets than ``rows`` (or than the incumbent
+    when ``rows`` is None).
+    """
+
+    rows: np.ndarray | None
     optimal: bool
     ilp_ran: bool
     ilp_sets: int  # sets left after reduced-cost fixing
@@ -114,24 +118,23 @@ def round_cover(mat: csr_matrix, x: np.ndarray) -> np.ndarray:
 
 def exact_cover(
     mat: csr_matrix,
-    incumbent: np.ndarray,
+    k: int,
     bound: LPBound,
     node_limit: int = DEFAULT_NODE_LIMIT,
     time_limit_s: float = DEFAULT_TIME_LIMIT_S,
     max_ilp_sets: int = DEFAULT_MAX_ILP_SETS,
 ) -> CoverSolution:
-    """Prove ``incumbent`` minimal or find a smaller cover with the node-limited ILP."""
-    k = len(incumbent)
+    """Prove that no cover has fewer than ``k`` sets, or find one with the node-limited ILP."""
     if np.ceil(bound.value - _EPS) >= k:
-        return CoverSolution(rows=incumbent, optimal=True, ilp_ran=False, ilp_sets=0)
+        return CoverSolution(rows=None, optimal=True, ilp_ran=False, ilp_sets=0)
     target = k - 1
     # any cover with <= target sets uses only sets with reduced cost <= target - bound
     alive = np.flatnonzero(bound.reduced_cost <= target - bound.value + _EPS)
     sub, alive = drop_dominated(mat[alive], alive)
-    if len(alive) > max_ilp_sets or node_limit <= 0:
-        return CoverSolution(rows=incumbent, optimal=False, ilp_ran=False, ilp_sets=len(alive))
     if np.any(np.asarray(sub.sum(axis=0)).ravel() == 0):  # some apple cannot be covered
-        return CoverSolution(rows=incumbent, optimal=True, ilp_ran=False, ilp_sets=len(alive))
+        return CoverSolution(rows=None, optimal=True, ilp_ran=False, ilp_sets=len(alive))
+    if len(alive) > max_ilp_sets or node_limit <= 0:
+        return CoverSolution(rows=None, optimal=False, ilp_ran=False, ilp_sets=len(alive))
     m = len(alive)
     rows_a = vstack([sub.T.tocsr(), csr_matrix(np.ones((1, m)))]).tocsr()
     lb = np.r_[np.ones(sub.shape[1]), -np.inf]
@@ -150,11 +153,9 @@ def exact_cover(
             },
         )
     if res.status == 2:  # infeasible: no cover with fewer sets
-        return CoverSolution(rows=incumbent, optimal=True, ilp_ran=True, ilp_sets=m)
+        return CoverSolution(rows=None, optimal=True, ilp_ran=True, ilp_sets=m)
     if res.x is not None:
-        chosen = alive[np.flatnonzero(res.x > 0.5)]
+        chosen = np.sort(alive[np.flatnonzero(res.x > 0.5)])
         if np.all(np.asarray(mat[chosen].sum(axis=0)).ravel() >= 1) and len(chosen) < k:
-            return CoverSolution(
-                rows=np.sort(chosen), optimal=res.status == 0, ilp_ran=True, ilp_sets=m
-            )
-    return CoverSolution(rows=incumbent, optimal=False, ilp_ran=True, ilp_sets=m)
+            return CoverSolution(rows=chosen, optimal=res.status == 0, ilp_ran=True, ilp_sets=m)
+    return CoverSolution(rows=None, optimal=False, ilp_ran=True, ilp_sets=m)

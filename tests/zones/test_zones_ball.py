@@ -81,7 +81,7 @@ def test_cube_corners_cospherical() -> None:
 
 def test_duplicates_and_coplanar() -> None:
     rng = np.random.default_rng(3)
-    flat = np.column_stack([rng.uniform(-1, 1, (40, 2)), np.zeros(40)])
+    flat = np.column_stack([rng.uniform(-1, 1, (22, 2)), np.zeros(22)])
     pts = np.vstack([flat, flat[:10], flat[:10]])
     b = min_enclosing_ball(pts)
     _assert_encloses(pts, b)

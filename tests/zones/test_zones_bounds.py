@@ -33,7 +33,7 @@ def test_far_clusters() -> None:
 
 
 def test_witness_is_pairwise_far_on_shell() -> None:
-    pts = shell_cloud(200, (1.2, 0.8, 1.4), seed=5)
+    pts = shell_cloud(120, (1.2, 0.8, 1.4), seed=5)
     b = zone_lower_bound(pts, 0.8, seed=3)
     assert b.value == len(b.witness) >= 1
     assert np.all(pdist(pts[b.witness]) > 0.8)

@@ -34,9 +34,12 @@ def test_exact_cover_matches_brute_force(seed: int) -> None:
     for rows in (greedy, rounded):
         assert dense[rows].any(axis=0).all()
     inc = greedy if len(greedy) <= len(rounded) else rounded
-    sol = exact_cover(mat, inc, bound, max_ilp_sets=1000)
-    assert dense[sol.rows].any(axis=0).all()
-    assert sol.optimal and len(sol.rows) == best
+    sol = exact_cover(mat, len(inc), bound, max_ilp_sets=1000)
+    assert sol.optimal
+    if sol.rows is None:
+        assert len(inc) == best
+    else:
+        assert dense[sol.rows].any(axis=0).all() and len(sol.rows) == best
 
 
 def test_lp_bound_certified_on_triangle() -> None:
@@ -45,5 +48,7 @@ def test_lp_bound_certified_on_triangle() -> None:
     bound = lp_bound(mat)
     assert bound.value == pytest.approx(1.5)
     assert np.all(bound.reduced_cost >= -1e-12)
-    sol = exact_cover(mat, np.array([0, 1, 2]), bound, max_ilp_sets=10)
-    assert sol.optimal and len(sol.rows) == 2
+    sol = exact_cover(mat, 3, bound, max_ilp_sets=10)
+    assert sol.optimal and sol.rows is not None and len(sol.rows) == 2
+    proof = exact_cover(mat, 2, bound, max_ilp_sets=10)
+    assert proof.optimal and proof.rows is None and not proof.ilp_ran  # LP: ceil(1.5) = 2
