@@ -37,10 +37,13 @@ class Neighbours:
 
     ptr: np.ndarray
     idx: np.ndarray
-    owner: np.ndarray  # owner[k]: the unit whose row holds idx[k]
 
-    def of(self, u: int) -> np.ndarray:
-        return self.idx[self.ptr[u] : self.ptr[u + 1]]
+    def rows(self, units: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """All neighbours of ``units``: ``(position in units, neighbour)`` pairs."""
+        start = self.ptr[units]
+        count = self.ptr[units + 1] - start
+        offset = np.repeat(start - np.cumsum(count) + count, count)
+        return np.repeat(np.arange(len(units)), count), self.idx[offset + np.arange(count.sum())]
 
 
 def conflict_neighbours(units: UnitArrays, safety_distance_m: float) -> Neighbours:
@@ -65,7 +68,7 @@ def conflict_neighbours(units: UnitArrays, safety_distance_m: float) -> Neighbou
     both = np.concatenate(pairs)
     both = np.unique(np.concatenate([both, both[:, ::-1]]), axis=0)
     ptr = np.searchsorted(both[:, 0], np.arange(n + 1))
-    return Neighbours(ptr=ptr, idx=both[:, 1].copy(), owner=both[:, 0].copy())
+    return Neighbours(ptr=ptr, idx=both[:, 1].copy())
 
 
 def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float:
@@ -92,17 +95,14 @@ def _route_times(
     arrive, leave = [0.0] * n, [0.0] * n  # leave[i]: drive start towards route[i]
     lower = [0.0] * n
     drive, service = drive_s.tolist(), service_s[route].tolist()
-    step_of = np.full(len(stand), -1)
-    step_of[route] = np.arange(n)
-    hit = np.flatnonzero(~np.isnan(stand[near.idx, 0]) & (step_of[near.owner] >= 0))
+    step, other = near.rows(route)
+    intervals = stand[other]
+    hit = ~np.isnan(intervals[:, 0])
     busy: dict[int, list[tuple[float, float]]] = {}
-    for step, y0, y1 in zip(
-        step_of[near.owner[hit]].tolist(),
-        stand[near.idx[hit], 0].tolist(),
-        stand[near.idx[hit], 1].tolist(),
-        strict=True,
+    for k, y0, y1 in zip(
+        step[hit].tolist(), intervals[hit, 0].tolist(), intervals[hit, 1].tolist(), strict=True
     ):
-        busy.setdefault(step, []).append((y0, y1))
+        busy.setdefault(k, []).append((y0, y1))
     i = 0
     while i < n:
         ready = arrive[i - 1] + service[i - 1] if i else 0.0

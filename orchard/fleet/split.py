@@ -1,6 +1,6 @@
 """Min-makespan split of work units over a fleet of robots with their own depots.
 
-Hierarchical and fast (thousands of units in about a second):
+Hierarchical and fast (2,000 units in about a second on one core):
 
 1. Order all units along a serpentine: aisle by aisle, alternating direction
    (four variants: aisles south-north or north-south, first aisle west-east or
@@ -16,10 +16,13 @@ Hierarchical and fast (thousands of units in about a second):
    for the new order, while the makespan drops. Start orders: robots sorted by
    where their depot meets the serpentine, plus ``restarts`` random orders drawn
    from ``seed``.
-4. Insert safety waits (:mod:`orchard.fleet.schedule`) into every distinct
-   candidate. For the best few, feed each robot's waits back into step 2 as a
-   late start (so work moves away from robots that must wait) and keep the plan
-   with the smallest makespan after waits.
+4. Insert safety waits (:mod:`orchard.fleet.schedule`) into the distinct
+   candidates in order of their makespan without waits, skipping those whose
+   makespan without waits cannot beat the best found (waits only add). For the
+   best few, feed each robot's waits back into step 2 as a late start (so work
+   moves away from robots that must wait).
+5. Reorder units locally around the remaining waits of the critical robot
+   (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops.
 
 Contiguous chunks keep robots in different stretches of the orchard; what is
 left are crossings of two robots in neighbouring aisles (both sides of one
@@ -40,7 +43,12 @@ from orchard.errors import InputError
 from orchard.fleet.bounds import makespan_lower_bound
 from orchard.fleet.chunks import ChunkCosts
 from orchard.fleet.layout import AisleLayout, AislePoint
-from orchard.fleet.schedule import check_speed, conflict_neighbours, timelines_of
+from orchard.fleet.schedule import (
+    check_speed,
+    conflict_neighbours,
+    timelines_of,
+    unconstrained_finish,
+)
 from orchard.fleet.timeline import Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.waits import Routes, Scheduled, repair_waits, schedule_with_promotion
@@ -194,28 +202,39 @@ def split_work(
     near = conflict_neighbours(arrays, safety_distance_m)
     done: dict[Routes, Scheduled] = {}
 
-    def evaluate(routes: Routes) -> Scheduled:
+    def evaluate(routes: Routes, bound: float = np.inf) -> Scheduled | None:
+        """The routes scheduled with waits; None when they cannot beat ``bound``
+        (their makespan without waits, a lower bound on it with waits, is not lower)."""
         if routes not in done:
+            if unconstrained_finish(routes, arrays, depots, layout, v).max() >= bound:
+                return None
             done[routes] = schedule_with_promotion(routes, arrays, depots, layout, v, near)
         return done[routes]
 
-    ranked = []
-    for index, setup in enumerate(
-        _setups(arrays, depots, layout, v, np.random.default_rng(seed), restarts)
-    ):
+    setups = _setups(arrays, depots, layout, v, np.random.default_rng(seed), restarts)
+    candidates: list[tuple[float, int, Routes]] = []
+    for index, setup in enumerate(setups):
         routes = setup.routes()
-        ranked.append((evaluate(routes).span_s, index, setup, routes))
-    ranked.sort(key=lambda c: (c[0], c[1]))
-    picked: list[tuple[_Setup, Routes]] = []
-    for _, _, setup, routes in ranked:
-        if all(routes != r for _, r in picked) and len(picked) < FEEDBACK_CANDIDATES:
-            picked.append((setup, routes))
-    for setup, routes in picked:
+        raw = float(unconstrained_finish(routes, arrays, depots, layout, v).max())
+        candidates.append((raw, index, routes))
+    candidates.sort(key=lambda c: (c[0], c[1]))
+    best_span = np.inf
+    scheduled: list[tuple[float, int, Routes]] = []
+    for _, index, routes in candidates:
+        result = evaluate(routes, best_span)
+        if result is not None and all(routes != r for _, _, r in scheduled):
+            best_span = min(best_span, result.span_s)
+            scheduled.append((result.span_s, index, routes))
+    scheduled.sort(key=lambda c: (c[0], c[1]))
+    for _, index, routes in scheduled[:FEEDBACK_CANDIDATES]:
         delay = np.zeros(m)
         for _ in range(FEEDBACK_ROUNDS):
-            delay = delay + evaluate(routes).wait_s
-            routes = setup.routes(delay)
-            evaluate(routes)
+            result = done.get(routes)
+            if result is None:
+                break
+            delay = delay + result.wait_s
+            routes = setups[index].routes(delay)
+            evaluate(routes, min(s.span_s for s in done.values()))
     best = min(done.values(), key=lambda s: s.span_s)  # first of equals: insertion order
     best = repair_waits(best, evaluate, arrays.service_s)
     timelines = timelines_of(best.times, best.routes, units, arrays, depots)

@@ -90,10 +90,14 @@ def _moves(route: tuple[int, ...], i: int) -> list[tuple[int, ...]]:
 
 
 def repair_waits(
-    plan: Scheduled, evaluate: Callable[[Routes], Scheduled], service_s: np.ndarray
+    plan: Scheduled,
+    evaluate: Callable[[Routes, float], Scheduled | None],
+    service_s: np.ndarray,
 ) -> Scheduled:
     """Reorder units locally around the waits of the critical robot while the
-    makespan drops, within ``REPAIR_EVALUATIONS`` schedules (first improvement)."""
+    makespan drops, within ``REPAIR_EVALUATIONS`` tries (first improvement).
+    ``evaluate(routes, bound)`` schedules routes, or returns None when they cannot
+    beat ``bound``."""
     budget = REPAIR_EVALUATIONS
     while budget > 0:
         robot = int(np.argmax(plan.finish_s))
@@ -105,8 +109,8 @@ def repair_waits(
                     return plan
                 budget -= 1
                 routes = plan.routes[:robot] + (route,) + plan.routes[robot + 1 :]
-                trial = evaluate(routes)
-                if trial.span_s < plan.span_s - 1e-9:
+                trial = evaluate(routes, plan.span_s)
+                if trial is not None and trial.span_s < plan.span_s - 1e-9:
                     plan, improved = trial, True
                     break
             if improved:
