@@ -10,6 +10,7 @@ from orchard.errors import InputError
 from orchard.fleet import (
     AisleLayout,
     AislePoint,
+    FleetPlan,
     WorkUnit,
     find_conflicts,
     headland_depots,
@@ -20,7 +21,9 @@ from orchard.fleet.schedule import unconstrained_finish
 from orchard.fleet.work import UnitArrays
 
 
-def _assert_valid(plan, units, depots, layout) -> None:  # type: ignore[no-untyped-def]
+def _assert_valid(
+    plan: FleetPlan, units: list[WorkUnit], depots: tuple[AislePoint, ...], layout: AisleLayout
+) -> None:
     assert len(plan.routes) == len(depots)
     done = sorted(u for route in plan.routes for u in route)
     assert done == list(range(len(units)))  # every unit exactly once

@@ -65,8 +65,8 @@ def test_drive_paths_never_cross_a_row() -> None:
     for a in points:
         for b in points[::7]:
             path, length = drive_path(LAYOUT, a, b)
-            np.testing.assert_allclose(path[0], [a.x_m, LAYOUT.aisle_y(a.aisle)])
-            np.testing.assert_allclose(path[-1], [b.x_m, LAYOUT.aisle_y(b.aisle)])
+            np.testing.assert_allclose(path[0], [a.x_m, float(LAYOUT.aisle_y(a.aisle))])
+            np.testing.assert_allclose(path[-1], [b.x_m, float(LAYOUT.aisle_y(b.aisle))])
             for p, q in zip(path[:-1], path[1:], strict=True):
                 if p[1] == q[1]:  # along an aisle centre line
                     assert np.isclose(aisle_ys, p[1]).any()

@@ -1,0 +1,302 @@
+"""Fleet split benchmark: orchard.fleet.split_work against OR-Tools' routing solver.
+
+The same flat problem for both: every zone is a work unit with a service time
+drawn uniformly from 20-120 s (seeded), placed at its tree (trees 1 m apart in
+rows 3.5 m apart, x jittered by +-0.4 m), served from the aisle on its side;
+robots start at their own headland depots (orchard.fleet.headland_depots) and
+drive at 1 m/s on the aisle network (orchard.fleet.drive_lengths). Both plans are
+scored by the same code: makespan of the routes without waits, and makespan after
+orchard's safety scheduler has inserted waits (2 m, both sides of a tree never at
+once; for OR-Tools and the nearest-depot split the best of m + 1 priorities).
+OR-Tools: min-max via SetGlobalSpanCostCoefficient, service time in the time
+dimension, open routes (a shared dummy end), guided local search, 30 s limit,
+warm start from a nearest-depot split ordered nearest-neighbour.
+
+Run: /tmp/venv/bin/python benchmarks/fleet.py [--quick]
+Writes benchmarks/results/fleet.md and fleet.json. OR-Tools is a benchmark-only
+dependency (pip extra "bench"); orchard itself never imports it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+
+from orchard.fleet import (
+    AisleLayout,
+    AislePoint,
+    WorkUnit,
+    find_conflicts,
+    headland_depots,
+    schedule_routes,
+    split_work,
+)
+from orchard.fleet.schedule import unconstrained_finish
+from orchard.fleet.travel import drive_lengths
+from orchard.fleet.work import UnitArrays
+
+SPEED_M_S = 1.0
+SAFETY_M = 2.0
+TIME_LIMIT_S = 30
+SCALE = 10  # OR-Tools works in integer tenths of a second
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def orchard_problem(
+    n_rows: int, n_trees: int, per_side: int, seed: int
+) -> tuple[AisleLayout, list[WorkUnit]]:
+    rng = np.random.default_rng(seed)
+    layout = AisleLayout(n_rows, 0.0, 3.5, 0.0, float(n_trees - 1), 6.0)
+    units = []
+    for r in range(n_rows):
+        for t in range(n_trees):
+            for side in ("south", "north"):
+                for z in range(per_side):
+                    x = float(np.clip(t + rng.uniform(-0.4, 0.4), 0.0, n_trees - 1))
+                    units.append(
+                        WorkUnit(
+                            f"r{r}t{t}:{side}:z{z}",
+                            f"r{r}t{t}",
+                            layout.side_aisle(r, side),
+                            x,
+                            float(rng.uniform(20.0, 120.0)),
+                        )
+                    )
+    return layout, units
+
+
+def nearest_depot_split(arrays: UnitArrays, depots: tuple, layout: AisleLayout) -> list[list[int]]:
+    """Each unit to the robot with the nearest depot, then nearest-neighbour order."""
+    d_a = np.array([d.aisle for d in depots])
+    d_x = np.array([d.x_m for d in depots])
+    to_depot = drive_lengths(layout, arrays.aisle[:, None], arrays.x_m[:, None], d_a, d_x)
+    owner = to_depot.argmin(axis=1)
+    routes = []
+    for r, depot in enumerate(depots):
+        left = list(np.flatnonzero(owner == r))
+        here_a, here_x, route = depot.aisle, depot.x_m, []
+        while left:
+            d = drive_lengths(layout, here_a, here_x, arrays.aisle[left], arrays.x_m[left])
+            k = int(np.argmin(d))
+            u = left.pop(k)
+            route.append(int(u))
+            here_a, here_x = arrays.aisle[u], arrays.x_m[u]
+        routes.append(route)
+    return routes
+
+
+def solve_ortools(
+    arrays: UnitArrays,
+    depots: tuple[AislePoint, ...],
+    layout: AisleLayout,
+    warm: list[list[int]],
+) -> tuple[list[list[int]] | None, float, float, float]:
+    """Routes (unit indices), build and solve wall seconds, CPU seconds of both."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    n, m = len(arrays), len(depots)
+    a = np.r_[arrays.aisle, [d.aisle for d in depots]]
+    x = np.r_[arrays.x_m, [d.x_m for d in depots]]
+    drive_s = drive_lengths(layout, a[:, None], x[:, None], a[None, :], x[None, :]) / SPEED_M_S
+    service = np.r_[arrays.service_s, np.zeros(m)]
+    transit = np.zeros((n + m + 1, n + m + 1), dtype=np.int64)
+    transit[: n + m, : n + m] = np.rint(SCALE * (drive_s + service[:, None]))
+    transit[: n + m, n + m] = np.rint(SCALE * service)  # to the dummy end: finish the unit
+    manager = pywrapcp.RoutingIndexManager(n + m + 1, m, list(range(n, n + m)), [n + m] * m)
+    routing = pywrapcp.RoutingModel(manager)
+    callback = routing.RegisterTransitMatrix(transit.tolist())
+    routing.SetArcCostEvaluatorOfAllVehicles(callback)
+    horizon = int(transit[:n, :].max(axis=1).sum() + transit[n:, :].max()) + 1
+    routing.AddDimension(callback, 0, horizon, True, "time")
+    routing.GetDimensionOrDie("time").SetGlobalSpanCostCoefficient(100)
+    params = pywrapcp.DefaultRoutingSearchParameters()
+    params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
+    params.local_search_metaheuristic = (
+        routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+    )
+    params.time_limit.seconds = TIME_LIMIT_S
+    routing.CloseModelWithParameters(params)
+    initial = routing.ReadAssignmentFromRoutes(warm, True)
+    build_s = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    solution = routing.SolveFromAssignmentWithParameters(initial, params)
+    solve_s = time.perf_counter() - t1
+    cpu_s = time.process_time() - c0
+    if solution is None:
+        return None, build_s, solve_s, cpu_s
+    routes = []
+    for v in range(m):
+        index, route = routing.Start(v), []
+        index = solution.Value(routing.NextVar(index))
+        while not routing.IsEnd(index):
+            route.append(manager.IndexToNode(index))
+            index = solution.Value(routing.NextVar(index))
+        routes.append(route)
+    return routes, build_s, solve_s, cpu_s
+
+
+def score(
+    routes: Sequence[Sequence[int]],
+    units: list[WorkUnit],
+    arrays: UnitArrays,
+    depots: tuple[AislePoint, ...],
+    layout: AisleLayout,
+) -> dict[str, float]:
+    """Makespan without waits, and the best makespan with safety waits over the
+    scheduler's default priority and every "robot r first" priority."""
+    raw = unconstrained_finish(routes, arrays, depots, layout, SPEED_M_S)
+    default = list(np.lexsort((np.arange(len(raw)), -raw)))
+    orders = [default] + [[r] + [q for q in default if q != r] for r in range(len(raw))]
+    best = np.inf
+    for priority in orders:
+        timed = schedule_routes(
+            routes, units, depots, layout, SPEED_M_S, safety_distance_m=SAFETY_M, priority=priority
+        )
+        assert not find_conflicts(timed, SAFETY_M)
+        best = min(best, max(t.finish_s for t in timed))
+    return {
+        "makespan_no_waits_s": round(float(raw.max()), 1),
+        "makespan_with_waits_s": round(float(best), 1),
+    }
+
+
+def run_case(n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool) -> dict:
+    layout, units = orchard_problem(n_rows, n_trees, per_side, seed=1)
+    depots = headland_depots(layout, m)
+    arrays = UnitArrays.of(units, layout)
+    t0, c0 = time.perf_counter(), time.process_time()
+    plan = split_work(units, depots, layout, SPEED_M_S, safety_distance_m=SAFETY_M, seed=0)
+    ours_s, ours_cpu_s = time.perf_counter() - t0, time.process_time() - c0
+    assert sorted(u for r in plan.routes for u in r) == list(range(len(units)))
+    assert not find_conflicts(plan.timelines, SAFETY_M)
+    raw = unconstrained_finish(plan.routes, arrays, depots, layout, SPEED_M_S)
+    case = {
+        "zones": len(units),
+        "robots": m,
+        "rows": n_rows,
+        "trees_per_row": n_trees,
+        "lower_bound_s": round(plan.lower_bound_s, 1),
+        "service_only_bound_s": round(float(arrays.service_s.sum()) / m, 1),
+        "orchard": {
+            "makespan_no_waits_s": round(float(raw.max()), 1),
+            "makespan_with_waits_s": round(plan.makespan_s, 1),
+            "wall_s": round(ours_s, 2),
+            "cpu_s": round(ours_cpu_s, 2),
+            "efficiency": round(plan.efficiency, 4),
+        },
+    }
+    t0 = time.perf_counter()
+    warm = nearest_depot_split(arrays, depots, layout)
+    case["nearest_depot"] = {
+        **score(warm, units, arrays, depots, layout),
+        "wall_s": round(time.perf_counter() - t0, 2),
+    }
+    if ortools:
+        starts = {"ortools": warm, "ortools_from_orchard": [list(r) for r in plan.routes]}
+        for key, start in starts.items():
+            routes, build_s, solve_s, cpu_s = solve_ortools(arrays, depots, layout, start)
+            entry: dict = {"build_s": round(build_s, 2), "solve_s": round(solve_s, 2)}
+            entry["cpu_s"] = round(cpu_s, 2)
+            entry["wall_s"] = round(build_s + solve_s, 2)
+            if routes is None:
+                entry["status"] = "no solution"
+            else:
+                assert sorted(u for r in routes for u in r) == list(range(len(units)))
+                entry.update(score(routes, units, arrays, depots, layout))
+            case[key] = entry
+    print(json.dumps(case), flush=True)
+    return case
+
+
+def write_markdown(cases: list[dict], path: Path, load: list[float]) -> None:
+    def cell(entry: dict | None) -> str:
+        if entry is None:
+            return "not run"
+        if "makespan_with_waits_s" not in entry:
+            return entry.get("status", "-")
+        return (
+            f"{entry['makespan_with_waits_s']:,.0f} s ({entry['makespan_no_waits_s']:,.0f} s)"
+            f" in {entry['wall_s']:.2f} s"
+            + (f" ({entry['cpu_s']:.2f} s CPU)" if "cpu_s" in entry else "")
+        )
+
+    lines = [
+        "# Fleet split: orchard vs OR-Tools",
+        "",
+        "Command: `/tmp/venv/bin/python benchmarks/fleet.py` (machine: "
+        f"{platform.machine()}, {platform.python_version()}, 2 cores shared).",
+        "",
+        "Orchard rows 3.5 m apart, trees 1 m apart, zones at their trees with service times",
+        "U(20, 120) s (seed 1), robots at `headland_depots`, 1 m/s on the aisle network.",
+        "Makespan after safety waits (2 m; both sides of one tree never at once), in",
+        "brackets the same routes without waits, then wall time (and CPU time).",
+        f"OR-Tools: global span cost, open routes, guided local search, {TIME_LIMIT_S} s limit,",
+        "warm start from",
+        "the nearest-depot split; its routes get orchard's safety waits under the best of",
+        "m + 1 robot priorities (orchard's own plan is split_work's output as is). Lower bound:",
+        "`orchard.fleet.makespan_lower_bound` (service, nearest-depot and entering drives).",
+        "The last column gives OR-Tools orchard's routes as its start (same model, same limit):",
+        "does it find anything better?",
+        "",
+        "| zones / robots | lower bound | orchard split_work | OR-Tools span cost | "
+        "nearest-depot + NN | OR-Tools warm-started from orchard |",
+        "|---|---|---|---|---|---|",
+    ]
+    for c in cases:
+        lines.append(
+            f"| {c['zones']:,} / {c['robots']} | {c['lower_bound_s']:,.0f} s "
+            f"| {cell(c['orchard'])} | {cell(c.get('ortools'))} | {cell(c['nearest_depot'])} "
+            f"| {cell(c.get('ortools_from_orchard'))} |"
+        )
+    lines += [
+        "",
+        "Efficiency (lower bound / makespan with waits) of orchard's plans: "
+        + ", ".join(f"{c['zones']}/{c['robots']}: {c['orchard']['efficiency']:.3f}" for c in cases)
+        + ".",
+        "",
+        f"Peak resident memory of the benchmark process: {peak_mb():.0f} MB. Load average",
+        f"(1 min) at start and end: {load[0]:.1f}, {load[1]:.1f} (other jobs share the 2 cores,",
+        "so wall times are upper bounds).",
+        "OR-Tools under a time limit is not repeatable run to run; orchard's plans are.",
+        "",
+    ]
+    path.write_text("\n".join(lines), encoding="utf-8")
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="200 zones only, no big case")
+    args = parser.parse_args()
+    grid = [(4, 25, 1, 4), (4, 25, 1, 8), (10, 50, 2, 4), (10, 50, 2, 8)]
+    if args.quick:
+        grid = grid[:2]
+    load = [os.getloadavg()[0]]
+    cases = [run_case(*g, ortools=True) for g in grid]
+    if not args.quick:
+        cases.append(run_case(25, 50, 2, 16, ortools=False))  # 5,000 zones: orchard only
+    RESULTS.mkdir(exist_ok=True)
+    load.append(os.getloadavg()[0])
+    out = {
+        "command": "/tmp/venv/bin/python benchmarks/fleet.py",
+        "load_average_1min_start_end": [round(x, 2) for x in load],
+        "peak_rss_mb": round(peak_mb()),
+        "cases": cases,
+    }
+    (RESULTS / "fleet.json").write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")
+    write_markdown(cases, RESULTS / "fleet.md", load)
+
+
+if __name__ == "__main__":
+    main()
