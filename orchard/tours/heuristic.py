@@ -17,12 +17,18 @@ penalty costs in ``dist`` keep full float resolution).
 Why our own code: the maintained permissive solvers measured in the field notes are not
 repeatable under a budget (fast-tsp: time budget only) or are slower per small call for
 less quality (OR-Tools local search, PyVRP); LKH-3 (elkai) is non-commercial and only
-the benchmark yardstick. Measured while choosing (process CPU time on a shared 2-core
-machine, 3 seeds x closed/open-free/open-fixed; mean/max gap to LKH-3, 100 kicks):
-2-opt + Or-opt local search: n=40 0.14/0.53 %, n=200 1.10/2.22 %, 60/104 ms;
-sequential 3-opt (this module): n=40 0.00/0.00 %, n=200 0.59/1.31 %, 49/97 ms; adding a
-separate Or-opt pass to 3-opt cost ~50 % more time for no gain. Default effort
-``max(50, 2 n)`` kicks; final numbers: ``benchmarks/results/tours.md``.
+the benchmark yardstick. While choosing (3 seeds x closed/open/fixed-ends, 100 kicks,
+mean/max gap to LKH-3, process CPU time): 2-opt + Or-opt local search gave n=40
+0.14/0.53 %, n=200 1.10/2.22 % in 60/104 ms; sequential 3-opt (this module) n=40
+0.00/0.00 %, n=200 0.59/1.31 % in 49/97 ms; a separate Or-opt pass on top of 3-opt cost
+about 50 % more time for no gain; a 3-edge "double bridge" (segment swap) is undone by
+3-opt, hence the 4-edge kick.
+
+Final benchmark (``benchmarks/results/tours.md``, 5 seeds x 3 modes per size, default
+effort ``max(50, 2 n)``): gap to LKH-3 at most 0.954 % (mean <= 0.44 % per size and
+mode), 0 % at n <= 50 except 0.11-0.14 % means on the 0.85 m ball at n = 40-60; on
+n <= 12 the heuristic alone matched Held-Karp on every instance. CPU per call:
+n = 40 34-45 ms, n = 200 294-424 ms (shared, loaded 2-core machine).
 """
 
 from __future__ import annotations
@@ -100,38 +106,44 @@ def _iterate(search: CycleSearch, rng: np.random.Generator, effort: int) -> None
     m = len(search.tour)
     if m < 8:
         return
-    current = search.length()
     max_seg = max(1, min(KICK_SEGMENT, (m - 1) // 3))
     for _ in range(effort):
-        saved = list(search.tour)
-        touched = _double_bridge(search, rng, max_seg)
-        if touched is None:
+        saved_tour, saved_pos = list(search.tour), list(search.pos)
+        kicked = _double_bridge(search, rng, max_seg)
+        if kicked is None:
             continue
-        search.optimise(touched)
-        length = search.length()
-        if length <= current:
-            current = length
-        else:
-            search.set_tour(saved)
+        delta, touched = kicked
+        if search.optimise(touched) < delta:  # longer than before the kick: undo
+            search.tour, search.pos = saved_tour, saved_pos
 
 
-def _double_bridge(search: CycleSearch, rng: np.random.Generator, max_seg: int) -> list[int] | None:
-    """Local double bridge ``A B C D -> A D C B`` (B, C, D short); None if it cuts a fixed edge."""
-    tour, m = search.tour, len(search.tour)
+def _double_bridge(
+    search: CycleSearch, rng: np.random.Generator, max_seg: int
+) -> tuple[float, list[int]] | None:
+    """Local double bridge ``A B C D -> A D C B`` (B, C, D short): (length added, touched).
+
+    None when it would cut a fixed edge.
+    """
+    tour, pos, c, m = search.tour, search.pos, search.cost, len(search.tour)
     p = int(rng.integers(m))
     l1, l2, l3 = (int(v) for v in rng.integers(1, max_seg + 1, size=3))
-    rot = tour[p:] + tour[:p]
     k1, k2, k3 = l1, l1 + l2, l1 + l2 + l3
-    cuts = [
-        (rot[-1], rot[0]),
-        (rot[k1 - 1], rot[k1]),
-        (rot[k2 - 1], rot[k2]),
-        (rot[k3 - 1], rot[k3]),
-    ]
+    window = [tour[(p + i) % m] for i in range(k3 + 1)]  # B C D and the first node of A
+    a_end = tour[p - 1]
+    b0, b1, c0, c1, d0, d1, a0 = (
+        window[0], window[k1 - 1], window[k1], window[k2 - 1], window[k2], window[k3 - 1],
+        window[k3],
+    )  # fmt: skip
+    cuts = [(a_end, b0), (b1, c0), (c1, d0), (d1, a0)]
     if any(edge in search.fixed for edge in cuts):
         return None
-    search.set_tour(rot[k2:k3] + rot[k1:k2] + rot[:k1] + rot[k3:])
-    return [v for edge in cuts for v in edge]
+    removed = c[a_end][b0] + c[b1][c0] + c[c1][d0] + c[d1][a0]
+    added = c[a_end][d0] + c[d1][c0] + c[c1][b0] + c[b1][a0]
+    for i, v in enumerate(window[k2:k3] + window[k1:k2] + window[:k1]):
+        q = (p + i) % m
+        tour[q] = v
+        pos[v] = q
+    return added - removed, [v for edge in cuts for v in edge]
 
 
 def _read_order(

@@ -19,7 +19,7 @@ from collections import deque
 
 import numpy as np
 
-from orchard.tours.three_opt import REL_EPS, apply_three_opt, best_three_opt
+from orchard.tours.three_opt import DEEP_NEIGHBOURS, REL_EPS, apply_three_opt, best_three_opt
 
 NEIGHBOURS = 10
 """Candidate neighbours per node (the ``t3`` level of a move)."""
@@ -39,7 +39,11 @@ def neighbour_lists(cost: np.ndarray, dummy: int | None) -> list[list[int]]:
 
 
 class CycleSearch:
-    """A cycle under local search; ``tour`` and ``pos`` (node -> index) stay consistent."""
+    """A cycle under local search; ``tour`` and ``pos`` (node -> index) stay consistent.
+
+    ``near[u]``: ``(v, cost)`` for u's candidate neighbours, cheapest first;
+    ``near_deep[u]``: the first ``DEEP_NEIGHBOURS`` of them.
+    """
 
     def __init__(
         self,
@@ -50,7 +54,8 @@ class CycleSearch:
     ) -> None:
         self.cost_array = cost
         self.cost: list[list[float]] = cost.tolist()
-        self.neighbours = neighbours
+        self.near = [[(v, self.cost[u][v]) for v in vs] for u, vs in enumerate(neighbours)]
+        self.near_deep = [pairs[:DEEP_NEIGHBOURS] for pairs in self.near]
         self.fixed = fixed | {(b, a) for a, b in fixed}
         self.dummy = dummy
         self.free_dummy = dummy is not None and not any(dummy in edge for edge in fixed)
@@ -74,8 +79,30 @@ class CycleSearch:
     def pred(self, v: int) -> int:
         return self.tour[self.pos[v] - 1]
 
-    def optimise(self, active: list[int]) -> None:
-        """Apply improving moves until no node on the queue has one."""
+    def two_opt_move(self, a: int, b: int, c: int, d: int) -> None:
+        """Replace edges (a, b), (c, d) by (a, c), (b, d); b follows a as d follows c."""
+        if self.succ(a) == b:
+            self.reverse(self.pos[b], self.pos[c])
+        else:
+            self.reverse(self.pos[c], self.pos[b])
+
+    def reverse(self, i: int, j: int) -> None:
+        """Reverse the cyclic stretch of positions ``i..j`` (or, if shorter, the rest)."""
+        tour, pos = self.tour, self.pos
+        m = len(tour)
+        span = (j - i) % m + 1
+        if 2 * span > m:
+            i, j, span = (j + 1) % m, (i - 1) % m, m - span
+        for _ in range(span // 2):
+            a, b = tour[i], tour[j]
+            tour[i], tour[j] = b, a
+            pos[b], pos[a] = i, j
+            i = i + 1 if i + 1 < m else 0
+            j = j - 1 if j > 0 else m - 1
+
+    def optimise(self, active: list[int]) -> float:
+        """Apply improving moves until no node on the queue has one; the total gain."""
+        total = 0.0
         queue = deque(active)
         queued = [False] * len(self.tour)
         for v in active:
@@ -84,34 +111,37 @@ class CycleSearch:
             while queue:
                 v = queue.popleft()
                 queued[v] = False
-                _, move = best_three_opt(self, v)
+                gain, move = best_three_opt(self, v)
                 if move is None:
                     continue
+                total += gain
                 for u in apply_three_opt(self, move):
                     if not queued[u]:
                         queued[u] = True
                         queue.append(u)
-            touched = self._relocate_break()
+            gain, touched = self._relocate_break()
             if not touched:
-                return
+                return total
+            total += gain
             for u in touched:
                 if not queued[u]:
                     queued[u] = True
                     queue.append(u)
 
-    def _relocate_break(self) -> list[int]:
-        """Move a free dummy into the longest tour edge when that gains; the touched nodes."""
+    def _relocate_break(self) -> tuple[float, list[int]]:
+        """Move a free dummy into the longest tour edge when that gains; gain, touched."""
         dummy, tour, c = self.dummy, self.tour, self.cost
         if dummy is None or not self.free_dummy:
-            return []
+            return 0.0, []
         t = np.asarray(tour)
         k = int(np.argmax(self.cost_array[t, np.roll(t, -1)]))
         a, b = tour[k], tour[(k + 1) % len(tour)]
         p, nx = self.pred(dummy), self.succ(dummy)
-        if dummy in (a, b) or not c[a][b] - c[p][nx] > REL_EPS * (c[a][b] + c[p][nx]):
-            return []
+        gain = c[a][b] - c[p][nx]
+        if dummy in (a, b) or not gain > REL_EPS * (c[a][b] + c[p][nx]):
+            return 0.0, []
         rest = [v for v in tour if v != dummy]
         i = rest.index(b)
         rest.insert(i, dummy)  # a, dummy, b (rest[i - 1] is a: a and b stay adjacent)
         self.set_tour(rest)
-        return [dummy, p, nx, a, b]
+        return gain, [dummy, p, nx, a, b]

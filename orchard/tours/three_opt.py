@@ -6,6 +6,11 @@ tour neighbour of ``t3``, and then either closes with ``(t4, t1)`` (a 2-opt move
 valid for one choice of ``t4``) or continues: adds ``(t4, t5)``, removes ``(t5, t6)`` and
 closes with ``(t6, t1)``. The partial gain must stay positive at every step (the
 Lin-Kernighan gain criterion), which with sorted neighbour lists prunes most candidates.
+Every Or-opt move (a segment of any length re-inserted elsewhere, either orientation)
+is such a sequential 3-opt move, so this neighbourhood contains 2-opt and Or-opt
+(subject to the candidate lists). Case "3a" continues from a valid 2-opt (``t4 =
+pred(t3)``), case "3b" from ``t4 = succ(t3)`` (pure segment moves).
+Moves are carried out as 1-3 array flips (:meth:`CycleSearch.two_opt_move`).
 
 Orientation: ``forward=True`` walks ``succ`` from ``t1`` to ``t2``; the reverse search is
 the same with ``succ`` and ``pred`` swapped.
@@ -13,7 +18,6 @@ the same with ``succ`` and ``pred`` swapped.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -30,9 +34,9 @@ Move = tuple[str, bool, tuple[int, ...]]
 
 def best_three_opt(search: CycleSearch, t1: int) -> tuple[float, Move | None]:
     """The best improving sequential 2-opt/3-opt move that removes an edge at ``t1``."""
-    c, tour, pos, nb, fixed = search.cost, search.tour, search.pos, search.neighbours, search.fixed
+    c, tour, pos, fixed = search.cost, search.tour, search.pos, search.fixed
+    near, near_deep = search.near, search.near_deep
     m = len(tour)
-    deep = DEEP_NEIGHBOURS
     has_fixed = bool(fixed)
     best_gain: float = 0.0
     best: Move | None = None
@@ -45,9 +49,7 @@ def best_three_opt(search: CycleSearch, t1: int) -> tuple[float, Move | None]:
             continue
         g0 = row1[t2]
         p2 = pos[t2]
-        row2 = c[t2]
-        for t3 in nb[t2]:
-            d23 = row2[t3]
+        for t3, d23 in near[t2]:
             g1 = g0 - d23
             if g1 <= 0.0:
                 break
@@ -71,8 +73,7 @@ def best_three_opt(search: CycleSearch, t1: int) -> tuple[float, Move | None]:
                     if gain > best_gain and gain > REL_EPS * (old + new):
                         best_gain, best = gain, ("2", fw, (t1, t2, t3, t4))
                 off4 = ((pos[t4] - p2) * step) % m
-                for t5 in nb[t4][:deep]:
-                    d45 = row4[t5]
+                for t5, d45 in near_deep[t4]:
                     if g2 <= d45:
                         break
                     if t5 in (t1, t3):
@@ -103,44 +104,21 @@ def best_three_opt(search: CycleSearch, t1: int) -> tuple[float, Move | None]:
 
 
 def apply_three_opt(search: CycleSearch, move: Move) -> list[int]:
-    """Rebuild the tour for ``move`` (from :func:`best_three_opt`); return touched nodes."""
+    """Carry out ``move`` (from :func:`best_three_opt`) as 1-3 flips; the touched nodes."""
     kind, fw, nodes = move
-    walk = _walker(search, fw)
     if kind == "2":
         t1, t2, t3, t4 = nodes
-        search.set_tour([t1, *walk(t2, t4)[::-1], *walk(t3, t1)[:-1]])
+        search.two_opt_move(t1, t2, t4, t3)
         return list(nodes)
     t1, t2, t3, t4, t5, t6 = nodes
     if kind == "3a":
-        first = [t1, *walk(t2, t4)[::-1], *walk(t3, t1)[:-1]]
-        k5 = first.index(t5)  # t6 sits at k5 - 1 in the intermediate tour
-        new = [t1, *first[1:k5][::-1], *first[k5:]]
+        search.two_opt_move(t1, t2, t4, t3)
+        search.two_opt_move(t1, t4, t6, t5)
+    elif (search.succ(t5) if fw else search.pred(t5)) == t6:
+        search.two_opt_move(t1, t2, t3, t4)
+        search.two_opt_move(t1, t3, t6, t5)
+        search.two_opt_move(t3, t5, t2, t4)
     else:
-        body = walk(t4, t1)
-        if _next(search, t5, fw) == t6:
-            new = [*body, *walk(t6, t3), *walk(t2, t5)]
-        else:
-            new = [*body, *walk(t2, t6)[::-1], *walk(t5, t3)[::-1]]
-    search.set_tour(new)
+        search.two_opt_move(t1, t2, t6, t5)
+        search.two_opt_move(t2, t5, t3, t4)
     return list(nodes)
-
-
-def _next(search: CycleSearch, v: int, fw: bool) -> int:
-    return search.succ(v) if fw else search.pred(v)
-
-
-def _walker(search: CycleSearch, fw: bool) -> Callable[[int, int], list[int]]:
-    tour, pos = search.tour, search.pos
-
-    def walk(a: int, b: int) -> list[int]:
-        """Nodes from ``a`` to ``b`` inclusive, following the orientation."""
-        i, j = pos[a], pos[b]
-        if fw:
-            return tour[i : j + 1] if i <= j else tour[i:] + tour[: j + 1]
-        return walk_back(i, j)
-
-    def walk_back(i: int, j: int) -> list[int]:
-        seg = tour[j : i + 1] if j <= i else tour[j:] + tour[: i + 1]
-        return seg[::-1]
-
-    return walk
