@@ -9,15 +9,17 @@ from __future__ import annotations
 
 import math
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from orchard.collision import FclScene, MovePlanner
+from orchard.collision import FclScene, MovePlanner, reachable_from
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.orphans import orphan_zones
+from orchard.plan.outward import best_center
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.plan.sides import Layout, Side, tree_sides
 from orchard.plan.zone_fix import UNREACHED, WorkZone, assign_reach, free_zones
@@ -83,10 +85,24 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
         zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
         bound += zoning.lower_bound
         groups = [side.apples[zoning.members(z)] for z in range(zoning.k)]
+        centers = np.array(
+            [
+                best_center(
+                    zoning.centers[z],
+                    tree.apple_xyz[g],
+                    beta_m,
+                    tree.base_xyz,
+                    side.name,
+                    _reach_score(shoulder, arm, tree, g, robot, params),
+                    (side.lo[2], side.hi[2]),
+                )
+                for z, g in enumerate(groups)
+            ]
+        )
         work, gone, moved, split = free_zones(
             tree.apple_xyz,
             groups,
-            zoning.centers,
+            centers,
             beta_m,
             shoulder,
             (side.lo[2], side.hi[2]),
@@ -202,6 +218,32 @@ def _route_side(
         )
         return plan, zone_plans, dropped
     return None, [], dropped
+
+
+def _reach_score(
+    shoulder: FclScene,
+    arm: FclScene,
+    tree: Tree,
+    apples: np.ndarray,
+    robot: Robot,
+    params: PlanParams,
+) -> Callable[[np.ndarray], int]:
+    """Apples of a zone the arm reaches from a centre (-1 when the shoulder is in wood)."""
+
+    def score(center: np.ndarray) -> int:
+        if not shoulder.point_free(center):
+            return -1
+        ok = reachable_from(
+            center,
+            tree.apple_xyz[apples],
+            tree.apple_radius_m[apples],
+            arm,
+            arm_radius_m=robot.arm_radius_m,
+            stem_allowance_m=params.stem_allowance_m,
+        )
+        return int(ok.sum())
+
+    return score
 
 
 class _MoveCost:
