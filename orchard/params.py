@@ -25,7 +25,8 @@ class PlanParams:
     zoning: str = "cover"
     seed: int = 0
     fleet: int = 1
-    ompl_budget_checks: int = 20_000
+    ompl_budget_checks: int = 3_000
+    ompl_optimize_checks: int = 600
     tour_effort: int = 200
     stem_allowance_m: float = 0.05
     move_margin_m: float = 0.6
@@ -41,7 +42,7 @@ class PlanParams:
             raise InputError(f"seed must be a non-negative integer, got {self.seed!r}")
         if not isinstance(self.fleet, int) or self.fleet < 1:
             raise InputError(f"fleet must be a positive number of robots, got {self.fleet!r}")
-        for name in ("ompl_budget_checks", "tour_effort"):
+        for name in ("ompl_budget_checks", "ompl_optimize_checks", "tour_effort"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise InputError(f"{name} must be a positive integer, got {value!r}")

@@ -15,7 +15,8 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Protocol
 
-Progress = Callable[[int, int], None]
+# (done, total, counters): tasks done so far and running totals such as moves checked
+Progress = Callable[[int, int, dict[str, int]], None]
 
 
 class Engine(Protocol):

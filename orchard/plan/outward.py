@@ -52,18 +52,16 @@ def slide_out(
 
 
 def _directions(u: np.ndarray) -> list[np.ndarray]:
-    """``u`` first, then directions of the half-space around it (deterministic order)."""
+    """``u`` first, then eight directions 45 degrees off it (deterministic order)."""
+    a = np.array([0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    e1 = np.cross(u, a)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(u, e1)
     out = [u]
-    for dx in (-1.0, 0.0, 1.0):
-        for dy in (-1.0, 0.0, 1.0):
-            for dz in (-1.0, 0.0, 1.0):
-                v = np.array([dx, dy, dz])
-                n = float(np.linalg.norm(v))
-                if n == 0:
-                    continue
-                v = v / n
-                if float(v @ u) >= -1e-9 and not np.allclose(v, u):
-                    out.append(v)
+    for k in range(8):
+        phi = k * np.pi / 4.0
+        v = u + np.cos(phi) * e1 + np.sin(phi) * e2
+        out.append(v / np.linalg.norm(v))
     return out
 
 

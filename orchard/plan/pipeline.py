@@ -7,10 +7,14 @@ from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.fleet_stage import fleet_routes
 from orchard.plan.metrics import plan_metrics
-from orchard.plan.results import Plan, TreePlan
+from orchard.plan.results import Plan, TreePlan, TreeStats
 from orchard.plan.store import TreeStore
 from orchard.plan.tasks import run_task, tree_tasks
 from orchard.world.tree import World
+
+
+def _counters(stats: TreeStats) -> dict[str, int]:
+    return {"moves checked": stats.straight_checks, "OMPL calls": stats.ompl_calls}
 
 
 def plan_trees(
@@ -37,16 +41,18 @@ def plan_trees(
         else:
             results[i] = cached
     done = len(tasks) - len(todo)
+    stats = sum((r.stats for r in results if r is not None), TreeStats())
     if progress:
-        progress(done, len(tasks))
+        progress(done, len(tasks), _counters(stats))
     for k, plan in (engine or LocalEngine(1))(run_task, [tasks[i] for i in todo]):
         i = todo[k]
         results[i] = plan
         if store:
             store.save(tasks[i], plan)
         done += 1
+        stats = stats + plan.stats
         if progress:
-            progress(done, len(tasks))
+            progress(done, len(tasks), _counters(stats))
     return [r for r in results if r is not None]
 
 

@@ -84,43 +84,25 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
     for s, side in enumerate(tree_sides(tree, layout, robot, params.move_margin_m)):
         zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
         bound += zoning.lower_bound
-        groups = [side.apples[zoning.members(z)] for z in range(zoning.k)]
-        centers = np.array(
-            [
-                best_center(
-                    zoning.centers[z],
-                    tree.apple_xyz[g],
-                    beta_m,
-                    tree.base_xyz,
-                    side.name,
-                    _reach_score(shoulder, arm, tree, g, robot, params),
-                    (side.lo[2], side.hi[2]),
-                )
-                for z, g in enumerate(groups)
-            ]
+        ctx = _SideContext(tree, side, shoulder, arm, robot, params, beta_m, seed)
+        work, gone, orphans, moved, split, reassigned = ctx.reachable_zones(
+            side.apples, zoning.centers, zoning.labels
         )
-        work, gone, moved, split = free_zones(
-            tree.apple_xyz,
-            groups,
-            centers,
-            beta_m,
-            shoulder,
-            (side.lo[2], side.hi[2]),
-            seed,
-        )
-        work, blocked, reassigned = assign_reach(
-            tree.apple_xyz,
-            tree.apple_radius_m,
-            work,
-            beta_m,
-            arm,
-            robot.arm_radius_m,
-            params.stem_allowance_m,
-        )
+        for _ in range(ORPHAN_ROUNDS):
+            if not orphans:
+                break
+            sub = fit_zones(tree.apple_xyz[orphans], beta_m, method="cover", seed=seed)
+            more, gone2, orphans, moved2, split2, _ = ctx.reachable_zones(
+                np.array(orphans), sub.centers, sub.labels
+            )
+            work += more
+            gone += gone2
+            moved += moved2
+            split += split2
         extra, still = orphan_zones(
             tree.apple_xyz,
             tree.apple_radius_m,
-            [a for a, _ in blocked],
+            orphans,
             beta_m,
             shoulder,
             arm,
@@ -132,7 +114,12 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
         work += extra
         lost += gone + [(a, UNREACHED) for a in still]
         planner = MovePlanner(
-            shoulder, side.lo, side.hi, seed=seed + s, budget_checks=params.ompl_budget_checks
+            shoulder,
+            side.lo,
+            side.hi,
+            seed=seed + s,
+            budget_checks=params.ompl_budget_checks,
+            optimize_checks=params.ompl_optimize_checks,
         )
         side_plan, side_zones, dropped = _route_side(
             tree, side, work, planner, robot, params, len(zones)
@@ -218,6 +205,65 @@ def _route_side(
         )
         return plan, zone_plans, dropped
     return None, [], dropped
+
+
+ORPHAN_ROUNDS = 2
+
+
+@dataclass(frozen=True, eq=False)
+class _SideContext:
+    """What zone making on one tree side needs."""
+
+    tree: Tree
+    side: Side
+    shoulder: FclScene
+    arm: FclScene
+    robot: Robot
+    params: PlanParams
+    beta_m: float
+    seed: int
+
+    def reachable_zones(
+        self, apples: np.ndarray, centers: np.ndarray, labels: np.ndarray
+    ) -> tuple[list[WorkZone], list[tuple[int, str]], list[int], int, int, int]:
+        """Zones of a zoning made workable: centres where the arm reaches most apples,
+        free of wood and in the lift range; apples no zone reaches come back as orphans.
+        Returns (zones, lost apples, orphans, centres moved, zones split, reassigned)."""
+        tree, side = self.tree, self.side
+        groups = [apples[labels == z] for z in range(len(centers))]
+        placed = np.array(
+            [
+                best_center(
+                    centers[z],
+                    tree.apple_xyz[g],
+                    self.beta_m,
+                    tree.base_xyz,
+                    side.name,
+                    _reach_score(self.shoulder, self.arm, tree, g, self.robot, self.params),
+                    (side.lo[2], side.hi[2]),
+                )
+                for z, g in enumerate(groups)
+            ]
+        ).reshape(-1, 3)
+        work, gone, moved, split = free_zones(
+            tree.apple_xyz,
+            groups,
+            placed,
+            self.beta_m,
+            self.shoulder,
+            (side.lo[2], side.hi[2]),
+            self.seed,
+        )
+        work, blocked, reassigned = assign_reach(
+            tree.apple_xyz,
+            tree.apple_radius_m,
+            work,
+            self.beta_m,
+            self.arm,
+            self.robot.arm_radius_m,
+            self.params.stem_allowance_m,
+        )
+        return work, gone, [a for a, _ in blocked], moved, split, reassigned
 
 
 def _reach_score(

@@ -21,14 +21,15 @@ class ProgressPrinter:
         self._last = -1e9
         self._start = time.monotonic()
 
-    def __call__(self, done: int, total: int) -> None:
+    def __call__(self, done: int, total: int, counters: dict[str, int] | None = None) -> None:
         if self.quiet or total <= 0:
             return
         now = time.monotonic()
+        extra = "".join(f", {v} {k}" for k, v in (counters or {}).items())
         if self._tty:
             filled = int(BAR_WIDTH * done / total)
             bar = "#" * filled + "-" * (BAR_WIDTH - filled)
-            self.stream.write(f"\r{self.label} [{bar}] {done}/{total}")
+            self.stream.write(f"\r{self.label} [{bar}] {done}/{total}{extra}")
             if done == total:
                 self.stream.write("\n")
             self.stream.flush()
