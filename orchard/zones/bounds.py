@@ -33,6 +33,7 @@ DEFAULT_NODE_LIMIT = 1_000
 DEFAULT_TIME_LIMIT_S = 60.0  # safety valve only; the node limit is the budget
 DEFAULT_ILS_ITERATIONS = 100
 DEFAULT_MAX_ILP_APPLES = 150  # reduced graphs larger than this skip the ILP
+DEFAULT_MAX_LP_APPLES = 400  # reduced graphs larger than this skip the clique LP too
 _DENSE_MAX = 4_000  # local search only on reduced graphs up to this size
 _TOL_M = 2e-9  # pairs up to beta + this may share a zone (zone radius tolerance 1e-9)
 
@@ -126,6 +127,7 @@ def zone_lower_bound(
     time_limit_s: float = DEFAULT_TIME_LIMIT_S,
     ils_iterations: int = DEFAULT_ILS_ITERATIONS,
     max_ilp_apples: int = DEFAULT_MAX_ILP_APPLES,
+    max_lp_apples: int = DEFAULT_MAX_LP_APPLES,
 ) -> ZoneBound:
     """Lower bound on the zones needed for apples ``xyz`` (n, 3), n >= 1, zone diameter beta."""
     pts = np.asarray(xyz, dtype=np.float64)
@@ -135,11 +137,13 @@ def zone_lower_bound(
     best = greedy_mis(sub)
     if len(keep) <= _DENSE_MAX and ils_iterations > 0:
         best = iterated_local_search(sub.toarray() > 0, best, ils_iterations, seed)
-    cliques = _cliques(pts[keep], beta_m)
-    upper = int(np.floor(_clique_lp_upper(cliques) + 1e-9))
     ilp_ran = False
+    upper = len(keep)
+    if len(best) < upper and len(keep) <= max_lp_apples:
+        cliques = _cliques(pts[keep], beta_m)
+        upper = int(np.floor(_clique_lp_upper(cliques) + 1e-9))
     proved = len(best) >= upper
-    if not proved and len(keep) <= max_ilp_apples and node_limit > 0:
+    if not proved and len(keep) <= min(max_ilp_apples, max_lp_apples) and node_limit > 0:
         ilp_ran = True
         found, optimal, ilp_upper = _mis_ilp(cliques, node_limit, time_limit_s)
         if found is not None and len(found) > len(best):

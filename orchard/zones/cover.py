@@ -14,6 +14,9 @@ HOPP zones' ball centres). Each candidate covers the apples within ``beta/2``.
    sets that reduced-cost fixing keeps; skipped above ``max_ilp_sets``); a
    cover it finds goes through the same assignment and local search.
 
+Coverage matrices with more than ``max_lp_nnz`` entries (thousands of apples)
+skip steps 1 and 3: greedy plus local search only.
+
 ``optimal`` means no cover by candidate balls has fewer zones than the result
 (the local search can go below the candidate optimum, never above it).
 """
@@ -43,6 +46,7 @@ from orchard.zones.setcover import (
 )
 
 GRID_FRACTION = 1.0 / 6.0  # grid spacing as a fraction of beta
+DEFAULT_MAX_LP_NNZ = 200_000  # larger coverage matrices skip the LP and the ILP
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,7 +55,7 @@ class CoverResult:
 
     labels: np.ndarray
     optimal: bool  # no cover by candidate balls uses fewer zones than k
-    lp_bound: float  # certified LP lower bound over the candidate balls
+    lp_bound: float  # certified LP lower bound over the candidate balls (0: LP skipped)
     n_candidates: int  # distinct candidate sets
     greedy_k: int
     rounding_k: int
@@ -78,6 +82,7 @@ def cover_zones(
     time_limit_s: float = DEFAULT_TIME_LIMIT_S,
     max_ilp_sets: int = DEFAULT_MAX_ILP_SETS,
     improve_checks: int = DEFAULT_IMPROVE_CHECKS,
+    max_lp_nnz: int = DEFAULT_MAX_LP_NNZ,
 ) -> CoverResult:
     """Zone the apples ``xyz`` (n, 3) into balls of diameter ``beta_m`` by set cover."""
     pts = np.asarray(xyz, dtype=np.float64)
@@ -85,8 +90,24 @@ def cover_zones(
     extra = np.zeros((0, 3)) if extra_centers is None else np.asarray(extra_centers, np.float64)
     cands = _candidates(pts, beta_m, seed, extra)
     mat, keep = coverage_matrix(cKDTree(pts), len(pts), cands, radius)
-    bound = lp_bound(mat)
     greedy = greedy_cover(mat)
+    if mat.nnz > max_lp_nnz:  # too large for the LP: greedy and local search only
+        labels = improve_zones(
+            pts, _assign(pts, cands[keep[greedy]], radius), beta_m, improve_checks
+        )
+        return CoverResult(
+            labels=labels,
+            optimal=False,
+            lp_bound=0.0,
+            n_candidates=mat.shape[0],
+            greedy_k=len(greedy),
+            rounding_k=0,
+            local_k=int(labels.max()) + 1,
+            ilp_k=0,
+            ilp_ran=False,
+            ilp_sets=0,
+        )
+    bound = lp_bound(mat)
     rounded = round_cover(mat, bound.x)
     incumbent = rounded if len(rounded) <= len(greedy) else greedy
     labels = improve_zones(

@@ -130,6 +130,8 @@ def exact_cover(
     target = k - 1
     # any cover with <= target sets uses only sets with reduced cost <= target - bound
     alive = np.flatnonzero(bound.reduced_cost <= target - bound.value + _EPS)
+    if len(alive) > 4 * max_ilp_sets or node_limit <= 0:  # hopeless before dominance
+        return CoverSolution(rows=None, optimal=False, ilp_ran=False, ilp_sets=len(alive))
     sub, alive = drop_dominated(mat[alive], alive)
     if np.any(np.asarray(sub.sum(axis=0)).ravel() == 0):  # some apple cannot be covered
         return CoverSolution(rows=None, optimal=True, ilp_ran=False, ilp_sets=len(alive))
