@@ -216,7 +216,9 @@ def run_case(n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool) ->
     return case
 
 
-def write_markdown(cases: list[dict], path: Path, load: list[float]) -> None:
+def write_markdown(out: dict, path: Path) -> None:
+    cases, load = out["cases"], out["load_average_1min_start_end"]
+
     def cell(entry: dict | None) -> str:
         if entry is None:
             return "not run"
@@ -236,15 +238,14 @@ def write_markdown(cases: list[dict], path: Path, load: list[float]) -> None:
         "",
         "Orchard rows 3.5 m apart, trees 1 m apart, zones at their trees with service times",
         "U(20, 120) s (seed 1), robots at `headland_depots`, 1 m/s on the aisle network.",
-        "Makespan after safety waits (2 m; both sides of one tree never at once), in",
-        "brackets the same routes without waits, then wall time (and CPU time).",
+        "Each cell: makespan after safety waits (2 m; both sides of one tree never at once),",
+        "in brackets the same routes without waits, then wall time (and CPU time).",
         f"OR-Tools: global span cost, open routes, guided local search, {TIME_LIMIT_S} s limit,",
-        "warm start from",
-        "the nearest-depot split; its routes get orchard's safety waits under the best of",
-        "m + 1 robot priorities (orchard's own plan is split_work's output as is). Lower bound:",
-        "`orchard.fleet.makespan_lower_bound` (service, nearest-depot and entering drives).",
-        "The last column gives OR-Tools orchard's routes as its start (same model, same limit):",
-        "does it find anything better?",
+        "warm start from the nearest-depot split. Its routes (and the nearest-depot split's)",
+        "get orchard's safety waits under the best of m + 1 robot priorities; orchard's own",
+        "cell is split_work's output as is. The last column starts OR-Tools from orchard's",
+        "routes (same model, same limit). Lower bound: `orchard.fleet.makespan_lower_bound`",
+        "(service, nearest-depot and entering drives).",
         "",
         "| zones / robots | lower bound | orchard split_work | OR-Tools span cost | "
         "nearest-depot + NN | OR-Tools warm-started from orchard |",
@@ -256,13 +257,23 @@ def write_markdown(cases: list[dict], path: Path, load: list[float]) -> None:
             f"| {cell(c['orchard'])} | {cell(c.get('ortools'))} | {cell(c['nearest_depot'])} "
             f"| {cell(c.get('ortools_from_orchard'))} |"
         )
+    lines += ["", "Orchard against OR-Tools (warm start from the nearest-depot split):", ""]
+    for c in cases:
+        ours, other = c["orchard"], c.get("ortools", {})
+        if "makespan_with_waits_s" in other:
+            lines.append(
+                f"- {c['zones']:,} / {c['robots']}: makespan "
+                f"{ours['makespan_with_waits_s'] / other['makespan_with_waits_s']:.3f} x OR-Tools' "
+                f"(no waits: {ours['makespan_no_waits_s'] / other['makespan_no_waits_s']:.3f} x) "
+                f"in {ours['wall_s'] / other['wall_s']:.3f} x its wall time."
+            )
     lines += [
         "",
         "Efficiency (lower bound / makespan with waits) of orchard's plans: "
         + ", ".join(f"{c['zones']}/{c['robots']}: {c['orchard']['efficiency']:.3f}" for c in cases)
         + ".",
         "",
-        f"Peak resident memory of the benchmark process: {peak_mb():.0f} MB. Load average",
+        f"Peak resident memory of the benchmark process: {out['peak_rss_mb']} MB. Load average",
         f"(1 min) at start and end: {load[0]:.1f}, {load[1]:.1f} (other jobs share the 2 cores,",
         "so wall times are upper bounds).",
         "OR-Tools under a time limit is not repeatable run to run; orchard's plans are.",
@@ -278,7 +289,14 @@ def peak_mb() -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="200 zones only, no big case")
+    parser.add_argument(
+        "--markdown-only", action="store_true", help="re-render fleet.md from fleet.json"
+    )
     args = parser.parse_args()
+    if args.markdown_only:
+        out = json.loads((RESULTS / "fleet.json").read_text(encoding="utf-8"))
+        write_markdown(out, RESULTS / "fleet.md")
+        return
     grid = [(4, 25, 1, 4), (4, 25, 1, 8), (10, 50, 2, 4), (10, 50, 2, 8)]
     if args.quick:
         grid = grid[:2]
@@ -295,7 +313,7 @@ def main() -> None:
         "cases": cases,
     }
     (RESULTS / "fleet.json").write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")
-    write_markdown(cases, RESULTS / "fleet.md", load)
+    write_markdown(out, RESULTS / "fleet.md")
 
 
 if __name__ == "__main__":
