@@ -6,9 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
 from orchard.fleet.travel import drive_lengths
-from orchard.fleet.work import UnitArrays
+from orchard.fleet.work import UnitArrays, WorkUnit
 
 
 def nearest_other_m(
@@ -39,7 +39,7 @@ def nearest_other_m(
 
 
 def makespan_lower_bound(
-    units: UnitArrays,
+    units: UnitArrays | Sequence[WorkUnit],
     depots: Sequence[AislePoint],
     layout: AisleLayout,
     drive_speed_m_s: float,
@@ -62,12 +62,13 @@ def makespan_lower_bound(
     of finish times is at least ``S + sum_u n_u / v``; the largest is at least
     ``1/m`` of it. The makespan is at least each of the three terms.
     """
+    if not isinstance(units, UnitArrays):
+        units = UnitArrays.of(units, layout)
     n, m = len(units), len(depots)
     if n == 0:
         return 0.0
     total = float(units.service_s.sum())
-    d_aisle = np.array([p.aisle for p in depots], dtype=np.int64)
-    d_x = np.array([p.x_m for p in depots], dtype=np.float64)
+    d_aisle, d_x = point_arrays(depots)
     to_depot = drive_lengths(layout, units.aisle[:, None], units.x_m[:, None], d_aisle, d_x)
     nearest_depot = to_depot.min(axis=1)
     one_unit = float((units.service_s + nearest_depot / drive_speed_m_s).max())

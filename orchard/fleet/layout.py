@@ -11,6 +11,7 @@ on these lines, so it never crosses a tree row.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -105,10 +106,6 @@ class AisleLayout:
         """y of aisle centre line(s)."""
         return self.row0_y_m + (np.asarray(aisle, dtype=np.float64) - 0.5) * self.row_spacing_m
 
-    def row_y(self, row: int | np.ndarray) -> np.ndarray:
-        """y of row line(s) (row 0 is the southmost)."""
-        return self.row0_y_m + np.asarray(row, dtype=np.float64) * self.row_spacing_m
-
     @staticmethod
     def side_aisle(row: int, side: str) -> int:
         """The aisle a tree side is served from: ``south`` of row r is aisle r, ``north`` r+1."""
@@ -140,6 +137,12 @@ class AisleLayout:
                 f"{what} {int(bad[0])}: x_m must lie between the headland lines "
                 f"{self.west_x_m!r}..{self.east_x_m!r}, got {float(x[bad[0]])!r}"
             )
+
+
+def point_arrays(points: Sequence[AislePoint]) -> tuple[np.ndarray, np.ndarray]:
+    """Aisles (int64) and x (float64) of aisle points as two arrays."""
+    aisle = np.array([p.aisle for p in points], dtype=np.int64)
+    return aisle, np.array([p.x_m for p in points], dtype=np.float64)
 
 
 def headland_depots(layout: AisleLayout, m: int) -> tuple[AislePoint, ...]:

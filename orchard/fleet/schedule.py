@@ -25,7 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from orchard.errors import InputError
-from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
 from orchard.fleet.timeline import Step, Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays, WorkUnit
@@ -233,9 +233,7 @@ def schedule_routes(
     if len(routes) != len(depots):
         raise InputError(f"{len(routes)} routes for {len(depots)} depots")
     arrays = UnitArrays.of(units, layout)
-    layout.check_points(
-        np.array([d.aisle for d in depots]), np.array([d.x_m for d in depots]), what="depot"
-    )
+    layout.check_points(*point_arrays(depots), what="depot")
     seen = np.zeros(len(units), dtype=np.int64)
     for route in routes:
         if len(route) and (min(route) < 0 or max(route) >= len(units)):

@@ -42,7 +42,7 @@ from scipy.optimize import linear_sum_assignment
 from orchard.errors import InputError
 from orchard.fleet.bounds import makespan_lower_bound
 from orchard.fleet.chunks import ChunkCosts
-from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
 from orchard.fleet.schedule import (
     check_speed,
     conflict_neighbours,
@@ -150,8 +150,7 @@ def _setups(
     restarts: int,
 ) -> list[_Setup]:
     m = len(depots)
-    d_aisle = np.array([p.aisle for p in depots], dtype=np.int64)
-    d_x = np.array([p.x_m for p in depots], dtype=np.float64)
+    d_aisle, d_x = point_arrays(depots)
     random_orders = [rng.permutation(m) for _ in range(restarts)]
     out = []
     for north_first in (False, True):
@@ -191,9 +190,7 @@ def split_work(
         raise InputError("a fleet needs at least one robot (depot), got none")
     if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 0:
         raise InputError(f"restarts must be an integer >= 0, got {restarts!r}")
-    layout.check_points(
-        np.array([d.aisle for d in depots]), np.array([d.x_m for d in depots]), what="depot"
-    )
+    layout.check_points(*point_arrays(depots), what="depot")
     arrays = UnitArrays.of(units, layout)
     m, v = len(depots), float(drive_speed_m_s)
     if not len(arrays):

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from orchard.fleet.layout import AisleLayout, AislePoint
+from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
 
 
 def drive_lengths(
@@ -33,12 +33,6 @@ def drive_lengths(
     return np.where(aa == ab, np.abs(xa - xb), across)
 
 
-def _arrays(points: Sequence[AislePoint]) -> tuple[np.ndarray, np.ndarray]:
-    aisle = np.array([p.aisle for p in points], dtype=np.int64)
-    x = np.array([p.x_m for p in points], dtype=np.float64)
-    return aisle, x
-
-
 def drive_length_matrix(
     layout: AisleLayout,
     points: Sequence[AislePoint],
@@ -46,8 +40,8 @@ def drive_length_matrix(
 ) -> np.ndarray:
     """``(len(points), len(others))`` matrix of drive lengths (m); ``others`` defaults
     to ``points``."""
-    aa, xa = _arrays(points)
-    ab, xb = (aa, xa) if others is None else _arrays(others)
+    aa, xa = point_arrays(points)
+    ab, xb = (aa, xa) if others is None else point_arrays(others)
     layout.check_points(aa, xa)
     layout.check_points(ab, xb)
     return drive_lengths(layout, aa[:, None], xa[:, None], ab[None, :], xb[None, :])

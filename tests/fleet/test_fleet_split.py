@@ -127,6 +127,7 @@ def test_lower_bound_terms_hand_solved() -> None:
     one = (AislePoint(0, -2.0),)
     # One robot: 50 s service + every unit is entered from at least 1 m away.
     assert makespan_lower_bound(arrays, one, layout, 1.0) == pytest.approx(50.0 + 5.0)
+    assert makespan_lower_bound(units, one, layout, 1.0) == pytest.approx(50.0 + 5.0)
     two = (AislePoint(0, -2.0), AislePoint(0, 12.0))
     assert makespan_lower_bound(arrays, two, layout, 1.0) == pytest.approx((50.0 + 5.0) / 2)
     # Slowly: u4 is 6 m from the nearer depot, 10 s + 6 m / 0.05 m/s beats (50 + 100) / 2.
