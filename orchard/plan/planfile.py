@@ -125,21 +125,36 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
     }
 
 
+def dumps_plan(data: dict[str, Any]) -> str:
+    """The text of ``plan.json`` for :func:`plan_to_dict` data."""
+    return json.dumps(data, indent=1, sort_keys=False) + "\n"
+
+
 def plan_json(plan: Plan) -> str:
-    return json.dumps(plan_to_dict(plan), indent=1, sort_keys=False) + "\n"
+    return dumps_plan(plan_to_dict(plan))
 
 
 def write_output(
-    out_dir: str | Path, files: dict[str, Callable[[Path], None]], *, keep: tuple[str, ...] = ()
+    out_dir: str | Path,
+    files: dict[str, Callable[[Path], object]],
+    *,
+    keep: tuple[str, ...] = (),
+    then: Callable[[Path], object] | None = None,
 ) -> Path:
     """Write an output folder atomically: every file is written into a temporary
-    sibling folder that replaces ``out_dir`` only when all writers succeeded."""
+    sibling folder that replaces ``out_dir`` only when all writers succeeded.
+    ``then`` runs last on the temporary folder (for writers of several files)."""
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    tmp.chmod(0o777 & ~umask)
     try:
         for name, writer in files.items():
             writer(tmp / name)
+        if then is not None:
+            then(tmp)
         for name in keep:
             if (out_dir / name).exists():
                 os.replace(out_dir / name, tmp / name)

@@ -69,8 +69,9 @@ def summary_text(plan: Plan) -> str:
     return text
 
 
-def summary_markdown(plan: Plan) -> str:
-    """``summary.md``: the headline figures, per-robot finish times, unreachable apples."""
+def summary_markdown(plan: Plan, pictures: Sequence[str] = ()) -> str:
+    """``summary.md``: the headline figures, per-robot finish times, unreachable apples,
+    and the pictures (file names in the same folder)."""
     m = plan.metrics
     lines = [f"# Harvest plan: {plan.world.name}", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in summary_rows(plan)]
@@ -86,6 +87,12 @@ def summary_markdown(plan: Plan) -> str:
         lines += [f"| {r} | {n} |" for r, n in sorted(reasons.items())]
     else:
         lines.append(f"None: all {plan.world.n_apples} apples are picked.")
+    images = [p for p in pictures if p.endswith(".png")]
+    scenes = [p for p in pictures if not p.endswith(".png")]
+    if images or scenes:
+        lines += ["", "## Pictures", ""]
+        lines += [f"![{p[:-4].replace('_', ' ')}]({p})" for p in images]
+        lines += [f"3D scene for any glTF viewer: [{p}]({p})" for p in scenes]
     lines += [
         "",
         f"Makespan {m.makespan_s:.1f} s, lower bound {m.makespan_lower_bound_s:.1f} s, "
