@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import signal
 import threading
 import uuid
 from collections.abc import Callable, Iterator, Sequence
@@ -61,6 +62,16 @@ def _run_locked(fn: Callable[[Any], Any], task: Any) -> Any:
             return fn(task)
         except OrchardError as exc:
             return TaskFailure(exc)
+
+
+def dask_setup(worker: Any) -> None:
+    """Worker preload of the local cluster: Ctrl-C is the client's to handle.
+
+    The client stops the cluster when interrupted; worker processes that also
+    got the terminal's SIGINT would only print tracebacks.
+    """
+    with contextlib.suppress(ValueError):  # not the main thread: leave it
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _orchard_version() -> str:
@@ -155,6 +166,7 @@ class DaskEngine:
                 # no dashboard, and its HTTP server on a free port, not 8787
                 scheduler_kwargs={"dashboard_address": ":0"},
                 silence_logs=DASK_LOG_LEVEL,
+                preload=[__name__],  # runs dask_setup in every worker process
             )
         try:
             return distributed.Client(self._cluster)

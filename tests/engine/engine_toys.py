@@ -42,3 +42,7 @@ def die_once(marker: str) -> str:
 
 def always_die(_: object) -> None:
     os.kill(os.getpid(), signal.SIGKILL)
+
+
+def sigint_handler() -> object:
+    return signal.getsignal(signal.SIGINT)

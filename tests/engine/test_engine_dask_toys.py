@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import signal
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -10,7 +11,14 @@ from pathlib import Path
 import dask
 import pytest
 from distributed import Client, LocalCluster
-from engine_toys import always_die, die_once, fail_on_three, overlap_probe, square
+from engine_toys import (
+    always_die,
+    die_once,
+    fail_on_three,
+    overlap_probe,
+    sigint_handler,
+    square,
+)
 
 from orchard.engine import dask_engine
 from orchard.engine.dask_engine import DaskEngine
@@ -33,6 +41,9 @@ def test_local_cluster_gives_every_result_once() -> None:
         assert engine.client is not None
         assert len(engine.client.nthreads()) == 2
         assert set(engine.client.nthreads().values()) == {1}
+        # Ctrl-C is the client's: worker processes ignore the terminal's SIGINT
+        handlers = engine.client.run(sigint_handler)
+        assert set(handlers.values()) == {signal.SIG_IGN}
         again = dict(engine(square, [5, 6]))  # the same cluster serves a second call
     assert engine.client is None
     assert got == dict(LocalEngine(1)(square, list(range(12))))
