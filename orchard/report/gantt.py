@@ -44,9 +44,11 @@ def _bars(index: PlanIndex, k: int, unit_s: float) -> dict[str, list[tuple[float
     return bars
 
 
-def draw_gantt(plan: Mapping[str, Any], path: str | Path) -> Path:
+def draw_gantt(
+    plan: Mapping[str, Any], path: str | Path, *, index: PlanIndex | None = None
+) -> Path:
     """Draw every robot's schedule over time; write a PNG to ``path``."""
-    index = index_plan(plan)
+    index = index if index is not None else index_plan(plan)
     n = len(index.robots)
     colours = robot_colours(max(n, 1))
     span_s = max(index.makespan_s, max((r.finish_s for r in index.robots), default=0.0), 1.0)

@@ -43,12 +43,13 @@ def write_pictures(
 
     ``tree_id`` defaults to the tree with the most zones. Returns the paths written."""
     out = Path(out_dir)
-    tree = tree_id if tree_id is not None else default_tree(index_plan(plan))
+    index = index_plan(plan)
+    tree = tree_id if tree_id is not None else default_tree(index)
     return [
-        draw_top_view(plan, out / TOP_VIEW),
-        draw_tree_view(plan, obstacles, tree, out / tree_picture_name(tree)),
-        draw_gantt(plan, out / GANTT),
-        write_scene_glb(plan, obstacles, out / SCENE),
+        draw_top_view(plan, out / TOP_VIEW, index=index),
+        draw_tree_view(plan, obstacles, tree, out / tree_picture_name(tree), index=index),
+        draw_gantt(plan, out / GANTT, index=index),
+        write_scene_glb(plan, obstacles, out / SCENE, index=index),
     ]
 
 
@@ -84,7 +85,8 @@ def draw_tree_from_folder(plan_dir: Path, tree_id: str, out: str | None) -> Path
     """Draw tree ``tree_id`` of the plan in ``plan_dir`` to ``out``
     (default ``plan_dir/tree_<id>.png``). Unknown trees raise InputError listing valid ids."""
     plan = load_plan(plan_dir)
-    index_plan(plan).tree_index(tree_id)  # fail on a bad id before loading a big mesh
+    index = index_plan(plan)
+    index.tree_index(tree_id)  # fail on a bad id before loading a big mesh
     obstacles = load_plan_obstacles(plan_dir, plan)
     target = Path(out) if out is not None else Path(plan_dir) / tree_picture_name(tree_id)
-    return draw_tree_view(plan, obstacles, tree_id, target)
+    return draw_tree_view(plan, obstacles, tree_id, target, index=index)

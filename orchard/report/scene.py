@@ -81,9 +81,11 @@ def _routes(scene: trimesh.Scene, index: PlanIndex) -> None:
         scene.add_geometry(line, geom_name=f"route_{robot.id}", node_name=f"route_{robot.id}")
 
 
-def build_scene(plan: Mapping[str, Any], obstacles: trimesh.Trimesh) -> trimesh.Scene:
+def build_scene(
+    plan: Mapping[str, Any], obstacles: trimesh.Trimesh, *, index: PlanIndex | None = None
+) -> trimesh.Scene:
     """The plan's scene: wood, apples by zone colour, zone centres, depots, routes."""
-    index = index_plan(plan)
+    index = index if index is not None else index_plan(plan)
     scene = trimesh.Scene()
     wood = trimesh.Trimesh(
         np.asarray(obstacles.vertices), np.asarray(obstacles.faces), process=False
@@ -118,10 +120,16 @@ def build_scene(plan: Mapping[str, Any], obstacles: trimesh.Trimesh) -> trimesh.
     return scene
 
 
-def write_scene_glb(plan: Mapping[str, Any], obstacles: trimesh.Trimesh, path: str | Path) -> Path:
+def write_scene_glb(
+    plan: Mapping[str, Any],
+    obstacles: trimesh.Trimesh,
+    path: str | Path,
+    *,
+    index: PlanIndex | None = None,
+) -> Path:
     """Write :func:`build_scene` as binary glTF to ``path``."""
     path = Path(path)
-    data = build_scene(plan, obstacles).export(file_type="glb")
+    data = build_scene(plan, obstacles, index=index).export(file_type="glb")
     assert isinstance(data, bytes)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -111,9 +111,11 @@ def _draw_depots(ax: Any, index: PlanIndex, colours: list[Any]) -> None:
         )
 
 
-def draw_top_view(plan: Mapping[str, Any], path: str | Path) -> Path:
+def draw_top_view(
+    plan: Mapping[str, Any], path: str | Path, *, index: PlanIndex | None = None
+) -> Path:
     """Draw the orchard from above with every robot's route; write a PNG to ``path``."""
-    index = index_plan(plan)
+    index = index if index is not None else index_plan(plan)
     n_robots = len(index.robots)
     colours = robot_colours(max(n_robots, 1))
     routes = [_route_xy(index, k) for k in range(n_robots)]

@@ -28,6 +28,7 @@ from orchard.report.style import (
 MAX_WOOD_FACES = 15000  # more faces are thinned evenly (the picture stays light)
 NEAR_M = 3.0  # wood farther than this from the tree's base (in x/y) is never its own
 PAD_M = 0.25
+MIN_WIDTH = 0.55
 
 
 def tree_wood(index: PlanIndex, obstacles: trimesh.Trimesh, tree: int) -> np.ndarray:
@@ -62,6 +63,10 @@ def _box(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     pts = np.vstack([p for p in parts if len(p)] or [np.zeros((1, 3))])
     lo, hi = pts.min(axis=0) - PAD_M, pts.max(axis=0) + PAD_M
     lo[2] = min(lo[2], 0.0)
+    # Thin trees get a wider box (x/y at least MIN_WIDTH of the height): room for the aisle.
+    grow = np.maximum(MIN_WIDTH * (hi[2] - lo[2]) - (hi[:2] - lo[:2]), 0.0) / 2
+    lo[:2] -= grow
+    hi[:2] += grow
     return lo, hi
 
 
@@ -99,10 +104,15 @@ def _draw_paths(ax: Any, steps: list[tuple[int, Any]], lo: np.ndarray, hi: np.nd
 
 
 def draw_tree_view(
-    plan: Mapping[str, Any], obstacles: trimesh.Trimesh, tree_id: str, path: str | Path
+    plan: Mapping[str, Any],
+    obstacles: trimesh.Trimesh,
+    tree_id: str,
+    path: str | Path,
+    *,
+    index: PlanIndex | None = None,
 ) -> Path:
     """Draw tree ``tree_id`` of ``plan`` in 3D; write a PNG to ``path``."""
-    index = index_plan(plan)
+    index = index if index is not None else index_plan(plan)
     tree = index.tree_index(tree_id)
     wood = tree_wood(index, obstacles, tree)
     apples = np.flatnonzero(index.apple_tree == tree)
