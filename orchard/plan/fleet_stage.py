@@ -67,8 +67,9 @@ def _row_routes(
             aisle=layout.side_aisle(row_of[tree], side.side),
             x_m=float(side.access_xyz[0]),
             service_s=side.service_s,
+            shoulder_xy=tuple((float(z.center[0]), float(z.center[1])) for z in zones),
         )
-        for tree, side, _ in units
+        for tree, side, zones in units
     ]
     depots = headland_depots(layout, params.fleet)
     fleet = split_work(
@@ -87,7 +88,14 @@ def _row_routes(
         arrive = [s.work_start_s for s in timeline.steps]
         routes.append(expand_route(f"r{r}", depot, chosen, arrive, drive, robot))
     reduced = [
-        WorkUnit(w.id, w.tree, w.aisle, w.x_m, max(0.0, w.service_s - _exit_s(side, robot)))
+        WorkUnit(
+            w.id,
+            w.tree,
+            w.aisle,
+            w.x_m,
+            max(0.0, w.service_s - _exit_s(side, robot)),
+            w.shoulder_xy,
+        )
         for w, (_, side, _) in zip(work, units, strict=True)
     ]
     bound = makespan_lower_bound(
