@@ -1,0 +1,75 @@
+"""``orchard validate``: exit 0 when clean, 1 with one line per finding, 2 on bad input."""
+
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from validate_world import GoodPlan
+
+from orchard.validate import validate_plan_data
+
+
+def plan_folder(good: GoodPlan, folder: Path, plan: dict[str, Any] | None) -> Path:
+    """A copy of the good plan folder, with ``plan`` as its plan.json (None: no plan.json)."""
+    folder.mkdir()
+    shutil.copy(good.folder / "obstacles.ply", folder / "obstacles.ply")
+    if plan is not None:
+        (folder / "plan.json").write_text(json.dumps(plan), encoding="utf-8")
+    return folder
+
+
+def test_clean_plan_exits_0(good: GoodPlan, cli: Callable[..., Any]) -> None:
+    run = cli("validate", str(good.folder))
+    assert run.code == 0 and run.err == ""
+    assert run.out_lines == [f"{good.folder}: plan is valid"]
+
+
+def test_broken_plan_exits_1_one_line_per_finding(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path
+) -> None:
+    plan = copy.deepcopy(good.data)
+    plan["robots"][0]["route"][0]["picks"].pop()  # coverage
+    plan["robots"][1]["route"][1]["end_s"] -= 2.0  # timing
+    plan["metrics"]["makespan_s"] += 1.0  # metrics
+    expected = [str(f) for f in validate_plan_data(plan, good.mesh)]
+    assert len(expected) >= 3
+    folder = plan_folder(good, tmp_path / "broken", plan)
+    run = cli("validate", str(folder))
+    assert run.code == 1
+    assert run.out_lines == expected
+    assert run.err_lines == [f"{len(expected)} finding(s) in {folder}"]
+
+
+def test_folder_without_plan_exits_2(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path
+) -> None:
+    folder = plan_folder(good, tmp_path / "empty", None)
+    run = cli("validate", str(folder))
+    assert run.code == 2 and run.out == ""
+    assert len(run.err_lines) == 1 and "Traceback" not in run.err
+    assert str(folder) in run.err and "plan.json" in run.err
+
+
+def test_plan_that_is_not_json_exits_2(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path
+) -> None:
+    folder = plan_folder(good, tmp_path / "garbled", None)
+    (folder / "plan.json").write_text('{"format": "orchard-plan/1", "apples": [', encoding="utf-8")
+    run = cli("validate", str(folder))
+    assert run.code == 2 and run.out == ""
+    assert len(run.err_lines) == 1 and "plan.json" in run.err
+
+
+def test_missing_obstacle_file_exits_2(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path
+) -> None:
+    folder = plan_folder(good, tmp_path / "no_mesh", good.data)
+    (folder / "obstacles.ply").unlink()
+    run = cli("validate", str(folder))
+    assert run.code == 2 and run.out == ""
+    assert len(run.err_lines) == 1 and "obstacles.ply" in run.err

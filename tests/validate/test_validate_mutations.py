@@ -1,0 +1,168 @@
+"""The validator accepts the good plan and rejects each broken rule with the right kind.
+
+Each test changes one thing in a copy of the good plan, keeping the other rules
+intact where the change allows it (see ``mutate``), and checks the findings.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+import pytest
+from mutate import delay, move_centre, polyline_m, set_path
+from validate_world import TREE_SPACING_M, GoodPlan
+
+from orchard.validate import Finding, validate_plan, validate_plan_data
+
+
+def findings(good: GoodPlan, plan: dict[str, Any]) -> list[Finding]:
+    return validate_plan_data(plan, good.mesh)
+
+
+def kinds(found: list[Finding]) -> set[str]:
+    return {f.kind for f in found}
+
+
+@pytest.fixture
+def plan(good: GoodPlan) -> dict[str, Any]:
+    return copy.deepcopy(good.data)
+
+
+def step_index(plan: dict[str, Any], robot: int, *, min_picks: int = 1) -> int:
+    """The first step of ``robot`` with at least ``min_picks`` picks."""
+    route = plan["robots"][robot]["route"]
+    return next(i for i, s in enumerate(route) if len(s["picks"]) >= min_picks)
+
+
+def test_good_plan_is_clean(good: GoodPlan) -> None:
+    assert validate_plan(good.folder) == []
+    assert len(good.data["robots"]) == 2
+    assert all(r["route"] for r in good.data["robots"]), "both robots work"
+    assert len({z["tree"] for z in good.data["zones"]}) == len(good.world.trees)
+
+
+def test_dropped_apple_is_a_coverage_finding(good: GoodPlan, plan: dict[str, Any]) -> None:
+    step = plan["robots"][0]["route"][step_index(plan, 0)]
+    apple = step["picks"].pop(0)
+    found = findings(good, plan)
+    assert kinds(found) == {"coverage"}
+    assert [f.where for f in found] == [apple]
+
+
+def test_apple_picked_twice_is_a_coverage_finding(good: GoodPlan, plan: dict[str, Any]) -> None:
+    step = plan["robots"][1]["route"][step_index(plan, 1, min_picks=2)]
+    twice, lost = step["picks"][0], step["picks"][1]
+    step["picks"][1] = twice  # the arm path only gets shorter: timing still holds
+    found = findings(good, plan)
+    assert kinds(found) == {"coverage"}
+    assert sorted(f.where for f in found) == sorted([twice, lost])
+    assert any("2 times" in f.message for f in found if f.where == twice)
+
+
+def test_waypoint_in_a_branch_is_a_collision(good: GoodPlan, plan: dict[str, Any]) -> None:
+    r, i = 0, 1
+    step = plan["robots"][r]["route"][i]
+    tree = good.world.tree(step["zone"].split("-")[0])
+    inside = (tree.branch_p0[1] + tree.branch_p1[1]) / 2.0  # on a side branch's axis
+    path = step["move"]["path"]
+    set_path(plan, r, i, [path[0], inside.tolist(), *path[1:]], drive=False)
+    found = findings(good, plan)
+    assert kinds(found) == {"collision"}
+    assert any(f.where.startswith(f"r{r} step {i} ") for f in found)
+    assert any(f.where == "waypoint" and "inside wood" in f.message for f in found)
+
+
+def test_centre_out_of_reach_is_a_reach_finding(good: GoodPlan, plan: dict[str, Any]) -> None:
+    step = plan["robots"][0]["route"][-1]  # the last step: only its own times change
+    zone = next(z for z in plan["zones"] if z["id"] == step["zone"])
+    xyz = {a["id"]: np.array(a["xyz"]) for a in plan["apples"]}
+    centre = np.array(zone["center"])
+    far = max(zone["apples"], key=lambda a: float(np.linalg.norm(xyz[a] - centre)))
+    away = (centre - xyz[far]) / np.linalg.norm(centre - xyz[far])
+    gap = plan["beta_m"] / 2.0 - float(np.linalg.norm(xyz[far] - centre))
+    move_centre(plan, zone["id"], centre + (gap + 0.01) * away)
+    found = findings(good, plan)
+    assert kinds(found) == {"reach"}
+    assert far in {f.where for f in found}
+
+
+def test_step_shorter_than_its_work_is_a_timing_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    step = plan["robots"][0]["route"][1]
+    step["end_s"] -= 1.0
+    found = findings(good, plan)
+    assert kinds(found) == {"timing"}
+    assert [f.where for f in found] == [f"r0 step 1 ({step['zone']})"]
+    assert "needs" in found[0].message
+
+
+def test_move_not_from_previous_position_is_a_move_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    r, i = 1, 2
+    path = copy.deepcopy(plan["robots"][r]["route"][i]["move"]["path"])
+    path[0][2] += 0.02
+    set_path(plan, r, i, path, drive=False)
+    found = findings(good, plan)
+    assert kinds(found) == {"move"}
+    zone = plan["robots"][r]["route"][i]["zone"]
+    assert [(f.where, f.message) for f in found] == [
+        (f"r{r} step {i} ({zone})", "does not start at the shoulder position")
+    ]
+
+
+def test_two_robots_on_one_tree_at_once_is_a_safety_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    copied = copy.deepcopy(plan["robots"][0]["route"][2])
+    route = plan["robots"][1]["route"]
+    at = next((k for k, s in enumerate(route) if s["start_s"] > copied["start_s"]), len(route))
+    route.insert(at, copied)
+    found = findings(good, plan)
+    assert "safety" in kinds(found)
+    safety = [f for f in found if f.kind == "safety"]
+    assert any(
+        {f.where.split(" (")[0], f.message.split(" from ")[1].split(" (")[0]}
+        == {"r0 step 2", f"r1 step {at}"}
+        for f in safety
+    ), safety
+
+
+def test_segment_across_a_row_between_trees_is_a_row_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    r, i = 1, len(plan["robots"][1]["route"]) - 1  # the last step: only its times change
+    step = plan["robots"][r]["route"][i]
+    row = plan["world"]["rows"][1]
+    trees = {t["id"]: t["base"] for t in plan["world"]["tree_list"]}
+    previous = plan["robots"][r]["route"][i - 1]["zone"].split("-")[0]
+    allowed_x = [trees[t][0] for t in (previous, step["zone"].split("-")[0])]
+    x = 0.6  # in the cell of the row's first tree, 0.6 m from its trunk, under its crown
+    assert all(abs(x - bx) > TREE_SPACING_M / 2 for bx in allowed_x)
+    path = step["move"]["path"]
+    side = float(np.sign(path[0][1] - row["y_m"]))
+    assert side == np.sign(path[1][1] - row["y_m"]) != 0  # the excursion starts and ends there
+    near, far = [x, row["y_m"] + 0.5 * side, 0.5], [x, row["y_m"] - 0.5 * side, 0.5]
+    set_path(plan, r, i, [path[0], near, far, near, *path[1:]], drive=True)
+    assert polyline_m(plan["robots"][r]["route"][i]["move"]["path"]) > polyline_m(path)
+    found = findings(good, plan)
+    assert kinds(found) == {"row"}
+    assert len(found) == 2  # across and back
+    assert all(f.where == f"r{r} step {i} ({step['zone']})" for f in found)
+    assert all(f"crosses row 1 at x={x:.3f} m" in f.message for f in found)
+
+
+def test_wrong_makespan_is_a_metrics_finding(good: GoodPlan, plan: dict[str, Any]) -> None:
+    plan["metrics"]["makespan_s"] += 10.0
+    found = findings(good, plan)
+    assert kinds(found) == {"metrics"}
+    assert [f.where for f in found] == ["makespan_s"]
+
+
+def test_consistent_delay_is_still_clean(good: GoodPlan, plan: dict[str, Any]) -> None:
+    """The edit helpers themselves keep a plan valid (so the findings above are the edits')."""
+    delay(plan, 0, len(plan["robots"][0]["route"]) - 1, 5.0)
+    assert findings(good, plan) == []
