@@ -72,10 +72,11 @@ def best_center(
     tree_base: np.ndarray,
     side: str,
     score: Callable[[np.ndarray], int],
-    z_range_m: tuple[float, float],
+    lo: np.ndarray,
+    hi: np.ndarray,
 ) -> np.ndarray:
     """Among centres slid from ``center`` out along directions of the outer half-space
-    (all apples kept in reach, height in the lift range), the one that ``score`` (e.g.
+    (all apples kept in reach, inside the box ``lo..hi``), the one that ``score`` (e.g.
     apples the arm reaches with a clear approach) rates highest; earlier wins ties."""
     u = outward_direction(center, tree_base, side)
     radius = beta_m / 2.0 - REACH_SLACK_M
@@ -86,7 +87,7 @@ def best_center(
         t_max = max_slide_m(center, apples, radius, v)
         for f in SLIDE_FRACTIONS:
             c = center + f * t_max * v
-            if not z_range_m[0] <= c[2] <= z_range_m[1]:
+            if np.any(c < lo) or np.any(c > hi):
                 continue
             s = score(c)
             if s > best_score:

@@ -113,10 +113,12 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
         )
         work += extra
         lost += gone + [(a, UNREACHED) for a in still]
+        # Relocated centres may lie just outside the side's box: the planning space holds them.
+        nodes = np.vstack([side.access_xyz, *[z.center for z in work]])
         planner = MovePlanner(
             shoulder,
-            side.lo,
-            side.hi,
+            np.minimum(side.lo, nodes.min(axis=0) - BOX_SLACK_M),
+            np.maximum(side.hi, nodes.max(axis=0) + BOX_SLACK_M),
             seed=seed + s,
             budget_checks=params.ompl_budget_checks,
             optimize_checks=params.ompl_optimize_checks,
@@ -208,6 +210,7 @@ def _route_side(
 
 
 ORPHAN_ROUNDS = 2
+BOX_SLACK_M = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,7 +243,8 @@ class _SideContext:
                     tree.base_xyz,
                     side.name,
                     _reach_score(self.shoulder, self.arm, tree, g, self.robot, self.params),
-                    (side.lo[2], side.hi[2]),
+                    side.lo,
+                    side.hi,
                 )
                 for z, g in enumerate(groups)
             ]

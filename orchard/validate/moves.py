@@ -77,6 +77,7 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
                 y = float(row["y_m"])
                 lo, hi = float(row["x_start_m"]) - half, float(row["x_end_m"]) + half
                 s = path[:, 1] - y
+                s = np.where(s == 0.0, 1e-12, s)  # a waypoint on the line counts as north
                 for k in np.flatnonzero(s[:-1] * s[1:] < 0):
                     t = s[k] / (s[k] - s[k + 1])
                     x = float(path[k, 0] + t * (path[k + 1, 0] - path[k, 0]))

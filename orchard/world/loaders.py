@@ -174,6 +174,12 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if not np.all(np.isfinite(vertices)):
         raise InputError("mesh has non-finite vertex coordinates", path)
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise InputError(
+            f"faces must index vertices 0..{len(vertices) - 1}, "
+            f"got {int(faces.min())}..{int(faces.max())}",
+            path,
+        )
     return vertices, faces
 
 

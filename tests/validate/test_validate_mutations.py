@@ -166,3 +166,15 @@ def test_consistent_delay_is_still_clean(good: GoodPlan, plan: dict[str, Any]) -
     """The edit helpers themselves keep a plan valid (so the findings above are the edits')."""
     delay(plan, 0, len(plan["robots"][0]["route"]) - 1, 5.0)
     assert findings(good, plan) == []
+
+
+def test_row_crossing_through_a_waypoint_on_the_row_line(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    r, i = 1, len(plan["robots"][1]["route"]) - 1
+    path = plan["robots"][r]["route"][i]["move"]["path"]
+    y = plan["world"]["rows"][1]["y_m"]
+    side = float(np.sign(path[0][1] - y))
+    near, on, far = [0.6, y + 0.5 * side, 0.5], [0.6, y, 0.5], [0.6, y - 0.5 * side, 0.5]
+    set_path(plan, r, i, [path[0], near, on, far, on, near, *path[1:]], drive=True)
+    assert kinds(findings(good, plan)) == {"row"}
