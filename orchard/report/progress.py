@@ -11,7 +11,7 @@ LINE_EVERY_S = 5.0
 
 
 class ProgressPrinter:
-    """Callable ``(done, total)`` that shows how far the per-tree work has come."""
+    """Callable ``(done, total, counters)`` that shows how far the per-tree work has come."""
 
     def __init__(self, label: str, stream: TextIO | None = None, *, quiet: bool = False) -> None:
         self.label = label
@@ -34,7 +34,7 @@ class ProgressPrinter:
                 self.stream.write("\n")
             self.stream.flush()
         elif done == total or now - self._last >= LINE_EVERY_S:
-            self.stream.write(f"{self.label}: {done}/{total} done ({now - self._start:.0f} s)\n")
+            self.stream.write(f"{self.label}: {done}/{total}{extra} ({now - self._start:.0f} s)\n")
             self.stream.flush()
             self._last = now
 
