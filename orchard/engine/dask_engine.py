@@ -176,6 +176,15 @@ class DaskEngine:
             raise
 
     def _connect(self, distributed: Any, address: str) -> Any:
+        from distributed.comm.addressing import get_address_host_port
+
+        try:  # a malformed address, checked before a Client exists (a failed one lingers)
+            get_address_host_port(address)
+        except ValueError as exc:
+            raise OrchardError(
+                f"bad Dask scheduler address {address!r} ({exc}); "
+                "give it as tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786"
+            ) from None
         try:
             client = distributed.Client(address, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError, ValueError) as exc:

@@ -134,3 +134,9 @@ def test_killed_worker_task_is_submitted_again(fragile_cluster: str, tmp_path: P
 def test_task_that_keeps_killing_workers_stops_the_run(fragile_cluster: str) -> None:
     with pytest.raises(OrchardError, match=r"task 0 killed 2 round\(s\) of Dask workers"):
         list(DaskEngine(fragile_cluster)(always_die, [0]))
+
+
+def test_malformed_scheduler_address_is_one_orchard_error() -> None:
+    for address in ("nonsense", "foo://host:1"):
+        with pytest.raises(OrchardError, match="bad Dask scheduler address"):
+            list(DaskEngine(address)(square, [1]))
