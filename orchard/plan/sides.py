@@ -18,6 +18,7 @@ from orchard.world.tree import Tree
 
 FREE_TREE_STANDOFF_M = 1.0
 CARRY_HEIGHT_M = 1.2
+ROW_PLANE_SLACK_M = 0.15
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,7 +76,10 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         if len(apples) == 0:
             continue
         access = np.array([x, aisle_y, carry_height_m(robot)])
-        lo = np.array([x - half_cell, row_y - half_row, z_lo])
-        hi = np.array([x + half_cell, row_y + half_row, z_hi])
+        # The shoulder works its own side: from the aisle to just past the row line.
+        y_lo = row_y - half_row if name == "south" else row_y - ROW_PLANE_SLACK_M
+        y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_row
+        lo = np.array([x - half_cell, y_lo, z_lo])
+        hi = np.array([x + half_cell, y_hi, z_hi])
         sides.append(Side(name, apples, access, lo, hi))
     return sides
