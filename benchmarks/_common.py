@@ -1,0 +1,192 @@
+"""Helpers shared by the paper-table, collision and scaling benchmarks.
+
+Machine facts (load, cores, peak memory, library commit), an engine wrapper
+that times every per-tree task where it runs (in a spawned worker too), block
+worlds and translated copies of tree plans (for fleet-stage runs at scale), and
+writing a result pair (.json, .md) under benchmarks/results/.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import replace
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from orchard.engine.local import Engine
+from orchard.errors import OrchardError
+from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
+from orchard.plan.tasks import TreeTask
+from orchard.world.tree import Row, Tree, World
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def _git(*args: str) -> str:
+    root = Path(__file__).resolve().parent.parent
+    try:
+        out = subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return out.stdout.rstrip() if out.returncode == 0 else "unknown"
+
+
+def machine() -> dict[str, Any]:
+    """What the numbers were measured on: machine, 1-minute load, library commit."""
+    return {
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "cores": os.cpu_count(),
+        "load_1min": round(os.getloadavg()[0], 2),
+        "commit": _git("rev-parse", "--short", "HEAD"),
+        "orchard_uncommitted": sorted(
+            line[3:] for line in _git("status", "--porcelain", "orchard").splitlines()
+        ),
+    }
+
+
+def load_note(start: dict[str, Any], end: dict[str, Any]) -> str:
+    """The machine-load caveat every result file carries."""
+    return (
+        f"Machine: {start['machine']}, Python {start['python']}, {start['cores']} cores shared "
+        f"with other jobs; 1-minute load average {start['load_1min']:.1f} at start and "
+        f"{end['load_1min']:.1f} at end, so wall times are those of a loaded machine "
+        "(compare them with each other, not with other machines). Library: commit "
+        f"{start['commit']}"
+        + (
+            f", with uncommitted changes (other helpers' work) in "
+            f"{', '.join(start['orchard_uncommitted'])}"
+            if start["orchard_uncommitted"]
+            else ""
+        )
+        + "."
+    )
+
+
+def peak_rss_mb() -> float:
+    """Peak resident memory of this process so far (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def peak_children_rss_mb() -> float:
+    """Largest peak resident memory of any finished (waited-for) child process."""
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+def failed_plan(task: TreeTask, error: str) -> TreePlan:
+    """Stand-in for a tree whose planning raised: no zones, every apple unreachable."""
+    reason = f"planning failed: {error}"
+    lost = tuple((i, reason) for i in range(task.tree.n_apples))
+    return TreePlan(task.tree.id, (), (), lost, 0, TreeStats())
+
+
+def call_timed(fn: Callable[[Any], Any], task: TreeTask) -> tuple[Any, float, str | None]:
+    """``fn(task)``, its wall time in seconds, and the error if it raised an OrchardError
+    (then the result is :func:`failed_plan`). Module level: pool workers can import it."""
+    t0 = time.perf_counter()
+    try:
+        result, error = fn(task), None
+    except OrchardError as exc:
+        error = f"{type(exc).__name__}: {exc}"
+        result = failed_plan(task, error)
+    return result, time.perf_counter() - t0, error
+
+
+class TimedEngine:
+    """Wraps an engine: records every tree task's wall time (measured where it ran) by
+    task index, and turns a tree whose planning raises an OrchardError into a
+    :func:`failed_plan` recorded in ``errors``, so one bad tree does not end a benchmark."""
+
+    def __init__(self, inner: Engine, label: Callable[[Any], str] | None = None) -> None:
+        self.inner = inner
+        self.label = label
+        self.seconds: dict[int, float] = {}
+        self.errors: dict[str, str] = {}
+
+    def __call__(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        self.seconds, self.errors = {}, {}
+        for i, (result, seconds, error) in self.inner(partial(call_timed, fn), tasks):
+            self.seconds[i] = seconds
+            if error is not None:
+                self.errors[tasks[i].tree.id] = error
+            if self.label is not None:
+                note = f" FAILED: {error}" if error else ""
+                say(
+                    f"  {self.label(tasks[i])}: {seconds:.1f} s "
+                    f"({len(self.seconds)}/{len(tasks)}){note}"
+                )
+            yield i, result
+
+
+def say(*parts: object) -> None:
+    """Progress on stderr, flushed at once."""
+    print(*parts, file=sys.stderr, flush=True)
+
+
+def write_results(stem: str, data: dict[str, Any], markdown: str) -> None:
+    """Write benchmarks/results/<stem>.json and <stem>.md."""
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"{stem}.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    (RESULTS / f"{stem}.md").write_text(markdown, encoding="utf-8")
+    say(f"wrote {RESULTS / (stem + '.json')} and {RESULTS / (stem + '.md')}")
+
+
+def rows_world(
+    name: str,
+    trees: list[Tree],
+    rows: int,
+    per_row: int,
+    row_m: float,
+    tree_m: float,
+    headland_m: float,
+) -> World:
+    """A block of ``rows`` rows along x (row i at y = i * row_m, positions j * tree_m)."""
+    row_list = [
+        Row(i, i * row_m, 0.0, (per_row - 1) * tree_m, tuple(t.id for t in trees if t.row == i))
+        for i in range(rows)
+    ]
+    return World(name, tuple(trees), tuple(row_list), row_m, tree_m, headland_m)
+
+
+def translated_plan(tp: TreePlan, new_id: str, d: np.ndarray) -> TreePlan:
+    """A tree plan moved by ``d`` (3,) and renamed to ``new_id`` (zone and unit ids too)."""
+    zones = tuple(
+        ZonePlan(f"{new_id}-z{z.id.rsplit('-z', 1)[1]}", z.side, z.center + d, z.picks, z.arm_m)
+        for z in tp.zones
+    )
+    sides = tuple(
+        SidePlan(
+            f"{new_id}:{s.side}",
+            s.side,
+            s.access_xyz + d,
+            s.zones,
+            tuple(PlannedMove(m.path + d, m.length_m, m.status) for m in s.moves),
+            s.service_s,
+        )
+        for s in tp.sides
+    )
+    return TreePlan(new_id, zones, sides, tp.unreachable, tp.zones_lower_bound, tp.stats)
+
+
+def translated_tree(t: Tree, new_id: str, d: np.ndarray, row: int) -> Tree:
+    """A tree moved by ``d`` (3,), renamed, in row ``row`` (capsule wood only)."""
+    return replace(
+        t,
+        id=new_id,
+        base_xyz=t.base_xyz + d,
+        apple_xyz=t.apple_xyz + d,
+        branch_p0=t.branch_p0 + d,
+        branch_p1=t.branch_p1 + d,
+        wood_vertices=t.wood_vertices + d,
+        row=row,
+    )

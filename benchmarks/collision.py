@@ -1,0 +1,292 @@
+"""What the collision-aware layer costs and changes, tree by tree.
+
+Each world (the catalog's single trees and the demo orchard) is planned with
+the full pipeline (``orchard.plan.pipeline.plan_world``, robot ``ur5-lift``,
+default ``PlanParams``: cover zoning, beta = 2 * reach = 1.7 m, 1 robot), in
+this process (LocalEngine(1)) so that every tree's planning time is its own. Per tree:
+
+- straight checks (every move the lazy zone tour asked for is first tried
+  straight), the share of them blocked, OMPL calls, infeasible moves;
+- planning time of the per-tree stage, zone centres moved out of wood;
+- zones beyond the zoning: plan zones minus ``fit_zones(...).k`` of each side
+  (same apples, beta, method and seed as the tree stage); orphan zones add to
+  it, zones emptied by reach reassignment or dropped as unreachable subtract;
+- unreachable apples by reason;
+- the straight-line underestimate: the same final tours costed with straight
+  endpoint-to-endpoint lengths versus the real (detour) move lengths.
+
+A tree whose planning raises an OrchardError is recorded as failed (all its
+apples unreachable, see _common.TimedEngine). Every plan is then written to a
+temporary folder and re-checked by the independent validator
+(orchard.validate.validate_plan).
+
+Run: /tmp/venv/bin/python benchmarks/collision.py
+Writes benchmarks/results/collision.md and collision.json.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from collections import Counter
+from typing import Any
+
+import numpy as np
+from _common import TimedEngine, load_note, machine, say, write_results
+
+from orchard.engine import LocalEngine
+from orchard.fleet import load_robot
+from orchard.params import PlanParams
+from orchard.plan.output import write_plan
+from orchard.plan.pipeline import plan_world
+from orchard.plan.results import Plan, TreePlan
+from orchard.plan.sides import tree_sides
+from orchard.plan.tasks import layout_of
+from orchard.plan.tree_stage import tree_seed
+from orchard.validate import validate_plan
+from orchard.world import load_world
+from orchard.world.tree import World
+from orchard.zones import fit_zones
+
+WORLDS = ("paper-tree", "tall-spindle-tree", "fruiting-wall-tree", "wide-tree", "demo")
+ROBOT = "ur5-lift"
+TINY = 2  # a zone picking at most this many apples counts as tiny
+
+
+def zoning_k(world: World, plan: Plan) -> dict[str, dict[str, int]]:
+    """k of fit_zones per tree side, exactly as the tree stage calls it."""
+    layout = layout_of(world)
+    params = plan.params
+    out: dict[str, dict[str, int]] = {}
+    for tree in world.trees:
+        if tree.n_apples == 0:
+            continue
+        seed = tree_seed(params.seed, tree.id)
+        out[tree.id] = {}
+        for side in tree_sides(tree, layout, plan.robot, params.move_margin_m):
+            z = fit_zones(tree.apple_xyz[side.apples], plan.beta_m, params.zoning, seed=seed)
+            out[tree.id][side.name] = z.k
+    return out
+
+
+def move_lengths(tp: TreePlan) -> dict[str, Any]:
+    """Straight versus real lengths of the tree's final side tours."""
+    straight = real = inner_straight = inner_real = 0.0
+    detours = 0
+    worst = 1.0
+    for side in tp.sides:
+        for k, move in enumerate(side.moves):
+            s = float(np.linalg.norm(move.path[-1] - move.path[0]))
+            straight += s
+            real += move.length_m
+            if 0 < k < len(side.moves) - 1:
+                inner_straight += s
+                inner_real += move.length_m
+            detours += move.status == "detour"
+            if s > 1e-9:
+                worst = max(worst, move.length_m / s)
+    return {
+        "tour_moves": sum(len(s.moves) for s in tp.sides),
+        "tour_detours": detours,
+        "straight_m": straight,
+        "real_m": real,
+        "underestimate_pct": 100.0 * (real - straight) / straight if straight > 0 else 0.0,
+        "zone_to_zone_straight_m": inner_straight,
+        "zone_to_zone_real_m": inner_real,
+        "zone_to_zone_underestimate_pct": (
+            100.0 * (inner_real - inner_straight) / inner_straight if inner_straight > 0 else 0.0
+        ),
+        "worst_move_ratio": worst,
+    }
+
+
+def tree_row(world: World, tp: TreePlan, ks: dict[str, int], seconds: float) -> dict[str, Any]:
+    st = tp.stats
+    plan_zones = {s.side: len(s.zones) for s in tp.sides}
+    k = sum(ks.values())
+    n_apples = next(t.n_apples for t in world.trees if t.id == tp.tree)
+    return {
+        "world": world.name,
+        "tree": tp.tree,
+        "apples": n_apples,
+        "sides": len(ks),
+        "plan_seconds": seconds,
+        "zones": len(tp.zones),
+        "zoning_k": k,
+        "zoning_k_by_side": ks,
+        "plan_zones_by_side": plan_zones,
+        "zones_beyond_zoning": len(tp.zones) - k,
+        "tiny_zones": sum(len(z.picks) <= TINY for z in tp.zones),
+        "zones_lower_bound": tp.zones_lower_bound,
+        "straight_checks": st.straight_checks,
+        "blocked_moves": st.blocked_moves,
+        "blocked_share": st.blocked_moves / st.straight_checks if st.straight_checks else 0.0,
+        "ompl_calls": st.ompl_calls,
+        "infeasible_moves": st.infeasible_moves,
+        "centers_moved": st.centers_moved,
+        "zones_split": st.zones_split,
+        "apples_reassigned": st.apples_reassigned,
+        "unreachable": len(tp.unreachable),
+        "unreachable_reasons": dict(Counter(r for _, r in tp.unreachable)),
+        **move_lengths(tp),
+    }
+
+
+def validate(plan: Plan) -> list[str]:
+    with tempfile.TemporaryDirectory(prefix="orchard-bench-") as tmp:
+        out = write_plan(plan, f"{tmp}/plan")
+        return [str(f) for f in validate_plan(out)]
+
+
+def markdown(data: dict[str, Any]) -> str:
+    lines = [
+        "# Collision-aware planning, per tree",
+        "",
+        f"Command: `{data['command']}` (total {data['total_s']:.0f} s). Full pipeline "
+        "(`plan_world`), robot `ur5-lift`, default parameters (cover zoning, beta 1.7 m, "
+        f"OMPL budget {data['params']['ompl_budget_checks']} checks), 1 robot, trees planned "
+        "one after another in one process.",
+        "",
+        "Columns: apples; zones planned / zoning k (sum over sides of `fit_zones(...).k`) / "
+        "certified lower bound; straight checks = moves the lazy tour evaluated, each tried "
+        "straight first; blocked = share of them the shoulder sweep found blocked (each then "
+        "an OMPL call); infeasible = no path within the budget; moved = zone centres slid out "
+        "of wood; beyond = zones beyond the zoning (orphan zones for apples whose arm path "
+        "was blocked, minus zones emptied); tiny = zones picking at most 2 apples; "
+        "unreach = apples left unpicked; underestimate = "
+        "how much longer the real shoulder path of the final tours is than the same tours "
+        "costed straight (all moves incl. the legs to and from the aisle access point; in "
+        "brackets zone-to-zone moves only); worst = largest real/straight ratio of one move.",
+        "",
+        "| world | tree | apples | zones / k / bound | checks | blocked | OMPL | infeasible "
+        "| moved | beyond | tiny | unreach | time | underestimate | worst |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in data["trees"]:
+        lines.append(
+            f"| {r['world']} | {r['tree']} | {r['apples']} | {r['zones']} / {r['zoning_k']} / "
+            f"{r['zones_lower_bound']} | {r['straight_checks']} | "
+            f"{100 * r['blocked_share']:.0f} % | {r['ompl_calls']} | {r['infeasible_moves']} | "
+            f"{r['centers_moved']} | {r['zones_beyond_zoning']:+d} | {r['tiny_zones']} | "
+            f"{r['unreachable']} | "
+            f"{r['plan_seconds']:.1f} s | {r['underestimate_pct']:.1f} % "
+            f"({r['zone_to_zone_underestimate_pct']:.1f} %) | {r['worst_move_ratio']:.2f} |"
+        )
+    t = data["totals"]
+    lines += [
+        f"| all | {t['trees']} trees | {t['apples']} | {t['zones']} / {t['zoning_k']} / "
+        f"{t['zones_lower_bound']} | {t['straight_checks']} | "
+        f"{100 * t['blocked_share']:.0f} % | {t['ompl_calls']} | {t['infeasible_moves']} | "
+        f"{t['centers_moved']} | {t['zones_beyond_zoning']:+d} | {t['tiny_zones']} | "
+        f"{t['unreachable']} | "
+        f"{t['plan_seconds']:.1f} s | {t['underestimate_pct']:.1f} % "
+        f"({t['zone_to_zone_underestimate_pct']:.1f} %) | {t['worst_move_ratio']:.2f} |",
+        "",
+        "Per world (whole plan):",
+        "",
+        "| world | trees | apples | zones | shoulder m | makespan | plan time | fleet stage "
+        "| failed trees | validator findings |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for w in data["worlds"]:
+        lines.append(
+            f"| {w['world']} | {w['trees']} | {w['apples']} | {w['zones']} | "
+            f"{w['shoulder_m']:.2f} | {w['makespan_s']:.0f} s | {w['total_s']:.1f} s | "
+            f"{w['fleet_stage_s']:.2f} s | {len(w['failed_trees'])} | {len(w['findings'])} |"
+        )
+    reasons: Counter[str] = Counter()
+    for r in data["trees"]:
+        reasons.update(r["unreachable_reasons"])
+    lines += [
+        "",
+        "Unreachable apples by reason: "
+        + ("; ".join(f'{n} x "{why}"' for why, n in reasons.most_common()) or "none")
+        + ".",
+        "",
+        "- " + data["load_note"],
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    keys = (
+        "apples", "zones", "zoning_k", "zones_lower_bound", "straight_checks", "blocked_moves",
+        "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
+        "unreachable",
+        "plan_seconds", "straight_m", "real_m", "zone_to_zone_straight_m", "zone_to_zone_real_m",
+    )  # fmt: skip
+    t: dict[str, Any] = {k: sum(r[k] for r in rows) for k in keys}
+    t["trees"] = len(rows)
+    t["blocked_share"] = t["blocked_moves"] / t["straight_checks"] if t["straight_checks"] else 0
+    t["underestimate_pct"] = 100.0 * (t["real_m"] - t["straight_m"]) / t["straight_m"]
+    zs, zr = t["zone_to_zone_straight_m"], t["zone_to_zone_real_m"]
+    t["zone_to_zone_underestimate_pct"] = 100.0 * (zr - zs) / zs if zs > 0 else 0.0
+    t["worst_move_ratio"] = max(r["worst_move_ratio"] for r in rows)
+    return t
+
+
+def main() -> int:
+    start = machine()
+    t_all = time.perf_counter()
+    robot = load_robot(ROBOT)
+    params = PlanParams(fleet=1)
+    rows: list[dict[str, Any]] = []
+    worlds: list[dict[str, Any]] = []
+    for name in WORLDS:
+        world = load_world(name)
+        say(f"{name}: {len(world.trees)} trees, {world.n_apples} apples")
+        engine = TimedEngine(LocalEngine(1), label=lambda task: f"tree {task.tree.id}")
+        t0 = time.perf_counter()
+        plan = plan_world(world, robot, params, engine=engine)
+        total = time.perf_counter() - t0
+        ks = zoning_k(world, plan)
+        # plan_trees returns trees in task order; one task per tree with apples
+        seconds = [engine.seconds[i] for i in range(len(plan.trees))]
+        rows += [
+            tree_row(world, tp, ks[tp.tree], s) for tp, s in zip(plan.trees, seconds, strict=True)
+        ]
+        findings = validate(plan)
+        m = plan.metrics
+        worlds.append(
+            {
+                "world": name,
+                "trees": len(world.trees),
+                "apples": world.n_apples,
+                "zones": m.zones,
+                "shoulder_m": m.shoulder_m,
+                "makespan_s": m.makespan_s,
+                "total_s": total,
+                "fleet_stage_s": total - sum(engine.seconds.values()),
+                "findings": findings,
+                "failed_trees": engine.errors,
+            }
+        )
+        say(f"{name}: {total:.1f} s, {m.zones} zones, {len(findings)} validator findings")
+    end = machine()
+    data = {
+        "benchmark": "collision",
+        "command": "/tmp/venv/bin/python benchmarks/collision.py",
+        "robot": ROBOT,
+        "params": {
+            "zoning": params.zoning,
+            "beta_m": robot.beta_m,
+            "seed": params.seed,
+            "ompl_budget_checks": params.ompl_budget_checks,
+            "fleet": params.fleet,
+        },
+        "trees": rows,
+        "totals": totals(rows),
+        "worlds": worlds,
+        "machine_start": start,
+        "machine_end": end,
+        "load_note": load_note(start, end),
+        "total_s": time.perf_counter() - t_all,
+    }
+    write_results("collision", data, markdown(data))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
