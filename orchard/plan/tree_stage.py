@@ -109,7 +109,7 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
             side.lo,
             side.hi,
             arm_radius_m=robot.arm_radius_m,
-            stem_allowance_m=params.stem_allowance_m,
+            stem_allowance_m=_stem_m(params, robot),
         )
         work += extra
         lost += gone + [(a, UNREACHED) for a in still]
@@ -265,9 +265,16 @@ class _SideContext:
             self.beta_m,
             self.arm,
             self.robot.arm_radius_m,
-            self.params.stem_allowance_m,
+            _stem_m(self.params, self.robot),
         )
         return work, gone, [a for a, _ in blocked], moved, split, reassigned
+
+
+def _stem_m(params: PlanParams, robot: Robot) -> float:
+    """Length of the arm sweep left unchecked before an apple's centre, beyond its radius:
+    ``stem_allowance_m`` is measured from the apple's surface to the arm's rounded tip, so
+    the sweep of a sphere of the arm's radius stops that radius earlier."""
+    return params.stem_allowance_m + robot.arm_radius_m
 
 
 def _reach_score(
@@ -289,7 +296,7 @@ def _reach_score(
             tree.apple_radius_m[apples],
             arm,
             arm_radius_m=robot.arm_radius_m,
-            stem_allowance_m=params.stem_allowance_m,
+            stem_allowance_m=_stem_m(params, robot),
         )
         return int(ok.sum())
 
