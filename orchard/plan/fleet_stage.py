@@ -2,7 +2,9 @@
 
 A unit's service time is its closed loop (access point -> zones -> access
 point). A robot's last unit needs no way out, so the makespan lower bound is
-computed with each unit's exit move taken off its service time.
+computed with each unit's exit move taken off its service time; it is the
+larger of the fleet bound (:func:`orchard.fleet.makespan_lower_bound`) and the
+largest tree's total, since the two sides of a tree are never worked at once.
 """
 
 from __future__ import annotations
@@ -101,7 +103,11 @@ def _row_routes(
     bound = makespan_lower_bound(
         UnitArrays.of(reduced, layout), depots, layout, robot.drive_speed_m_s
     )
-    return tuple(routes), bound
+    # The sides of one tree are never worked at the same time, whoever works them.
+    per_tree: dict[str, float] = {}
+    for w in reduced:
+        per_tree[w.tree] = per_tree.get(w.tree, 0.0) + w.service_s
+    return tuple(routes), max(bound, max(per_tree.values(), default=0.0))
 
 
 def _free_routes(
