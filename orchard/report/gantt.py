@@ -105,7 +105,7 @@ def draw_gantt(
         loc="left",
     )
     handles: list[Any] = [
-        Patch(facecolor=colours[0], label="zone work (arm + picks)"),
+        Patch(facecolor=colours[0], label="zone work (robot colour)"),
         Patch(facecolor=MOVE_SHADE["straight"], label="shoulder move"),
         Patch(facecolor=MOVE_SHADE["detour"], label="OMPL detour move"),
         Patch(facecolor=MOVE_SHADE["drive"], label="drive to a tree side"),

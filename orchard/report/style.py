@@ -30,10 +30,11 @@ MOVE_RGBA = {
 }
 
 # Robots: strong distinct colours first (tab10 without grey), then their light partners.
-_TAB20 = [
-    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
-    "#bcbd22", "#17becf", "#393b79", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896",
-    "#c5b0d5", "#c49c94", "#f7b6d2", "#dbdb8d", "#9edae5", "#637939",
+# Red is left out: it marks OMPL detours in every picture.
+_ROBOTS = [
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
+    "#17becf", "#393b79", "#637939", "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5",
+    "#c49c94", "#f7b6d2", "#dbdb8d", "#9edae5",
 ]  # fmt: skip
 # Zones: a qualitative palette; neighbouring zone indices get distant colours.
 _ZONES = [
@@ -43,9 +44,9 @@ _ZONES = [
 
 
 def robot_colours(n: int) -> list[tuple[float, float, float, float]]:
-    """``n`` robot colours: distinct up to 20, then golden-angle hues."""
-    if n <= len(_TAB20):
-        return [to_rgba(c) for c in _TAB20[:n]]
+    """``n`` robot colours: distinct hand-picked ones up to 18, then golden-angle hues."""
+    if n <= len(_ROBOTS):
+        return [to_rgba(c) for c in _ROBOTS[:n]]
     from matplotlib.colors import hsv_to_rgb
 
     hues = (np.arange(n) * 0.618033988749895) % 1.0

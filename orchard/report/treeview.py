@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import trimesh
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from scipy.spatial import cKDTree
 
@@ -175,6 +176,8 @@ def draw_tree_view(
     for name, axis in (("x", ax.xaxis), ("y", ax.yaxis), ("z", ax.zaxis)):
         axis.set_label_text(f"{name} (m)", fontsize=FONT)
         axis.set_tick_params(labelsize=FONT - 2)
+        if name != "z":
+            axis.set_major_locator(MaxNLocator(5, steps=[1, 2, 5, 10]))
     robots = [index.robots[k].id for k in sorted({k for k, _ in steps})]
     fig.suptitle(
         f"{index.name}: tree {tree_id}: {count(len(apples), 'apple')} "

@@ -73,7 +73,7 @@ def test_big_blocks_label_row_ends_only(grid):
 
 
 def test_robot_colours_are_distinct():
-    for n in (1, 16, 20, 33):
+    for n in (1, 16, 18, 33):
         colours = {tuple(round(c, 3) for c in rgba) for rgba in robot_colours(n)}
         assert len(colours) == n
 
