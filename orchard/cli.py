@@ -52,7 +52,7 @@ def _parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show", help="draw one tree of a written plan")
     show.add_argument("plan_dir", metavar="PLAN_DIR")
     show.add_argument("--tree", required=True, help="tree id, e.g. t0")
-    show.add_argument("--out", metavar="PNG", help="picture file (default: PLAN_DIR/tree-ID.png)")
+    show.add_argument("--out", metavar="PNG", help="picture file (default: PLAN_DIR/tree_ID.png)")
 
     sub.add_parser("worlds", help="list the world catalog")
     sub.add_parser("robots", help="list the robot catalog")
