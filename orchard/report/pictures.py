@@ -20,6 +20,7 @@ from orchard.report.gantt import draw_gantt
 from orchard.report.scene import write_scene_glb
 from orchard.report.topview import draw_top_view
 from orchard.report.treeview import draw_tree_view
+from orchard.world.export import read_obstacles
 
 TOP_VIEW = "top_view.png"
 GANTT = "gantt.png"
@@ -72,13 +73,7 @@ def load_plan_obstacles(plan_dir: str | Path, plan: Mapping[str, Any]) -> trimes
     path = Path(plan_dir) / str(plan.get("obstacles", DEFAULT_OBSTACLES))
     if not path.is_file():
         raise InputError("obstacle mesh named by the plan is missing", path)
-    try:
-        mesh = trimesh.load(path, force="mesh", process=False)
-    except Exception as exc:  # trimesh raises many kinds
-        raise InputError(f"cannot read obstacle mesh: {exc}", path) from None
-    if not isinstance(mesh, trimesh.Trimesh):
-        raise InputError("obstacle file holds no triangle mesh", path)
-    return mesh
+    return read_obstacles(path)
 
 
 def draw_tree_from_folder(plan_dir: Path, tree_id: str, out: str | None) -> Path:

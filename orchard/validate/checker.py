@@ -15,6 +15,7 @@ from orchard.validate.moves import check_moves, check_rows
 from orchard.validate.safety import check_safety
 from orchard.validate.sweep import MeshSweeper
 from orchard.validate.timing import check_timing
+from orchard.world.export import read_obstacles
 
 REQUIRED = ("format", "world", "beta_m", "apples", "zones", "robots", "unreachable", "metrics")
 METRICS = (
@@ -69,16 +70,6 @@ def validate_plan_data(plan: dict[str, Any], obstacles: trimesh.Trimesh) -> list
     return findings
 
 
-def load_obstacles(path: Path) -> trimesh.Trimesh:
-    try:
-        mesh = trimesh.load(path, force="mesh", process=False)
-    except Exception as exc:  # trimesh raises many kinds
-        raise InputError(f"cannot read obstacle mesh: {exc}", path) from None
-    if not isinstance(mesh, trimesh.Trimesh):
-        raise InputError("obstacle file holds no triangle mesh", path)
-    return mesh
-
-
 def validate_plan(plan_dir: str | Path) -> list[Finding]:
     """Re-check ``plan_dir/plan.json`` against the obstacle file it names."""
     plan_dir = Path(plan_dir)
@@ -97,4 +88,4 @@ def validate_plan(plan_dir: str | Path) -> list[Finding]:
     obstacle_path = plan_dir / name
     if not obstacle_path.is_file():
         raise InputError("obstacle file not found", obstacle_path)
-    return validate_plan_data(plan, load_obstacles(obstacle_path))
+    return validate_plan_data(plan, read_obstacles(obstacle_path))

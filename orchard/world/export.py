@@ -150,3 +150,15 @@ def write_obstacles(world: World, path: str | Path) -> Path:
     except OSError as exc:
         raise InputError(f"cannot write obstacle mesh: {exc.strerror}", path) from None
     return path
+
+
+def read_obstacles(path: str | Path) -> trimesh.Trimesh:
+    """Read an obstacle mesh written by :func:`write_obstacles` (any format trimesh reads)."""
+    path = Path(path)
+    try:
+        mesh = trimesh.load(path, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many kinds
+        raise InputError(f"cannot read obstacle mesh: {exc}", path) from None
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise InputError("obstacle file holds no triangle mesh", path)
+    return mesh

@@ -8,7 +8,7 @@ import pytest
 from validate_world import GoodPlan, block, write_good_plan
 
 from orchard.fleet.robot import Robot
-from orchard.validate.checker import load_obstacles
+from orchard.world.export import read_obstacles
 
 
 @pytest.fixture(scope="session")
@@ -16,4 +16,4 @@ def good(tmp_path_factory: pytest.TempPathFactory, ur5: Robot) -> GoodPlan:
     world = block()
     folder = write_good_plan(world, ur5, tmp_path_factory.mktemp("good") / "plan")
     data = json.loads((folder / "plan.json").read_text(encoding="utf-8"))
-    return GoodPlan(folder, world, data, load_obstacles(folder / "obstacles.ply"))
+    return GoodPlan(folder, world, data, read_obstacles(folder / "obstacles.ply"))
