@@ -23,6 +23,7 @@ import numpy as np
 import trimesh
 
 from orchard.errors import InputError
+from orchard.world.meshes import triangle_meshes
 from orchard.world.obj_split import split_apple_obj
 from orchard.world.tree import Tree
 from orchard.world.units import unit_factor
@@ -159,13 +160,7 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
         loaded = trimesh.load(path, process=False)
     except Exception as exc:  # trimesh raises many kinds for corrupt files
         raise InputError(f"cannot read mesh: {exc}", path) from None
-    if isinstance(loaded, trimesh.Scene):
-        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
-    elif isinstance(loaded, trimesh.Trimesh):
-        meshes = [loaded]
-    else:
-        meshes = []
-    meshes = [m for m in meshes if len(m.faces)]
+    meshes = [m for m in triangle_meshes(loaded) if len(m.faces)]
     if not meshes:
         raise InputError("mesh holds no triangles", path)
     mesh = meshes[0] if len(meshes) == 1 else trimesh.util.concatenate(meshes)

@@ -21,6 +21,7 @@ import numpy as np
 import trimesh
 
 from orchard.errors import InputError
+from orchard.world.meshes import triangle_meshes
 from orchard.world.units import unit_factor
 
 _MIN_VERTICES = 8
@@ -57,12 +58,7 @@ def _components(path: Path, factor: float) -> list[trimesh.Trimesh]:
         loaded = trimesh.load(path, file_type="obj", process=False, group_material=False)
     except Exception as exc:  # trimesh raises many kinds for corrupt files
         raise InputError(f"cannot read OBJ: {exc}", path) from None
-    if isinstance(loaded, trimesh.Scene):
-        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
-    elif isinstance(loaded, trimesh.Trimesh):
-        meshes = [loaded]
-    else:
-        meshes = []
+    meshes = triangle_meshes(loaded)
     parts: list[trimesh.Trimesh] = []
     for mesh in meshes:
         if len(mesh.faces) == 0:
