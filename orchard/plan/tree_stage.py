@@ -9,23 +9,20 @@ from __future__ import annotations
 
 import math
 import zlib
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from orchard.collision import FclScene, MovePlanner, reachable_from
+from orchard.collision import FclScene, MovePlanner
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
-from orchard.plan.orphans import orphan_zones
-from orchard.plan.outward import best_center
+from orchard.plan.placement import place_zones
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.plan.sides import Layout, Side, tree_sides
-from orchard.plan.zone_fix import UNREACHED, WorkZone, assign_reach, free_zones
+from orchard.plan.zone_fix import WorkZone
 from orchard.tours import lazy_tour, tour_of_points
 from orchard.world.tree import Tree
-from orchard.zones import fit_zones
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +67,9 @@ def _scene(wood: Wood, radius_m: float) -> FclScene:
     )
 
 
+BOX_SLACK_M = 0.05
+
+
 def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: PlanParams) -> TreePlan:
     """Plan one tree: zones, where the shoulder stands, what it picks, how it moves."""
     beta_m = params.beta_m if params.beta_m is not None else robot.beta_m
@@ -82,37 +82,10 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
     stats = TreeStats()
     bound = 0
     for s, side in enumerate(tree_sides(tree, layout, robot, params.move_margin_m)):
-        zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
-        bound += zoning.lower_bound
-        ctx = _SideContext(tree, side, shoulder, arm, robot, params, beta_m, seed)
-        work, gone, orphans, moved, split, reassigned = ctx.reachable_zones(
-            side.apples, zoning.centers, zoning.labels
-        )
-        for _ in range(ORPHAN_ROUNDS):
-            if not orphans:
-                break
-            sub = fit_zones(tree.apple_xyz[orphans], beta_m, method="cover", seed=seed)
-            more, gone2, orphans, moved2, split2, _ = ctx.reachable_zones(
-                np.array(orphans), sub.centers, sub.labels
-            )
-            work += more
-            gone += gone2
-            moved += moved2
-            split += split2
-        extra, still = orphan_zones(
-            tree.apple_xyz,
-            tree.apple_radius_m,
-            orphans,
-            beta_m,
-            shoulder,
-            arm,
-            side.lo,
-            side.hi,
-            arm_radius_m=robot.arm_radius_m,
-            stem_allowance_m=_stem_m(params, robot),
-        )
-        work += extra
-        lost += gone + [(a, UNREACHED) for a in still]
+        placed = place_zones(tree, side, shoulder, arm, robot, params, beta_m, seed)
+        work = placed.zones
+        bound += placed.lower_bound
+        lost += placed.lost
         # Relocated centres may lie just outside the side's box: the planning space holds them.
         nodes = np.vstack([side.access_xyz, *[z.center for z in work]])
         planner = MovePlanner(
@@ -131,13 +104,13 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
             sides.append(side_plan)
             zones += side_zones
         stats = stats + TreeStats(
-            centers_moved=moved,
-            zones_split=split,
+            centers_moved=placed.centers_moved,
+            zones_split=placed.zones_split,
             straight_checks=planner.n_straight_checks,
             blocked_moves=planner.n_blocked,
             ompl_calls=planner.n_ompl_calls,
             infeasible_moves=planner.n_infeasible,
-            apples_reassigned=reassigned,
+            apples_reassigned=placed.apples_reassigned,
         )
     return TreePlan(tree.id, tuple(zones), tuple(sides), tuple(sorted(lost)), bound, stats)
 
@@ -207,100 +180,6 @@ def _route_side(
         )
         return plan, zone_plans, dropped
     return None, [], dropped
-
-
-ORPHAN_ROUNDS = 2
-BOX_SLACK_M = 0.05
-
-
-@dataclass(frozen=True, eq=False)
-class _SideContext:
-    """What zone making on one tree side needs."""
-
-    tree: Tree
-    side: Side
-    shoulder: FclScene
-    arm: FclScene
-    robot: Robot
-    params: PlanParams
-    beta_m: float
-    seed: int
-
-    def reachable_zones(
-        self, apples: np.ndarray, centers: np.ndarray, labels: np.ndarray
-    ) -> tuple[list[WorkZone], list[tuple[int, str]], list[int], int, int, int]:
-        """Zones of a zoning made workable: centres where the arm reaches most apples,
-        free of wood and in the lift range; apples no zone reaches come back as orphans.
-        Returns (zones, lost apples, orphans, centres moved, zones split, reassigned)."""
-        tree, side = self.tree, self.side
-        groups = [apples[labels == z] for z in range(len(centers))]
-        placed = np.array(
-            [
-                best_center(
-                    centers[z],
-                    tree.apple_xyz[g],
-                    self.beta_m,
-                    tree.base_xyz,
-                    side.name,
-                    _reach_score(self.shoulder, self.arm, tree, g, self.robot, self.params),
-                    side.lo,
-                    side.hi,
-                )
-                for z, g in enumerate(groups)
-            ]
-        ).reshape(-1, 3)
-        work, gone, moved, split = free_zones(
-            tree.apple_xyz,
-            groups,
-            placed,
-            self.beta_m,
-            self.shoulder,
-            (side.lo[2], side.hi[2]),
-            self.seed,
-        )
-        work, blocked, reassigned = assign_reach(
-            tree.apple_xyz,
-            tree.apple_radius_m,
-            work,
-            self.beta_m,
-            self.arm,
-            self.robot.arm_radius_m,
-            _stem_m(self.params, self.robot),
-        )
-        return work, gone, [a for a, _ in blocked], moved, split, reassigned
-
-
-def _stem_m(params: PlanParams, robot: Robot) -> float:
-    """Length of the arm sweep left unchecked before an apple's centre, beyond its radius:
-    ``stem_allowance_m`` is measured from the apple's surface to the arm's rounded tip, so
-    the sweep of a sphere of the arm's radius stops that radius earlier."""
-    return params.stem_allowance_m + robot.arm_radius_m
-
-
-def _reach_score(
-    shoulder: FclScene,
-    arm: FclScene,
-    tree: Tree,
-    apples: np.ndarray,
-    robot: Robot,
-    params: PlanParams,
-) -> Callable[[np.ndarray], int]:
-    """Apples of a zone the arm reaches from a centre (-1 when the shoulder is in wood)."""
-
-    def score(center: np.ndarray) -> int:
-        if not shoulder.point_free(center):
-            return -1
-        ok = reachable_from(
-            center,
-            tree.apple_xyz[apples],
-            tree.apple_radius_m[apples],
-            arm,
-            arm_radius_m=robot.arm_radius_m,
-            stem_allowance_m=_stem_m(params, robot),
-        )
-        return int(ok.sum())
-
-    return score
 
 
 class _MoveCost:

@@ -1,0 +1,173 @@
+"""Zones of one tree side made workable: where each shoulder stands and what it picks.
+
+The zoning (``cover`` or ``hopp``) groups apples by distance only. Here every
+zone's centre is slid out of the canopy to where the arm's straight approach
+reaches most of its apples, freed from wood and kept in the lift range; apples
+that no zone reaches are zoned again among themselves (``ORPHAN_ROUNDS``), and
+the rest get zones placed around them (:mod:`orchard.plan.orphans`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from orchard.collision import FclScene, reachable_from
+from orchard.fleet.robot import Robot
+from orchard.params import PlanParams
+from orchard.plan.orphans import orphan_zones
+from orchard.plan.outward import best_center
+from orchard.plan.sides import Side
+from orchard.plan.zone_fix import UNREACHED, WorkZone, assign_reach, free_zones
+from orchard.world.tree import Tree
+from orchard.zones import fit_zones
+
+
+@dataclass(frozen=True, eq=False)
+class PlacedZones:
+    """Workable zones of one side and what it took to get them."""
+
+    zones: list[WorkZone]
+    lost: list[tuple[int, str]]  # (apple index, reason)
+    lower_bound: int  # certified bound on this side's zones (obstacle-free)
+    centers_moved: int
+    zones_split: int
+    apples_reassigned: int
+
+
+def place_zones(
+    tree: Tree,
+    side: Side,
+    shoulder: FclScene,
+    arm: FclScene,
+    robot: Robot,
+    params: PlanParams,
+    beta_m: float,
+    seed: int,
+) -> PlacedZones:
+    """Zone the side's apples and make every zone workable (see the module docstring)."""
+    zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
+    ctx = _SideContext(tree, side, shoulder, arm, robot, params, beta_m, seed)
+    work, gone, orphans, moved, split, reassigned = ctx.reachable_zones(
+        side.apples, zoning.centers, zoning.labels
+    )
+    for _ in range(ORPHAN_ROUNDS):
+        if not orphans:
+            break
+        sub = fit_zones(tree.apple_xyz[orphans], beta_m, method="cover", seed=seed)
+        more, gone2, orphans, moved2, split2, _ = ctx.reachable_zones(
+            np.array(orphans), sub.centers, sub.labels
+        )
+        work += more
+        gone += gone2
+        moved += moved2
+        split += split2
+    extra, still = orphan_zones(
+        tree.apple_xyz,
+        tree.apple_radius_m,
+        orphans,
+        beta_m,
+        shoulder,
+        arm,
+        side.lo,
+        side.hi,
+        arm_radius_m=robot.arm_radius_m,
+        stem_allowance_m=stem_m(params, robot),
+    )
+    lost = gone + [(a, UNREACHED) for a in still]
+    return PlacedZones(work + extra, lost, zoning.lower_bound, moved, split, reassigned)
+
+
+ORPHAN_ROUNDS = 2
+
+
+@dataclass(frozen=True, eq=False)
+class _SideContext:
+    """What zone making on one tree side needs."""
+
+    tree: Tree
+    side: Side
+    shoulder: FclScene
+    arm: FclScene
+    robot: Robot
+    params: PlanParams
+    beta_m: float
+    seed: int
+
+    def reachable_zones(
+        self, apples: np.ndarray, centers: np.ndarray, labels: np.ndarray
+    ) -> tuple[list[WorkZone], list[tuple[int, str]], list[int], int, int, int]:
+        """Zones of a zoning made workable: centres where the arm reaches most apples,
+        free of wood and in the lift range; apples no zone reaches come back as orphans.
+        Returns (zones, lost apples, orphans, centres moved, zones split, reassigned)."""
+        tree, side = self.tree, self.side
+        groups = [apples[labels == z] for z in range(len(centers))]
+        placed = np.array(
+            [
+                best_center(
+                    centers[z],
+                    tree.apple_xyz[g],
+                    self.beta_m,
+                    tree.base_xyz,
+                    side.name,
+                    _reach_score(self.shoulder, self.arm, tree, g, self.robot, self.params),
+                    side.lo,
+                    side.hi,
+                )
+                for z, g in enumerate(groups)
+            ]
+        ).reshape(-1, 3)
+        work, gone, moved, split = free_zones(
+            tree.apple_xyz,
+            groups,
+            placed,
+            self.beta_m,
+            self.shoulder,
+            (side.lo[2], side.hi[2]),
+            self.seed,
+        )
+        work, blocked, reassigned = assign_reach(
+            tree.apple_xyz,
+            tree.apple_radius_m,
+            work,
+            self.beta_m,
+            self.arm,
+            self.robot.arm_radius_m,
+            stem_m(self.params, self.robot),
+        )
+        return work, gone, [a for a, _ in blocked], moved, split, reassigned
+
+
+def stem_m(params: PlanParams, robot: Robot) -> float:
+    """Length of the arm sweep left unchecked before an apple's centre, beyond its radius:
+    ``stem_allowance_m`` is measured from the apple's surface to the arm's rounded tip, so
+    the sweep of a sphere of the arm's radius stops that radius earlier."""
+    return params.stem_allowance_m + robot.arm_radius_m
+
+
+def _reach_score(
+    shoulder: FclScene,
+    arm: FclScene,
+    tree: Tree,
+    apples: np.ndarray,
+    robot: Robot,
+    params: PlanParams,
+) -> Callable[[np.ndarray], int]:
+    """Apples of a zone the arm reaches from a centre (-1 when the shoulder is in wood)."""
+
+    def score(center: np.ndarray) -> int:
+        if not shoulder.point_free(center):
+            return -1
+        ok = reachable_from(
+            center,
+            tree.apple_xyz[apples],
+            tree.apple_radius_m[apples],
+            arm,
+            arm_radius_m=robot.arm_radius_m,
+            stem_allowance_m=stem_m(params, robot),
+        )
+        return int(ok.sum())
+
+    return score
