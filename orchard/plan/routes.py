@@ -28,16 +28,11 @@ def _join(*paths: np.ndarray) -> np.ndarray:
     return np.array(pts)
 
 
-def unit_entry_s(
-    previous: SidePlan | None,
-    unit: SidePlan,
-    here: np.ndarray,
-    drive: DrivePath,
-    robot: Robot,
-) -> float:
-    """Time from leaving the last zone (or the depot) until the base is at ``unit``'s access."""
-    exit_s = previous.moves[-1].length_m / robot.shoulder_speed_m_s if previous else 0.0
-    return exit_s + _length(drive(here, unit.access_xyz)) / robot.drive_speed_m_s
+def _leg_status(previous: SidePlan | None, entry: PlannedMove, drive_m: float) -> str:
+    """A unit's first leg (way out, drive, way in): a detour if either shoulder part is."""
+    if entry.status == "detour" or (previous is not None and previous.moves[-1].status == "detour"):
+        return "detour"
+    return "drive" if drive_m > 0 else entry.status
 
 
 def expand_route(
@@ -68,14 +63,7 @@ def expand_route(
                 leg_drive_m = drive_m
                 move_s = shoulder_m / robot.shoulder_speed_m_s + drive_m / robot.drive_speed_m_s
                 start = max(clock, arrive_s - (move_s - move.length_m / robot.shoulder_speed_m_s))
-                status = (
-                    "detour"
-                    if move.status == "detour"
-                    or (previous is not None and previous.moves[-1].status == "detour")
-                    else "drive"
-                    if drive_m > 0
-                    else move.status
-                )
+                status = _leg_status(previous, move, drive_m)
             else:
                 path, shoulder_m, leg_drive_m = move.path, move.length_m, 0.0
                 move_s = shoulder_m / robot.shoulder_speed_m_s
