@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import signal
@@ -16,7 +17,7 @@ from orchard.plan.tasks import tree_tasks
 
 PLAN = [sys.executable, "-m", "orchard.cli", "plan", WORLD, "--robot", ROBOT]
 PLAN += ["--fleet", str(FLEET), "--workers", "1"]
-POLL_S, LIMIT_S = 0.02, 120.0
+POLL_S, AGAIN_S, LIMIT_S = 0.02, 1.0, 120.0
 
 
 def _stored(folder: Path) -> list[str]:
@@ -33,7 +34,12 @@ def test_interrupt_then_resume_gives_the_same_plan(reference: Reference, tmp_pat
     deadline = time.monotonic() + LIMIT_S
     while not _stored(out / ".trees") and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(POLL_S)
-    proc.send_signal(signal.SIGINT)
+    # a SIGINT that lands inside an FCL callback is swallowed ("Exception ignored"):
+    # press Ctrl-C again, as a user would, until the run stops
+    while proc.poll() is None and time.monotonic() < deadline:
+        proc.send_signal(signal.SIGINT)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=AGAIN_S)
     _, err = proc.communicate(timeout=LIMIT_S)
     kept = _stored(out / ".trees")
     assert proc.returncode == 130, err.decode()
