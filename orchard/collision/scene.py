@@ -49,10 +49,18 @@ def _placed(p0: np.ndarray, p1: np.ndarray) -> tuple[float, fcl.Transform]:
 
 
 def _stop_at_first(o1: fcl.CollisionObject, o2: fcl.CollisionObject, cdata: object) -> bool:
-    """Broadphase callback that ends the query at the first contact."""
+    """Broadphase callback that ends the query at the first contact.
+
+    FCL ignores exceptions raised in a callback (it prints and carries on), so an
+    interrupt arriving here is kept on ``cdata`` and raised again after the query."""
     if cdata.done:  # type: ignore[attr-defined]
         return True
-    fcl.collide(o1, o2, cdata.request, cdata.result)  # type: ignore[attr-defined]
+    try:
+        fcl.collide(o1, o2, cdata.request, cdata.result)  # type: ignore[attr-defined]
+    except BaseException as exc:  # noqa: BLE001 - re-raised by the caller
+        cdata.error = exc  # type: ignore[attr-defined]
+        cdata.done = True  # type: ignore[attr-defined]
+        return True
     if cdata.result.is_collision:  # type: ignore[attr-defined]
         cdata.done = True  # type: ignore[attr-defined]
     return bool(cdata.done)  # type: ignore[attr-defined]
@@ -156,7 +164,10 @@ class FclScene:
             return False
         self._place_query(a, b, radius_m)
         cdata = fcl.CollisionData(request=self._request, result=fcl.CollisionResult())
+        cdata.error = None
         self._manager.collide(self._query, cdata, _stop_at_first)
+        if cdata.error is not None:
+            raise cdata.error
         if cdata.result.is_collision:
             return True
         # no surface contact: the whole swept sphere is on one side of the mesh surface
