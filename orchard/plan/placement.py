@@ -4,7 +4,8 @@ The zoning (``cover`` or ``hopp``) groups apples by distance only. Here every
 zone's centre is slid out of the canopy to where the arm's straight approach
 reaches most of its apples, freed from wood and kept in the lift range; apples
 that no zone reaches are zoned again among themselves (``ORPHAN_ROUNDS``), and
-the rest get zones placed around them (:mod:`orchard.plan.orphans`).
+the rest get zones placed around them (:mod:`orchard.plan.orphans`). Last,
+zones whose apples other zones can all pick are dropped, smallest first.
 """
 
 from __future__ import annotations
@@ -20,7 +21,13 @@ from orchard.params import PlanParams
 from orchard.plan.orphans import orphan_zones
 from orchard.plan.outward import best_center
 from orchard.plan.sides import Side
-from orchard.plan.zone_fix import UNREACHED, WorkZone, assign_reach, free_zones
+from orchard.plan.zone_fix import (
+    UNREACHED,
+    WorkZone,
+    absorb_small_zones,
+    assign_reach,
+    free_zones,
+)
 from orchard.world.tree import Tree
 from orchard.zones import fit_zones
 
@@ -77,7 +84,16 @@ def place_zones(
         stem_allowance_m=stem_m(params, robot),
     )
     lost = gone + [(a, UNREACHED) for a in still]
-    return PlacedZones(work + extra, lost, zoning.lower_bound, moved, split, reassigned)
+    kept, _ = absorb_small_zones(
+        tree.apple_xyz,
+        tree.apple_radius_m,
+        work + extra,
+        beta_m,
+        arm,
+        robot.arm_radius_m,
+        stem_m(params, robot),
+    )
+    return PlacedZones(kept, lost, zoning.lower_bound, moved, split, reassigned)
 
 
 ORPHAN_ROUNDS = 2

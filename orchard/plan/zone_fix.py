@@ -119,3 +119,58 @@ def assign_reach(
         if keep[z]
     ]
     return result, lost, reassigned
+
+
+def absorb_small_zones(
+    xyz: np.ndarray,
+    radius_m: np.ndarray,
+    zones: list[WorkZone],
+    beta_m: float,
+    scene: FclScene,
+    arm_radius_m: float,
+    stem_allowance_m: float,
+) -> tuple[list[WorkZone], int]:
+    """Drop zones whose every apple another zone can pick (within ``beta/2`` and with a
+    clear approach), smallest zones first; returns (zones, zones dropped)."""
+    half = beta_m / 2.0 + 1e-9
+    members = [list(map(int, z.apples)) for z in zones]
+    centers = np.array([z.center for z in zones]).reshape(-1, 3)
+    alive = [True] * len(zones)
+    dropped = 0
+    for z in sorted(range(len(zones)), key=lambda k: (len(members[k]), k)):
+        moves: list[tuple[int, int]] = []
+        for a in members[z]:
+            d = np.linalg.norm(centers - xyz[a], axis=1)
+            home = next(
+                (
+                    int(o)
+                    for o in np.argsort(d, kind="stable")
+                    if o != z
+                    and alive[o]
+                    and d[o] <= half
+                    and reachable_from(
+                        centers[o],
+                        xyz[a : a + 1],
+                        radius_m[a : a + 1],
+                        scene,
+                        arm_radius_m=arm_radius_m,
+                        stem_allowance_m=stem_allowance_m,
+                    )[0]
+                ),
+                -1,
+            )
+            if home < 0:
+                break
+            moves.append((a, home))
+        else:
+            for a, home in moves:
+                members[home].append(a)
+            members[z] = []
+            alive[z] = False
+            dropped += 1
+    kept = [
+        WorkZone(zones[k].center, np.array(sorted(members[k]), dtype=np.int64))
+        for k in range(len(zones))
+        if alive[k]
+    ]
+    return kept, dropped
