@@ -63,6 +63,37 @@ def free_zones(
     return out, lost, moved, split
 
 
+def home_zone(
+    apple: int,
+    xyz: np.ndarray,
+    radius_m: np.ndarray,
+    centers: np.ndarray,
+    reach_m: float,
+    scene: FclScene,
+    arm_radius_m: float,
+    stem_allowance_m: float,
+    allowed: list[bool] | None = None,
+) -> int:
+    """The nearest (allowed) zone within ``reach_m`` whose arm approach to ``apple`` is
+    clear, or -1 when there is none."""
+    d = np.linalg.norm(centers - xyz[apple], axis=1)
+    for z in np.argsort(d, kind="stable"):
+        if d[z] > reach_m:
+            return -1
+        if allowed is not None and not allowed[z]:
+            continue
+        if reachable_from(
+            centers[z],
+            xyz[apple : apple + 1],
+            radius_m[apple : apple + 1],
+            scene,
+            arm_radius_m=arm_radius_m,
+            stem_allowance_m=stem_allowance_m,
+        )[0]:
+            return int(z)
+    return -1
+
+
 def assign_reach(
     xyz: np.ndarray,
     radius_m: np.ndarray,
@@ -91,23 +122,7 @@ def assign_reach(
     lost: list[tuple[int, str]] = []
     reassigned = 0
     for a in sorted(orphans):
-        d = np.linalg.norm(centers - xyz[a], axis=1)
-        near = [int(z) for z in np.argsort(d, kind="stable") if d[z] <= half]
-        home = next(
-            (
-                z
-                for z in near
-                if reachable_from(
-                    centers[z],
-                    xyz[a : a + 1],
-                    radius_m[a : a + 1],
-                    scene,
-                    arm_radius_m=arm_radius_m,
-                    stem_allowance_m=stem_allowance_m,
-                )[0]
-            ),
-            -1,
-        )
+        home = home_zone(a, xyz, radius_m, centers, half, scene, arm_radius_m, stem_allowance_m)
         if home < 0:
             lost.append((a, UNREACHED))
         else:
@@ -140,24 +155,16 @@ def absorb_small_zones(
     for z in sorted(range(len(zones)), key=lambda k: (len(members[k]), k)):
         moves: list[tuple[int, int]] = []
         for a in members[z]:
-            d = np.linalg.norm(centers - xyz[a], axis=1)
-            home = next(
-                (
-                    int(o)
-                    for o in np.argsort(d, kind="stable")
-                    if o != z
-                    and alive[o]
-                    and d[o] <= half
-                    and reachable_from(
-                        centers[o],
-                        xyz[a : a + 1],
-                        radius_m[a : a + 1],
-                        scene,
-                        arm_radius_m=arm_radius_m,
-                        stem_allowance_m=stem_allowance_m,
-                    )[0]
-                ),
-                -1,
+            home = home_zone(
+                a,
+                xyz,
+                radius_m,
+                centers,
+                half,
+                scene,
+                arm_radius_m,
+                stem_allowance_m,
+                allowed=[alive[o] and o != z for o in range(len(zones))],
             )
             if home < 0:
                 break
