@@ -10,6 +10,7 @@ largest tree's total, since the two sides of a tree are never worked at once.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -90,14 +91,7 @@ def _row_routes(
         arrive = [s.work_start_s for s in timeline.steps]
         routes.append(expand_route(f"r{r}", depot, chosen, arrive, drive, robot))
     reduced = [
-        WorkUnit(
-            w.id,
-            w.tree,
-            w.aisle,
-            w.x_m,
-            max(0.0, w.service_s - _exit_s(side, robot)),
-            w.shoulder_xy,
-        )
+        replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))
         for w, (_, side, _) in zip(work, units, strict=True)
     ]
     bound = makespan_lower_bound(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 
 import numpy as np
 
@@ -63,19 +63,7 @@ class TreeStats:
     apples_reassigned: int = 0
 
     def __add__(self, other: TreeStats) -> TreeStats:
-        return TreeStats(*(a + b for a, b in zip(_values(self), _values(other), strict=True)))
-
-
-def _values(stats: TreeStats) -> tuple[int, ...]:
-    return (
-        stats.centers_moved,
-        stats.zones_split,
-        stats.straight_checks,
-        stats.blocked_moves,
-        stats.ompl_calls,
-        stats.infeasible_moves,
-        stats.apples_reassigned,
-    )
+        return TreeStats(*(a + b for a, b in zip(astuple(self), astuple(other), strict=True)))
 
 
 @dataclass(frozen=True, eq=False)

@@ -75,7 +75,7 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
     beta_m = params.beta_m if params.beta_m is not None else robot.beta_m
     seed = tree_seed(params.seed, tree.id)
     shoulder = _scene(wood, robot.swept_radius_m)
-    arm = _scene(wood, robot.arm_radius_m)
+    arm = shoulder  # arm checks pass their own radius (segment_free_radius): one scene
     zones: list[ZonePlan] = []
     sides: list[SidePlan] = []
     lost: list[tuple[int, str]] = []
