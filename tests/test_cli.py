@@ -224,3 +224,11 @@ def test_plan_from_csv_in_cm(cli: Callable[..., Any], tmp_path: Path, wood: bool
     check = cli("validate", str(out))
     assert check.code == 0 and check.err == ""
     assert len(check.out_lines) == 1 and "valid" in check.out
+
+
+def test_quiet_silences_progress(cli: Callable[..., Any], tmp_path: Path) -> None:
+    argv = ["plan", "--apples", str(small_csv(tmp_path)), "--units", "cm", "--workers", "1"]
+    loud = cli(*argv, "--out", str(tmp_path / "loud"))
+    assert loud.code == 0 and "trees planned" in loud.err
+    quiet = cli(*argv, "--out", str(tmp_path / "quiet"), "--quiet")
+    assert quiet.code == 0 and quiet.err == ""
