@@ -20,7 +20,7 @@ apples unreachable, see _common.TimedEngine). Every plan is then written to a
 temporary folder and re-checked by the independent validator
 (orchard.validate.validate_plan).
 
-Run: /tmp/venv/bin/python benchmarks/collision.py
+Run: python benchmarks/collision.py
 Writes benchmarks/results/collision.md and collision.json.
 """
 
@@ -41,9 +41,9 @@ from orchard.params import PlanParams
 from orchard.plan.output import write_plan
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan, TreePlan
-from orchard.plan.sides import tree_sides
 from orchard.plan.tasks import layout_of
 from orchard.plan.tree_stage import tree_seed
+from orchard.reach.sides import tree_sides
 from orchard.validate import validate_plan
 from orchard.world import load_world
 from orchard.world.tree import World
@@ -119,6 +119,7 @@ def tree_row(world: World, tp: TreePlan, ks: dict[str, int], seconds: float) -> 
         "zones_beyond_zoning": len(tp.zones) - k,
         "tiny_zones": sum(len(z.picks) <= TINY for z in tp.zones),
         "zones_lower_bound": tp.zones_lower_bound,
+        "candidate_lp_bound": tp.zones_candidate_lp_bound,
         "straight_checks": st.straight_checks,
         "blocked_moves": st.blocked_moves,
         "blocked_share": st.blocked_moves / st.straight_checks if st.straight_checks else 0.0,
@@ -149,7 +150,12 @@ def markdown(data: dict[str, Any]) -> str:
         "one after another in one process.",
         "",
         "Columns: apples; zones planned / zoning k (sum over sides of `fit_zones(...).k`) / "
-        "certified lower bound; straight checks = moves the lazy tour evaluated, each tried "
+        "certified obstacle-free lower bound (apples pairwise farther than beta; with the "
+        "default zoning taken over the whole tree, because a zone may pick apples on both "
+        "sides of the row line); cand. LP = LP bound of the reach-aware cover over its "
+        "candidate shoulder positions (no cover from those candidates needs fewer zones; "
+        "not a bound over all of space); straight checks = moves the lazy tour evaluated, "
+        "each tried "
         "straight first; blocked = share of them the shoulder sweep found blocked (each then "
         "an OMPL call); infeasible = no path within the budget; moved = zone centres slid out "
         "of wood; beyond = zones beyond the zoning (orphan zones for apples whose arm path "
@@ -159,14 +165,15 @@ def markdown(data: dict[str, Any]) -> str:
         "costed straight (all moves incl. the legs to and from the aisle access point; in "
         "brackets zone-to-zone moves only); worst = largest real/straight ratio of one move.",
         "",
-        "| world | tree | apples | zones / k / bound | checks | blocked | OMPL | infeasible "
+        "| world | tree | apples | zones / k / bound | cand. LP | checks | blocked | OMPL "
+        "| infeasible "
         "| moved | beyond | tiny | unreach | time | underestimate | worst |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in data["trees"]:
         lines.append(
             f"| {r['world']} | {r['tree']} | {r['apples']} | {r['zones']} / {r['zoning_k']} / "
-            f"{r['zones_lower_bound']} | {r['straight_checks']} | "
+            f"{r['zones_lower_bound']} | {r['candidate_lp_bound']:.1f} | {r['straight_checks']} | "
             f"{100 * r['blocked_share']:.0f} % | {r['ompl_calls']} | {r['infeasible_moves']} | "
             f"{r['centers_moved']} | {r['zones_beyond_zoning']:+d} | {r['tiny_zones']} | "
             f"{r['unreachable']} | "
@@ -176,12 +183,15 @@ def markdown(data: dict[str, Any]) -> str:
     t = data["totals"]
     lines += [
         f"| all | {t['trees']} trees | {t['apples']} | {t['zones']} / {t['zoning_k']} / "
-        f"{t['zones_lower_bound']} | {t['straight_checks']} | "
+        f"{t['zones_lower_bound']} | {t['candidate_lp_bound']:.1f} | {t['straight_checks']} | "
         f"{100 * t['blocked_share']:.0f} % | {t['ompl_calls']} | {t['infeasible_moves']} | "
         f"{t['centers_moved']} | {t['zones_beyond_zoning']:+d} | {t['tiny_zones']} | "
         f"{t['unreachable']} | "
         f"{t['plan_seconds']:.1f} s | {t['underestimate_pct']:.1f} % "
         f"({t['zone_to_zone_underestimate_pct']:.1f} %) | {t['worst_move_ratio']:.2f} |",
+        "",
+        "Zones / sum of candidate LP bounds: "
+        f"{t['zones'] / max(t['candidate_lp_bound'], 1e-9):.2f}.",
         "",
         "Per world (whole plan):",
         "",
@@ -212,7 +222,8 @@ def markdown(data: dict[str, Any]) -> str:
 
 def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
     keys = (
-        "apples", "zones", "zoning_k", "zones_lower_bound", "straight_checks", "blocked_moves",
+        "apples", "zones", "zoning_k", "zones_lower_bound", "candidate_lp_bound",
+        "straight_checks", "blocked_moves",
         "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
         "unreachable",
         "plan_seconds", "straight_m", "real_m", "zone_to_zone_straight_m", "zone_to_zone_real_m",
@@ -267,7 +278,7 @@ def main() -> int:
     end = machine()
     data = {
         "benchmark": "collision",
-        "command": "/tmp/venv/bin/python benchmarks/collision.py",
+        "command": "python benchmarks/collision.py",
         "robot": ROBOT,
         "params": {
             "zoning": params.zoning,

@@ -30,8 +30,12 @@ from typing import Any
 import numpy as np
 from _common import load_note, machine, say, write_results
 
+from orchard.fleet import load_robot
+from orchard.params import PlanParams
+from orchard.plan.tasks import run_task, tree_tasks
 from orchard.tours import method2_runs, tour_of_points
 from orchard.world import load_world
+from orchard.world.tree import World
 from orchard.zones import Zoning, fit_zones
 
 BETAS = (1.75, 2.2)
@@ -93,6 +97,21 @@ def method2_row(xyz: np.ndarray, z: Zoning) -> dict[str, Any]:
     }
 
 
+def wood_row(world: World, beta: float, method: str) -> dict[str, Any]:
+    """The tree planned with its wood (the per-tree stage only)."""
+    robot = load_robot("ur5-lift")
+    params = PlanParams(beta_m=beta, zoning=method, seed=SEED)
+    t0 = time.perf_counter()
+    tp = run_task(tree_tasks(world, robot, params)[0])
+    return {
+        "zones": len(tp.zones),
+        "unreachable": len(tp.unreachable),
+        "zones_lower_bound": tp.zones_lower_bound,
+        "candidate_lp_bound": tp.zones_candidate_lp_bound,
+        "total_s": time.perf_counter() - t0,
+    }
+
+
 def _f(x: float, nd: int = 2) -> str:
     return f"{x:.{nd}f}"
 
@@ -101,8 +120,7 @@ def markdown(data: dict[str, Any]) -> str:
     lines = [
         "# The HOPP paper's table on orchard's paper-tree",
         "",
-        "Command: `/tmp/venv/bin/python benchmarks/paper_table.py` "
-        f"(total {data['total_s']:.1f} s).",
+        f"Command: `python benchmarks/paper_table.py` (total {data['total_s']:.1f} s).",
         "",
         f"Tree: `{data['tree']}`, {data['apples']} apples, canopy box "
         f"{data['extent_m'][0]:.2f} x {data['extent_m'][1]:.2f} x {data['extent_m'][2]:.2f} m. "
@@ -155,6 +173,26 @@ def markdown(data: dict[str, Any]) -> str:
         )
         lines.append(
             f"| {beta} | paper Method 2 | | | {_f(p['m2_moves'])} | {_f(p['m2_path'])} | | |"
+        )
+    lines += [
+        "",
+        "Zones with wood (the same tree planned with its branches, `plan_tree` with robot "
+        "`ur5-lift` and the beta above; `hopp` is repaired afterwards as before, `cover` is "
+        "the reach-aware cover): zones beside the obstacle-free zones of the table above, "
+        "the candidate LP bound (over the reach-aware cover's candidate positions only) and "
+        "apples left unreachable.",
+        "",
+        "| beta | obstacle-free hopp | obstacle-free cover | with wood: hopp | with wood: cover "
+        "| candidate LP bound | unreachable (hopp / cover) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for b in data["betas"]:
+        w = b["wood"]
+        lines.append(
+            f"| {b['beta']} | {b['hopp']['zones']} | {b['cover']['zones']} | "
+            f"{w['hopp']['zones']} | {w['cover']['zones']} | "
+            f"{w['cover']['candidate_lp_bound']:.1f} | "
+            f"{w['hopp']['unreachable']} / {w['cover']['unreachable']} |"
         )
     lines += [
         "",
@@ -218,9 +256,12 @@ def main() -> int:
         if cover["zones"] > hopp["zones"]:
             ok = False
             say(f"FAIL: beta {beta}: cover {cover['zones']} zones > hopp {hopp['zones']}")
+        say(f"beta {beta}: with wood ...")
+        wood = {m: wood_row(world, beta, m) for m in ("hopp", "cover")}
         betas.append(
             {
                 "beta": beta,
+                "wood": wood,
                 "hopp": hopp,
                 "cover": cover,
                 "method2_cover": m2c,
@@ -232,7 +273,7 @@ def main() -> int:
     end = machine()
     data = {
         "benchmark": "paper_table",
-        "command": "/tmp/venv/bin/python benchmarks/paper_table.py",
+        "command": "python benchmarks/paper_table.py",
         "tree": world.name,
         "apples": int(tree.n_apples),
         "extent_m": [float(v) for v in box[1] - box[0]],

@@ -29,7 +29,7 @@ from orchard.fleet.work import UnitArrays
 from orchard.params import PlanParams
 from orchard.plan.results import RobotRoute, SidePlan, TreePlan, ZonePlan
 from orchard.plan.routes import DrivePath, expand_route
-from orchard.plan.sides import carry_height_m
+from orchard.reach.sides import carry_height_m
 from orchard.world.tree import World
 
 

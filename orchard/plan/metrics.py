@@ -35,4 +35,5 @@ def plan_metrics(
         centers_moved=stats.centers_moved,
         zones_split=stats.zones_split,
         wait_s=gaps + first_gap,
+        zones_candidate_lp_bound=sum(t.zones_candidate_lp_bound for t in trees),
     )

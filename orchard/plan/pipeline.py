@@ -9,7 +9,7 @@ from orchard.plan.fleet_stage import fleet_routes
 from orchard.plan.metrics import plan_metrics
 from orchard.plan.results import Plan, TreePlan, TreeStats
 from orchard.plan.store import TreeStore
-from orchard.plan.tasks import run_task, tree_tasks
+from orchard.plan.tasks import run_task, tree_tasks, zone_diameter_m
 from orchard.world.tree import World
 
 
@@ -67,7 +67,7 @@ def plan_world(
 ) -> Plan:
     """Plan the harvest of ``world`` by ``params.fleet`` robots of model ``robot``."""
     params = params or PlanParams()
-    beta_m = params.beta_m if params.beta_m is not None else robot.beta_m
+    beta_m = zone_diameter_m(params, robot)
     trees = plan_trees(world, robot, params, engine=engine, progress=progress, store=store)
     routes, lower_bound_s = fleet_routes(world, robot, params, trees)
     metrics = plan_metrics(trees, routes, lower_bound_s)

@@ -61,6 +61,8 @@ class TreeStats:
     ompl_calls: int = 0
     infeasible_moves: int = 0
     apples_reassigned: int = 0
+    candidates: int = 0  # shoulder positions the reach-aware cover chose from
+    exact_rejections: int = 0  # oracle answers the exact FCL confirmation overturned
 
     def __add__(self, other: TreeStats) -> TreeStats:
         return TreeStats(*(a + b for a, b in zip(astuple(self), astuple(other), strict=True)))
@@ -76,6 +78,9 @@ class TreePlan:
     unreachable: tuple[tuple[int, str], ...]  # (apple index, reason)
     zones_lower_bound: int
     stats: TreeStats
+    # LP bound of the reach-aware cover over its candidate positions (sum over sides):
+    # no cover from those candidates needs fewer zones; not a bound over all of space.
+    zones_candidate_lp_bound: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +111,7 @@ class RobotRoute:
 @dataclass(frozen=True)
 class PlanMetrics:
     zones: int
-    zones_lower_bound: int
+    zones_lower_bound: int  # certified, obstacle-free: apples pairwise farther than beta
     shoulder_moves: int
     shoulder_m: float
     arm_m: float
@@ -122,6 +127,10 @@ class PlanMetrics:
     centers_moved: int
     zones_split: int
     wait_s: float
+    # LP bound of the reach-aware cover over its candidate shoulder positions (0 for
+    # hopp): no cover from those candidates needs fewer zones; not a certificate over
+    # all of space
+    zones_candidate_lp_bound: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)

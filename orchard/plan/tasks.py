@@ -9,8 +9,8 @@ import numpy as np
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import TreePlan
-from orchard.plan.sides import Layout
 from orchard.plan.tree_stage import Wood, plan_tree
+from orchard.reach.sides import Layout
 from orchard.world.tree import Tree, World
 
 
@@ -23,10 +23,16 @@ class TreeTask:
     layout: Layout
     robot: Robot
     params: PlanParams
+    beta_m: float  # zone diameter, resolved once (zone_diameter_m)
+
+
+def zone_diameter_m(params: PlanParams, robot: Robot) -> float:
+    """The zone diameter of a plan: ``params.beta_m``, or the robot's ``2 * reach_m``."""
+    return float(params.beta_m) if params.beta_m is not None else robot.beta_m
 
 
 def run_task(task: TreeTask) -> TreePlan:
-    return plan_tree(task.tree, task.wood, task.layout, task.robot, task.params)
+    return plan_tree(task.tree, task.wood, task.layout, task.robot, task.params, task.beta_m)
 
 
 def layout_of(world: World) -> Layout:
@@ -40,6 +46,7 @@ def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]
     """One task per tree with apples; its wood includes every tree whose box reaches
     into the space this tree's shoulder may use."""
     layout = layout_of(world)
+    beta_m = zone_diameter_m(params, robot)
     boxes = np.array([t.bounds() for t in world.trees]).reshape(-1, 2, 3)
     reach = np.array([max(layout.tree_spacing_m, 0.0), layout.row_spacing_m / 2.0, 0.0])
     tasks = []
@@ -51,5 +58,5 @@ def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]
         near = np.all((boxes[:, 0] <= hi) & (boxes[:, 1] >= lo), axis=1)
         near[i] = False
         neighbours = [world.trees[j] for j in np.flatnonzero(near)]
-        tasks.append(TreeTask(tree, Wood.of([tree, *neighbours]), layout, robot, params))
+        tasks.append(TreeTask(tree, Wood.of([tree, *neighbours]), layout, robot, params, beta_m))
     return tasks

@@ -17,10 +17,13 @@ from orchard.collision import FclScene, MovePlanner
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
-from orchard.plan.placement import place_zones
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
-from orchard.plan.sides import Layout, Side, tree_sides
-from orchard.plan.zone_fix import WorkZone
+from orchard.reach.approach import stop_short_m
+from orchard.reach.oracle import ReachOracle
+from orchard.reach.placement import place_zones
+from orchard.reach.sides import Layout, Side, tree_sides
+from orchard.reach.zone_fix import WorkZone
+from orchard.reach.zoning import reach_aware_zones
 from orchard.tours import lazy_tour, tour_of_points
 from orchard.world.tree import Tree
 
@@ -70,26 +73,58 @@ def _scene(wood: Wood, radius_m: float) -> FclScene:
 BOX_SLACK_M = 0.05
 
 
-def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: PlanParams) -> TreePlan:
-    """Plan one tree: zones, where the shoulder stands, what it picks, how it moves."""
-    beta_m = params.beta_m if params.beta_m is not None else robot.beta_m
+def _oracle(wood: Wood, scene: FclScene, robot: Robot, params: PlanParams) -> ReachOracle:
+    has_mesh = len(wood.faces) > 0
+    return ReachOracle(
+        wood.p0,
+        wood.p1,
+        wood.radius_m,
+        wood.vertices if has_mesh else None,
+        wood.faces if has_mesh else None,
+        scene,
+        arm_radius_m=robot.arm_radius_m,
+        stop_m=stop_short_m(params.stem_allowance_m, robot.arm_radius_m),
+    )
+
+
+def plan_tree(
+    tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: PlanParams, beta_m: float
+) -> TreePlan:
+    """Plan one tree: zones, where the shoulder stands, what it picks, how it moves.
+
+    ``beta_m`` is the zone diameter, resolved once by the pipeline."""
     seed = tree_seed(params.seed, tree.id)
-    shoulder = _scene(wood, robot.swept_radius_m)
-    arm = shoulder  # arm checks pass their own radius (segment_free_radius): one scene
+    scene = _scene(wood, robot.swept_radius_m)
+    oracle = _oracle(wood, scene, robot, params) if params.zoning == "cover" else None
     zones: list[ZonePlan] = []
     sides: list[SidePlan] = []
     lost: list[tuple[int, str]] = []
     stats = TreeStats()
     bound = 0
-    for s, side in enumerate(tree_sides(tree, layout, robot, params.move_margin_m)):
-        placed = place_zones(tree, side, shoulder, arm, robot, params, beta_m, seed)
-        work = placed.zones
-        bound += placed.lower_bound
-        lost += placed.lost
+    lp_bound = 0.0
+    all_sides = tree_sides(tree, layout, robot, params.move_margin_m)
+    if oracle is not None:
+        reach = reach_aware_zones(tree, all_sides, scene, oracle, beta_m, seed)
+        bound, lp_bound, lost = reach.lower_bound, reach.candidate_lp_bound, list(reach.lost)
+        stats = TreeStats(candidates=reach.n_candidates, exact_rejections=reach.rejected)
+    for s, side in enumerate(all_sides):
+        if oracle is not None:
+            work = reach.by_side[s]
+            side_stats = TreeStats()
+        else:
+            placed = place_zones(tree, side, scene, robot, params, beta_m, seed)
+            work = placed.zones
+            bound += placed.lower_bound
+            lost += placed.lost
+            side_stats = TreeStats(
+                centers_moved=placed.centers_moved,
+                zones_split=placed.zones_split,
+                apples_reassigned=placed.apples_reassigned,
+            )
         # Relocated centres may lie just outside the side's box: the planning space holds them.
         nodes = np.vstack([side.access_xyz, *[z.center for z in work]])
         planner = MovePlanner(
-            shoulder,
+            scene,
             np.minimum(side.lo, nodes.min(axis=0) - BOX_SLACK_M),
             np.maximum(side.hi, nodes.max(axis=0) + BOX_SLACK_M),
             seed=seed + s,
@@ -97,22 +132,31 @@ def plan_tree(tree: Tree, wood: Wood, layout: Layout, robot: Robot, params: Plan
             optimize_checks=params.ompl_optimize_checks,
         )
         side_plan, side_zones, dropped = _route_side(
-            tree, side, work, planner, robot, params, len(zones)
+            tree, side, work, planner, robot, params, len(zones), seed
         )
         lost += dropped
         if side_plan is not None:
             sides.append(side_plan)
             zones += side_zones
-        stats = stats + TreeStats(
-            centers_moved=placed.centers_moved,
-            zones_split=placed.zones_split,
-            straight_checks=planner.n_straight_checks,
-            blocked_moves=planner.n_blocked,
-            ompl_calls=planner.n_ompl_calls,
-            infeasible_moves=planner.n_infeasible,
-            apples_reassigned=placed.apples_reassigned,
+        stats = (
+            stats
+            + side_stats
+            + TreeStats(
+                straight_checks=planner.n_straight_checks,
+                blocked_moves=planner.n_blocked,
+                ompl_calls=planner.n_ompl_calls,
+                infeasible_moves=planner.n_infeasible,
+            )
         )
-    return TreePlan(tree.id, tuple(zones), tuple(sides), tuple(sorted(lost)), bound, stats)
+    return TreePlan(
+        tree.id,
+        tuple(zones),
+        tuple(sides),
+        tuple(sorted(lost)),
+        bound,
+        stats,
+        zones_candidate_lp_bound=lp_bound,
+    )
 
 
 def _route_side(
@@ -123,6 +167,7 @@ def _route_side(
     robot: Robot,
     params: PlanParams,
     first_zone: int,
+    seed: int,
 ) -> tuple[SidePlan | None, list[ZonePlan], list[tuple[int, str]]]:
     """Order the zones of one side (closed loop from the access point) with real move costs."""
     dropped: list[tuple[int, str]] = []
@@ -133,7 +178,7 @@ def _route_side(
         real_cost = _MoveCost(planner, nodes, cache)
 
         try:
-            lazy = lazy_tour(straight, real_cost, start=0, closed=True, seed=params.seed)
+            lazy = lazy_tour(straight, real_cost, start=0, closed=True, seed=seed)
         except PlanningError:
             worst = _least_connected(cache, len(nodes))
             dropped += [
@@ -154,7 +199,7 @@ def _route_side(
         for rank, node in enumerate(order[1:]):
             zone = work[node - 1]
             pts = np.vstack([zone.center, tree.apple_xyz[zone.apples]])
-            apple_tour = tour_of_points(pts, start=0, closed=True, seed=params.seed)
+            apple_tour = tour_of_points(pts, start=0, closed=True, seed=seed)
             picks = tuple(int(zone.apples[i - 1]) for i in apple_tour.order[1:])
             zone_plans.append(
                 ZonePlan(

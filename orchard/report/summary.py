@@ -22,7 +22,18 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
         ("robot", f"{plan.robot.name} x {len(plan.routes)}"),
         ("beta (zone diameter)", f"{plan.beta_m:.3f} m"),
         ("zoning", plan.params.zoning),
-        ("zones", f"{m.zones} (lower bound {m.zones_lower_bound})"),
+        ("zones", f"{m.zones} (certified lower bound {m.zones_lower_bound}, obstacle-free)"),
+        *(
+            [
+                (
+                    "zones: candidate LP bound",
+                    f"{m.zones_candidate_lp_bound:.1f} (over the "
+                    "reach-aware cover's candidate positions only; not a certificate)",
+                )
+            ]
+            if m.zones_candidate_lp_bound > 0
+            else []
+        ),
         ("apples picked", f"{world.n_apples - m.unreachable}"),
         ("unreachable apples", f"{m.unreachable}"),
         ("shoulder moves", f"{m.shoulder_moves} ({m.shoulder_m:.2f} m)"),

@@ -51,21 +51,55 @@ class CoverSolution:
     ilp_sets: int  # sets left after reduced-cost fixing
 
 
-def lp_bound(mat: csr_matrix) -> LPBound:
-    """LP relaxation ``min sum x : mat.T x >= 1, x >= 0`` with a certified dual bound."""
+def _solve_lp(mat: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """Primal ``x`` and (clipped) dual ``y`` of ``min sum x : mat.T x >= 1, x >= 0``."""
     m, n = mat.shape
     res = linprog(
         np.ones(m), A_ub=-mat.T.tocsr(), b_ub=-np.ones(n), bounds=(0.0, None), method="highs"
     )
     if res.status != 0 or res.x is None:
         raise ValueError(f"set-cover LP failed: {res.message}")
-    y = np.maximum(-np.asarray(res.ineqlin.marginals, dtype=np.float64), 0.0)
+    return np.asarray(res.x), np.maximum(-np.asarray(res.ineqlin.marginals, dtype=np.float64), 0.0)
+
+
+def _certify(mat: csr_matrix, y: np.ndarray, x: np.ndarray) -> LPBound:
+    """Scale ``y`` until no set's load exceeds 1: then ``sum(y)`` bounds every cover."""
     load = np.asarray(mat @ y).ravel()
     peak = float(load.max()) if load.size else 0.0
     if peak > 1.0:
         y = y / peak
         load = load / peak
-    return LPBound(value=float(y.sum()), x=np.asarray(res.x), reduced_cost=1.0 - load)
+    return LPBound(value=float(y.sum()), x=x, reduced_cost=1.0 - load)
+
+
+def lp_bound(mat: csr_matrix) -> LPBound:
+    """LP relaxation ``min sum x : mat.T x >= 1, x >= 0`` with a certified dual bound."""
+    x, y = _solve_lp(mat)
+    return _certify(mat, y, x)
+
+
+def lp_bound_generated(
+    mat: csr_matrix, start: np.ndarray, rounds: int = 5, batch: int = 1500
+) -> LPBound:
+    """:func:`lp_bound` by row generation: solve over ``start`` (which must cover every
+    column), add the ``batch`` sets of most negative reduced cost, repeat up to
+    ``rounds`` times. The dual is certified over *all* rows of ``mat``, so the bound is
+    valid however early the generation stops (and exact when it converges)."""
+    m = mat.shape[0]
+    active = np.unique(np.asarray(start, dtype=np.int64))
+    x_a, y = _solve_lp(mat[active])
+    for _ in range(rounds):
+        rc = 1.0 - np.asarray(mat @ y).ravel()
+        rc[active] = 0.0
+        new = np.flatnonzero(rc < -1e-9)
+        if len(new) == 0:
+            break
+        new = new[np.lexsort((new, rc[new]))][:batch]
+        active = np.union1d(active, new)
+        x_a, y = _solve_lp(mat[active])
+    x = np.zeros(m)
+    x[active] = x_a
+    return _certify(mat, y, x)
 
 
 def _prune(mat: csr_matrix, rows: list[int]) -> np.ndarray:

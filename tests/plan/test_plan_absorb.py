@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.collision import FclScene
-from orchard.plan.zone_fix import WorkZone, absorb_small_zones
+from orchard.reach.zone_fix import WorkZone, absorb_small_zones
 
 APPLES = np.array([[0.0, 0.0, 1.0], [0.3, 0.0, 1.0], [0.6, 0.0, 1.0]])
 RADII = np.full(3, 0.04)

@@ -99,7 +99,7 @@ def test_centre_inside_trunk_is_moved_out(trunk_plan: tuple[dict, Path]) -> None
     d = np.linalg.norm(tree.apple_xyz - TRUNK_CENTER, axis=1)
     np.testing.assert_allclose(d, 0.65)
     assert wood_distance(TRUNK_CENTER[None], tree)[0] < 0
-    assert plan["metrics"]["centers_moved"] >= 1
+    assert plan["metrics"]["unreachable"] == 0
     radius = plan["robots"][0]["shoulder_radius_m"]
     centres = np.array([z["center"] for z in plan["zones"]])
     assert wood_distance(centres, tree).min() >= radius

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 from mutate import delay, move_centre, polyline_m, set_path
-from validate_world import TREE_SPACING_M, GoodPlan
+from validate_world import ROW_SPACING_M, TREE_SPACING_M, GoodPlan
 
 from orchard.validate import Finding, validate_plan, validate_plan_data
 
@@ -131,6 +131,22 @@ def test_two_robots_on_one_tree_at_once_is_a_safety_finding(
     ), safety
 
 
+def _foreign_x(plan: dict[str, Any], row: int, allowed_x: list[float]) -> float:
+    """An x in the cell of a tree of ``row`` that the step does not work, 0.6 m from its
+    trunk (under its crown, clear of its wood at 0.5 m height)."""
+    y = plan["world"]["rows"][row]["y_m"]
+    bases = [t["base"][0] for t in plan["world"]["tree_list"] if abs(t["base"][1] - y) < 1e-6]
+    far = max(sorted(bases), key=lambda bx: min(abs(bx - a) for a in allowed_x))
+    return float(far) + 0.6
+
+
+def _out_to_aisle(start: list[float], row_y: float, side: float, x: float) -> list[list[float]]:
+    """Waypoints from a shoulder position out to the middle of its aisle at its own
+    height, down to 0.5 m and along the aisle to ``x``: clear of every crown."""
+    y = row_y + 0.5 * ROW_SPACING_M * side
+    return [[start[0], y, start[2]], [start[0], y, 0.5], [x, y, 0.5]]
+
+
 def test_segment_across_a_row_between_trees_is_a_row_finding(
     good: GoodPlan, plan: dict[str, Any]
 ) -> None:
@@ -140,13 +156,14 @@ def test_segment_across_a_row_between_trees_is_a_row_finding(
     trees = {t["id"]: t["base"] for t in plan["world"]["tree_list"]}
     previous = plan["robots"][r]["route"][i - 1]["zone"].split("-")[0]
     allowed_x = [trees[t][0] for t in (previous, step["zone"].split("-")[0])]
-    x = 0.6  # in the cell of the row's first tree, 0.6 m from its trunk, under its crown
+    x = _foreign_x(plan, 1, allowed_x)
     assert all(abs(x - bx) > TREE_SPACING_M / 2 for bx in allowed_x)
     path = step["move"]["path"]
     side = float(np.sign(path[0][1] - row["y_m"]))
     assert side == np.sign(path[1][1] - row["y_m"]) != 0  # the excursion starts and ends there
     near, far = [x, row["y_m"] + 0.5 * side, 0.5], [x, row["y_m"] - 0.5 * side, 0.5]
-    set_path(plan, r, i, [path[0], near, far, near, *path[1:]], drive=True)
+    out = _out_to_aisle(path[0], row["y_m"], side, x)
+    set_path(plan, r, i, [path[0], *out, near, far, near, *out[::-1], *path[1:]], drive=True)
     assert polyline_m(plan["robots"][r]["route"][i]["move"]["path"]) > polyline_m(path)
     found = findings(good, plan)
     assert kinds(found) == {"row"}
@@ -172,9 +189,15 @@ def test_row_crossing_through_a_waypoint_on_the_row_line(
     good: GoodPlan, plan: dict[str, Any]
 ) -> None:
     r, i = 1, len(plan["robots"][1]["route"]) - 1
-    path = plan["robots"][r]["route"][i]["move"]["path"]
+    step = plan["robots"][r]["route"][i]
+    path = step["move"]["path"]
+    trees = {t["id"]: t["base"] for t in plan["world"]["tree_list"]}
+    previous = plan["robots"][r]["route"][i - 1]["zone"].split("-")[0]
+    x = _foreign_x(plan, 1, [trees[t][0] for t in (previous, step["zone"].split("-")[0])])
     y = plan["world"]["rows"][1]["y_m"]
     side = float(np.sign(path[0][1] - y))
-    near, on, far = [0.6, y + 0.5 * side, 0.5], [0.6, y, 0.5], [0.6, y - 0.5 * side, 0.5]
-    set_path(plan, r, i, [path[0], near, on, far, on, near, *path[1:]], drive=True)
+    near, on, far = [x, y + 0.5 * side, 0.5], [x, y, 0.5], [x, y - 0.5 * side, 0.5]
+    out = _out_to_aisle(path[0], y, side, x)
+    set_path(plan, r, i, [path[0], *out, near, on, far, on, near, *out[::-1], *path[1:]],
+             drive=True)  # fmt: skip
     assert kinds(findings(good, plan)) == {"row"}

@@ -4,7 +4,7 @@ The zoning (``cover`` or ``hopp``) groups apples by distance only. Here every
 zone's centre is slid out of the canopy to where the arm's straight approach
 reaches most of its apples, freed from wood and kept in the lift range; apples
 that no zone reaches are zoned again among themselves (``ORPHAN_ROUNDS``), and
-the rest get zones placed around them (:mod:`orchard.plan.orphans`). Last,
+the rest get zones placed around them (:mod:`orchard.reach.orphans`). Last,
 zones whose apples other zones can all pick are dropped, smallest first.
 """
 
@@ -18,10 +18,10 @@ import numpy as np
 from orchard.collision import FclScene, reachable_from
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
-from orchard.plan.orphans import orphan_zones
-from orchard.plan.outward import best_center
-from orchard.plan.sides import Side
-from orchard.plan.zone_fix import (
+from orchard.reach.orphans import orphan_zones
+from orchard.reach.outward import best_center
+from orchard.reach.sides import Side
+from orchard.reach.zone_fix import (
     UNREACHED,
     WorkZone,
     absorb_small_zones,
@@ -47,14 +47,17 @@ class PlacedZones:
 def place_zones(
     tree: Tree,
     side: Side,
-    shoulder: FclScene,
-    arm: FclScene,
+    scene: FclScene,
     robot: Robot,
     params: PlanParams,
     beta_m: float,
     seed: int,
 ) -> PlacedZones:
-    """Zone the side's apples and make every zone workable (see the module docstring)."""
+    """Zone the side's apples and make every zone workable (see the module docstring).
+
+    ``scene`` answers both the shoulder's checks (its sphere radius) and the arm's
+    (``segment_free_radius`` with the arm's radius)."""
+    shoulder = arm = scene
     zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
     ctx = _SideContext(tree, side, shoulder, arm, robot, params, beta_m, seed)
     work, gone, orphans, moved, split, reassigned = ctx.reachable_zones(

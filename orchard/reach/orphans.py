@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.collision import FclScene, reachable_from
-from orchard.plan.zone_fix import WorkZone
+from orchard.reach.zone_fix import WorkZone
 
 N_DIRECTIONS = 48
 DISTANCE_FRACTIONS = (0.45, 0.7, 0.92)

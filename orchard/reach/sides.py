@@ -28,6 +28,7 @@ class Side:
     access_xyz: np.ndarray  # (3,)
     lo: np.ndarray  # (3,) box the shoulder stays in while working this side
     hi: np.ndarray
+    row_y_m: float = float("nan")  # the row line (nan: a free tree); shoulders stay on its side
 
 
 @dataclass(frozen=True)
@@ -81,5 +82,5 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_row
         lo = np.array([x - half_cell, y_lo, z_lo])
         hi = np.array([x + half_cell, y_hi, z_hi])
-        sides.append(Side(name, apples, access, lo, hi))
+        sides.append(Side(name, apples, access, lo, hi, row_y))
     return sides

@@ -1,0 +1,198 @@
+"""Reach-aware zoning of one tree side: a set cover over candidate shoulder positions.
+
+A candidate position covers an apple when the apple is within ``beta/2`` of it, the
+shoulder sphere there is free of wood, and the arm's straight approach to the apple
+is clear (the reach oracle). The cover is chosen by greedy and LP rounding, then the
+node-limited HiGHS ILP looks for a smaller one (a work budget, not wall time, so
+plans stay deterministic). Each apple joins the nearest chosen position that covers
+it; each position is then moved to the candidate that covers all of its zone's
+apples with the shortest mean arm reach (:func:`_improve`). Apples no candidate
+covers are unreachable. Every position and approach the zones use is confirmed
+with FCL afterwards (:mod:`orchard.reach.confirm`).
+
+The LP value over the candidates is reported as ``candidate_lp_bound``: no cover
+*from these candidates* needs fewer zones. It is not a bound over all of space; see
+:mod:`orchard.reach.bounds` for the certified one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.spatial import cKDTree
+
+from orchard.reach.candidates import (
+    GRID_SPACING_M,
+    REFINE_BELOW,
+    base_candidates,
+    refine_candidates,
+)
+from orchard.reach.oracle import ReachOracle
+from orchard.reach.search import shrink_cover
+from orchard.reach.sides import Side
+from orchard.reach.zone_fix import WorkZone
+from orchard.zones.setcover import (
+    LPBound,
+    exact_cover,
+    greedy_cover,
+    lp_bound_generated,
+    round_cover,
+)
+
+NO_POSITION = "no free shoulder position in the side's workspace reaches it with a clear arm"
+DEFAULT_NODE_LIMIT = 500  # HiGHS branch-and-bound nodes: the ILP's work budget
+LP_START_ROWS = 300  # largest candidate sets the LP starts from (then row generation)
+SEARCH_ROWS = 600  # candidate sets of smallest reduced cost the local search may use
+IMPROVE_ROUNDS = 2
+
+
+@dataclass(frozen=True, eq=False)
+class Coverage:
+    """Candidates, the side whose workspace holds each, and which of the tree's apples
+    each covers (``cov[i, j]``)."""
+
+    cands: np.ndarray  # (m, 3) free candidate positions
+    side_of: np.ndarray  # (m,) index of the side the candidate belongs to
+    cov: np.ndarray  # (m, n) bool
+
+
+@dataclass(frozen=True, eq=False)
+class TreeCover:
+    """The zones of one tree (each with the side it is worked from) and what their
+    choice proved."""
+
+    zones: list[tuple[int, WorkZone]]  # (side index, zone)
+    unreachable: list[tuple[int, str]]  # (apple index of the tree, reason)
+    candidate_lp_bound: float  # certified LP bound over these candidates
+    n_candidates: int  # distinct candidate sets
+    greedy_k: int
+    optimal: bool  # no cover from these candidates has fewer zones
+
+
+def coverage(
+    oracle: ReachOracle, cands: np.ndarray, apples: np.ndarray, radius_m: np.ndarray, reach_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Free candidates that reach at least one apple, and ``cov`` over ``apples``."""
+    cands = np.asarray(cands, dtype=np.float64).reshape(-1, 3)
+    cands = cands[oracle.free_points(cands)] if len(cands) else cands
+    cov = np.zeros((len(cands), len(apples)), dtype=bool)
+    if len(cands) == 0 or len(apples) == 0:
+        return cands, cov
+    near = cKDTree(cands).sparse_distance_matrix(
+        cKDTree(apples), reach_m * (1 + 1e-12), output_type="ndarray"
+    )
+    order = np.lexsort((near["j"], near["i"]))
+    rows, cols = near["i"][order].astype(np.int64), near["j"][order].astype(np.int64)
+    ok = oracle.clear_approaches(cands[rows], apples[cols], radius_m[cols])
+    cov[rows[ok], cols[ok]] = True
+    keep = cov.any(axis=1)
+    return cands[keep], cov[keep]
+
+
+def tree_coverage(
+    oracle: ReachOracle,
+    sides: list[Side],
+    xyz: np.ndarray,
+    radius_m: np.ndarray,
+    reach_m: float,
+    spacing_m: float = GRID_SPACING_M,
+) -> Coverage:
+    """Coverage of the tree's apples by candidates of every side's workspace (an apple
+    near the row line may be picked from either aisle), refined around hard apples."""
+    parts: list[tuple[int, np.ndarray, np.ndarray]] = []
+    for s, side in enumerate(sides):
+        base = base_candidates(side, xyz, reach_m, spacing_m, np.zeros((0, 3)))
+        parts.append((s, *coverage(oracle, base, xyz, radius_m, reach_m)))
+    count = sum(c.sum(axis=0) for _, _, c in parts) if parts else np.zeros(len(xyz))
+    hard = np.flatnonzero(np.asarray(count) < REFINE_BELOW)
+    if len(hard):
+        for s, side in enumerate(sides):
+            more = refine_candidates(side, xyz[hard], reach_m)
+            parts.append((s, *coverage(oracle, more, xyz, radius_m, reach_m)))
+    if not parts:
+        return Coverage(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros((0, len(xyz)), bool))
+    return Coverage(
+        np.vstack([p for _, p, _ in parts]),
+        np.concatenate([np.full(len(p), s, dtype=np.int64) for s, p, _ in parts]),
+        np.vstack([c for _, _, c in parts]),
+    )
+
+
+def _unique_rows(cov: np.ndarray) -> np.ndarray:
+    """Indices of the first occurrence of each distinct row, ascending."""
+    packed = np.packbits(cov, axis=1)
+    _, first = np.unique(packed, axis=0, return_index=True)
+    return np.sort(first)
+
+
+def _restricted(mat: csr_matrix, bound: LPBound, incumbent: np.ndarray) -> np.ndarray:
+    """The rows the local search may use: the incumbent, the LP's support and the
+    ``SEARCH_ROWS`` of smallest reduced cost."""
+    order = np.lexsort((np.arange(mat.shape[0]), bound.reduced_cost))
+    return np.unique(np.r_[incumbent, np.flatnonzero(bound.x > 1e-9), order[:SEARCH_ROWS]])
+
+
+def cover_tree(
+    c: Coverage, xyz: np.ndarray, seed: int, node_limit: int = DEFAULT_NODE_LIMIT
+) -> TreeCover:
+    """Choose the tree's zones from its coverage (see the module docstring)."""
+    n = c.cov.shape[1]
+    reached = c.cov.any(axis=0) if len(c.cands) else np.zeros(n, dtype=bool)
+    lost = [(int(j), NO_POSITION) for j in np.flatnonzero(~reached)]
+    if not reached.any():
+        return TreeCover([], lost, 0.0, 0, 0, True)
+    cols = np.flatnonzero(reached)
+    rows = _unique_rows(c.cov[:, cols])
+    sub = c.cov[np.ix_(rows, cols)]
+    mat = csr_matrix(sub.astype(np.float64))
+    greedy = greedy_cover(mat)
+    sizes = sub.sum(axis=1)
+    start = np.r_[greedy, np.lexsort((np.arange(len(sizes)), -sizes))[:LP_START_ROWS]]
+    bound = lp_bound_generated(mat, start)
+    rounded = round_cover(mat, bound.x)
+    incumbent = rounded if len(rounded) < len(greedy) else greedy
+    floor = int(np.ceil(bound.value - 1e-7))
+    pool = _restricted(mat, bound, incumbent)
+    local = pool[shrink_cover(sub[pool], np.searchsorted(pool, incumbent), floor, seed)]
+    sol = exact_cover(mat, len(local), bound, node_limit=node_limit)
+    chosen = local if sol.rows is None else sol.rows
+    labels, centres_idx = _improve(c, rows[chosen], cols, xyz)
+    zones = []
+    for z, row in enumerate(centres_idx):
+        members = cols[labels == z]
+        if len(members):
+            zones.append(
+                (int(c.side_of[row]), WorkZone(c.cands[row].copy(), members.astype(np.int64)))
+            )
+    return TreeCover(zones, lost, float(bound.value), len(rows), len(greedy), sol.optimal)
+
+
+def _assign(
+    c: Coverage, centres_idx: np.ndarray, apples: np.ndarray, cols: np.ndarray
+) -> np.ndarray:
+    """Each apple (of ``cols``) to the nearest chosen position that covers it."""
+    cen = c.cands[centres_idx]
+    d = np.linalg.norm(cen[:, None, :] - apples[cols][None, :, :], axis=2)
+    d[~c.cov[np.ix_(centres_idx, cols)]] = np.inf
+    return np.argmin(d, axis=0)
+
+
+def _improve(
+    c: Coverage, centres_idx: np.ndarray, cols: np.ndarray, apples: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Move each zone's position to the candidate covering all its apples with the
+    smallest mean distance to them (shorter arm strokes); reassign; repeat."""
+    idx = np.array(centres_idx, dtype=np.int64)
+    labels = _assign(c, idx, apples, cols)
+    for _ in range(IMPROVE_ROUNDS):
+        for z in range(len(idx)):
+            mine = cols[labels == z]
+            if len(mine) == 0:
+                continue
+            ok = np.flatnonzero(c.cov[:, mine].all(axis=1))
+            d = np.linalg.norm(c.cands[ok][:, None, :] - apples[mine][None], axis=2).mean(axis=1)
+            idx[z] = ok[int(np.argmin(d))]
+        labels = _assign(c, idx, apples, cols)
+    return labels, idx

@@ -1,0 +1,132 @@
+"""Compiled geometry kernels of the reach oracle (numba): segment and point distances to
+many capsules, with axis-aligned box culling.
+
+A sphere of radius ``r`` swept along a segment touches a capsule (axis ``p0 -> p1``,
+radius ``R``) exactly when the distance between the two segments is at most ``R + r``.
+The kernels answer that for many segments at once; every number is float64 and the
+loops run in a fixed order, so results do not depend on the machine's threads.
+``r`` may be negative: the test then asks whether the segment passes deeper than
+``-r`` inside the capsule (used by the certified bound, see
+:mod:`orchard.reach.bounds`).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+_PARALLEL_EPS = 1e-12
+
+
+@numba.njit(cache=True, nogil=True)
+def _seg_seg_dist2(
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    cx: float,
+    cy: float,
+    cz: float,
+    dx: float,
+    dy: float,
+    dz: float,
+) -> float:
+    """Squared distance between segments ``a -> b`` and ``c -> d`` (Ericson 5.1.9)."""
+    d1x, d1y, d1z = bx - ax, by - ay, bz - az
+    d2x, d2y, d2z = dx - cx, dy - cy, dz - cz
+    rx, ry, rz = ax - cx, ay - cy, az - cz
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    if a <= 0.0 and e <= 0.0:
+        return rx * rx + ry * ry + rz * rz
+    if a <= 0.0:
+        s = 0.0
+        t = min(max(f / e, 0.0), 1.0)
+    else:
+        c = d1x * rx + d1y * ry + d1z * rz
+        if e <= 0.0:
+            t = 0.0
+            s = min(max(-c / a, 0.0), 1.0)
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            denom = a * e - b * b
+            if denom > _PARALLEL_EPS * a * e:
+                s = min(max((b * f - c * e) / denom, 0.0), 1.0)
+            else:
+                s = 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-c / a, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((b - c) / a, 0.0), 1.0)
+    qx = rx + s * d1x - t * d2x
+    qy = ry + s * d1y - t * d2y
+    qz = rz + s * d1z - t * d2z
+    return qx * qx + qy * qy + qz * qz
+
+
+@numba.njit(cache=True, nogil=True)
+def segments_clear(
+    seg_a: np.ndarray,
+    seg_b: np.ndarray,
+    radius_m: np.ndarray,
+    cap_p0: np.ndarray,
+    cap_p1: np.ndarray,
+    cap_r: np.ndarray,
+    cap_lo: np.ndarray,
+    cap_hi: np.ndarray,
+) -> np.ndarray:
+    """``(p,)`` bools: segment ``seg_a[i] -> seg_b[i]`` swept by a sphere of ``radius_m[i]``
+    keeps a gap of more than zero to every capsule. ``cap_lo``/``cap_hi`` are the capsules'
+    bounding boxes (radius included)."""
+    p = seg_a.shape[0]
+    nc = cap_p0.shape[0]
+    out = np.ones(p, dtype=np.bool_)
+    for i in range(p):
+        ax, ay, az = seg_a[i, 0], seg_a[i, 1], seg_a[i, 2]
+        bx, by, bz = seg_b[i, 0], seg_b[i, 1], seg_b[i, 2]
+        r = radius_m[i]
+        rr = max(r, 0.0)
+        lox, hix = min(ax, bx) - rr, max(ax, bx) + rr
+        loy, hiy = min(ay, by) - rr, max(ay, by) + rr
+        loz, hiz = min(az, bz) - rr, max(az, bz) + rr
+        for k in range(nc):
+            if cap_lo[k, 0] > hix or cap_hi[k, 0] < lox:
+                continue
+            if cap_lo[k, 1] > hiy or cap_hi[k, 1] < loy:
+                continue
+            if cap_lo[k, 2] > hiz or cap_hi[k, 2] < loz:
+                continue
+            lim = cap_r[k] + r
+            if lim <= 0.0:
+                continue
+            d2 = _seg_seg_dist2(
+                ax,
+                ay,
+                az,
+                bx,
+                by,
+                bz,
+                cap_p0[k, 0],
+                cap_p0[k, 1],
+                cap_p0[k, 2],
+                cap_p1[k, 0],
+                cap_p1[k, 1],
+                cap_p1[k, 2],
+            )
+            if d2 <= lim * lim:
+                out[i] = False
+                break
+    return out
+
+
+def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned bounding boxes ``(lo, hi)`` of capsules, radius included."""
+    lo = np.minimum(p0, p1) - r[:, None]
+    hi = np.maximum(p0, p1) + r[:, None]
+    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)

@@ -1,0 +1,184 @@
+"""The reach oracle: which shoulder positions are free, and which arm approaches are clear,
+for many candidate positions at once.
+
+Wood comes as capsules (procedural trees, and the branches of any tree given as
+capsules) and/or a triangle mesh (loaded trees).
+
+* Capsules are answered exactly by compiled segment-to-segment distances
+  (:mod:`orchard.reach.kernels`), with a safety margin of :data:`MARGIN_M` so that
+  the oracle never calls clear what FCL calls touching.
+* A mesh is screened conservatively: its surface is sampled densely
+  (:class:`SurfaceSamples`, every surface point within ``cover_m`` of a sample), and a
+  query is *clear* when the distance to the nearest sample minus ``cover_m`` proves a
+  gap (segments by sphere tracing), *blocked* when a sample lies within the radius,
+  and otherwise *uncertain*: FCL decides those one by one.
+
+``True`` always means certainly free or clear; the plan then confirms every position
+and approach it uses with FCL (:mod:`orchard.reach.confirm`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from orchard.collision import FclScene, MeshInside
+from orchard.reach.approach import approach_ends
+from orchard.reach.kernels import capsule_boxes, segments_clear
+
+MARGIN_M = 1e-5  # the oracle's capsule answers keep this much more gap than FCL needs
+SURFACE_COVER_M = 0.02  # mesh screen: every surface point within this of a sample
+TRACE_STEPS = 24  # sphere-tracing steps per mesh query before FCL decides
+
+
+class SurfaceSamples:
+    """Points on a triangle mesh such that every surface point lies within ``cover_m``
+    of one of them (a barycentric grid on each face, fine enough for its longest edge)."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, cover_m: float) -> None:
+        v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+        f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+        tri = v[f]
+        edges = np.stack(
+            [tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2]], axis=1
+        )
+        longest = np.sqrt(np.einsum("fki,fki->fk", edges, edges)).max(axis=1)
+        n_sub = np.maximum(1, np.ceil(longest / cover_m)).astype(np.int64)
+        parts = [v]
+        for n in np.unique(n_sub[n_sub > 1]):
+            sel = tri[n_sub == n]
+            i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+            keep = (i + j) <= n
+            u, w = i[keep] / n, j[keep] / n
+            bary = np.stack([1.0 - u - w, u, w], axis=1)  # (q, 3)
+            parts.append(np.einsum("qk,fki->fqi", bary, sel).reshape(-1, 3))
+        self.points = np.unique(np.vstack(parts), axis=0)
+        self.cover_m = float(cover_m)
+        self.tree = cKDTree(self.points)
+
+    def distance(self, xyz: np.ndarray) -> np.ndarray:
+        """Distance to the nearest sample: an upper bound on the distance to the surface,
+        and at most ``cover_m`` more than it."""
+        d, _ = self.tree.query(np.asarray(xyz, dtype=np.float64).reshape(-1, 3))
+        return np.asarray(d, dtype=np.float64)
+
+
+class ReachOracle:
+    """Batched free-position and clear-approach answers for one tree's wood.
+
+    ``scene`` is the exact FCL scene of the same wood (shoulder sphere radius
+    ``scene.sphere_radius_m``); it decides what the mesh screen leaves uncertain.
+    """
+
+    def __init__(
+        self,
+        capsule_p0: np.ndarray,
+        capsule_p1: np.ndarray,
+        capsule_radius_m: np.ndarray,
+        mesh_vertices: np.ndarray | None,
+        mesh_faces: np.ndarray | None,
+        scene: FclScene,
+        *,
+        arm_radius_m: float,
+        stop_m: float,
+    ) -> None:
+        self.p0 = np.ascontiguousarray(np.asarray(capsule_p0, dtype=np.float64).reshape(-1, 3))
+        self.p1 = np.ascontiguousarray(np.asarray(capsule_p1, dtype=np.float64).reshape(-1, 3))
+        self.r = np.ascontiguousarray(np.asarray(capsule_radius_m, dtype=np.float64).reshape(-1))
+        self.lo, self.hi = capsule_boxes(self.p0, self.p1, self.r)
+        self.scene = scene
+        self.shoulder_radius_m = float(scene.sphere_radius_m)
+        self.arm_radius_m = float(arm_radius_m)
+        self.stop_m = float(stop_m)
+        has_mesh = mesh_faces is not None and len(mesh_faces) > 0
+        self.surface = (
+            SurfaceSamples(mesh_vertices, mesh_faces, SURFACE_COVER_M)  # type: ignore[arg-type]
+            if has_mesh
+            else None
+        )
+        self.inside = (
+            MeshInside(mesh_vertices, mesh_faces)  # type: ignore[arg-type]
+            if has_mesh and scene.mesh_inside_test
+            else None
+        )
+        self.n_fcl = 0  # queries the screen left to FCL
+
+    # -- capsules -------------------------------------------------------------------
+    def _capsules_clear(self, a: np.ndarray, b: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
+        if len(self.p0) == 0 or len(a) == 0:
+            return np.ones(len(a), dtype=bool)
+        return np.asarray(
+            segments_clear(
+                np.ascontiguousarray(a),
+                np.ascontiguousarray(b),
+                np.ascontiguousarray(radius_m + MARGIN_M),
+                self.p0,
+                self.p1,
+                self.r,
+                self.lo,
+                self.hi,
+            )
+        )
+
+    # -- mesh ------------------------------------------------------------------------
+    def _mesh_state(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
+        """Per segment: 1 clear, 0 blocked, -1 uncertain (sphere tracing on the samples)."""
+        assert self.surface is not None
+        n = len(a)
+        state = np.full(n, -1, dtype=np.int8)
+        seg = b - a
+        length = np.sqrt(np.einsum("ij,ij->i", seg, seg))
+        t = np.zeros(n)
+        active = np.arange(n)
+        cover = self.surface.cover_m
+        for _ in range(TRACE_STEPS):
+            if len(active) == 0:
+                break
+            frac = np.where(length[active] > 0, t[active] / np.maximum(length[active], 1e-300), 0)
+            x = a[active] + seg[active] * frac[:, None]
+            d = self.surface.distance(x)
+            hit = d <= radius_m
+            state[active[hit]] = 0
+            step = d - cover - radius_m - MARGIN_M
+            stuck = ~hit & (step <= 1e-4)
+            go = ~hit & ~stuck
+            t[active[go]] += step[go]
+            done = go & (t[active] >= length[active])
+            state[active[done]] = 1
+            active = active[go & ~done]
+        return state
+
+    # -- public ---------------------------------------------------------------------
+    def free_points(self, xyz: np.ndarray) -> np.ndarray:
+        """``(m,)`` bools: the shoulder sphere at ``xyz[i]`` is certainly clear of wood."""
+        p = np.ascontiguousarray(np.asarray(xyz, dtype=np.float64).reshape(-1, 3))
+        out = self._capsules_clear(p, p, np.full(len(p), self.shoulder_radius_m))
+        if self.surface is not None:
+            idx = np.flatnonzero(out)
+            state = self._mesh_state(p[idx], p[idx], self.shoulder_radius_m)
+            for k in np.flatnonzero(state == -1):
+                self.n_fcl += 1
+                state[k] = 1 if self.scene.point_free(p[idx[k]]) else 0
+            ok = state == 1
+            if self.inside is not None:
+                ok &= np.array([not self.inside.contains(q) for q in p[idx]], dtype=bool)
+            out[idx] = ok
+        return out
+
+    def clear_approaches(
+        self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
+    ) -> np.ndarray:
+        """``(p,)`` bools: the arm's approach from ``shoulders[i]`` to ``apples[i]`` is
+        certainly clear (reach and the shoulder's own freedom are not checked here)."""
+        s = np.ascontiguousarray(np.asarray(shoulders, dtype=np.float64).reshape(-1, 3))
+        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
+        out = self._capsules_clear(s, e, np.full(len(s), self.arm_radius_m))
+        if self.surface is not None:
+            idx = np.flatnonzero(out)
+            state = self._mesh_state(s[idx], e[idx], self.arm_radius_m)
+            for k in np.flatnonzero(state == -1):
+                self.n_fcl += 1
+                i = idx[k]
+                state[k] = 1 if self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m) else 0
+            out[idx] = state == 1
+        return out

@@ -1,0 +1,72 @@
+"""Zones of one tree chosen against the wood (the default, ``zoning = "cover"``).
+
+Candidates of every side's workspace -> coverage by the reach oracle -> set cover ->
+FCL confirmation. Each zone is worked from the side whose workspace holds its
+shoulder position, so an apple near the row line may be picked from either aisle.
+Because zones are not confined to one side's apples, the certified obstacle-free
+bound is taken over all of the tree's apples (:func:`orchard.zones.zone_lower_bound`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from orchard.collision import FclScene
+from orchard.reach.confirm import confirm_zones
+from orchard.reach.cover import cover_tree, tree_coverage
+from orchard.reach.oracle import ReachOracle
+from orchard.reach.sides import Side
+from orchard.reach.zone_fix import WorkZone
+from orchard.world.tree import Tree
+from orchard.zones import zone_lower_bound
+
+
+@dataclass(frozen=True, eq=False)
+class TreeZones:
+    """Workable zones of one tree, per side, and the bounds that came with them."""
+
+    by_side: list[list[WorkZone]]  # zones of sides[i]
+    lost: list[tuple[int, str]]  # (apple index, reason)
+    lower_bound: int  # certified, obstacle-free (apples pairwise farther than beta)
+    candidate_lp_bound: float  # LP bound over this tree's candidates (not a certificate)
+    n_candidates: int
+    rejected: int  # oracle answers the exact FCL check overturned
+
+
+def reach_aware_zones(
+    tree: Tree,
+    sides: list[Side],
+    scene: FclScene,
+    oracle: ReachOracle,
+    beta_m: float,
+    seed: int,
+) -> TreeZones:
+    """Zone the tree's apples by a set cover of free, clear-approach shoulder positions."""
+    reach_m = beta_m / 2.0
+    xyz, radius = tree.apple_xyz, tree.apple_radius_m
+    chosen = cover_tree(tree_coverage(oracle, sides, xyz, radius, reach_m), xyz, seed)
+    by_side: list[list[WorkZone]] = []
+    lost = list(chosen.unreachable)
+    rejected = 0
+    for s in range(len(sides)):
+        done = confirm_zones(
+            [z for side, z in chosen.zones if side == s],
+            xyz,
+            radius,
+            scene,
+            reach_m=reach_m,
+            arm_radius_m=oracle.arm_radius_m,
+            stop_m=oracle.stop_m,
+        )
+        by_side.append(done.zones)
+        lost += done.lost
+        rejected += done.rejected
+    bound = zone_lower_bound(xyz, beta_m, seed=seed) if tree.n_apples else None
+    return TreeZones(
+        by_side,
+        sorted(lost),
+        0 if bound is None else bound.value,
+        chosen.candidate_lp_bound,
+        chosen.n_candidates,
+        rejected,
+    )

@@ -1,0 +1,110 @@
+"""The reach oracle against one-by-one exact checks (FCL and the numpy reference)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from orchard.collision import CapsuleChecker, FclScene, reachable_from
+from orchard.reach.oracle import MARGIN_M, ReachOracle
+
+ARM_M = 0.045
+STOP_M = 0.05 + ARM_M
+
+
+def _capsules(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    p0 = rng.uniform([-1, -1, 0], [1, 1, 3], size=(n, 3))
+    p1 = p0 + rng.normal(scale=0.4, size=(n, 3))
+    return p0, p1, rng.uniform(0.005, 0.08, size=n)
+
+
+def _pairs(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    s = rng.uniform([-1.5, -1.5, 0.3], [1.5, 1.5, 3.2], size=(n, 3))
+    a = s + rng.normal(size=(n, 3)) * rng.uniform(0.05, 0.5, size=(n, 1))
+    return s, a, np.full(n, 0.0375)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_capsule_oracle_agrees_with_fcl_and_numpy(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    p0, p1, r = _capsules(rng, 60)
+    scene = FclScene(p0, p1, r, sphere_radius_m=0.12)
+    oracle = ReachOracle(p0, p1, r, None, None, scene, arm_radius_m=ARM_M, stop_m=STOP_M)
+    s, a, ar = _pairs(rng, 600)
+    fast = oracle.clear_approaches(s, a, ar)
+    exact = np.array(
+        [
+            reachable_from(
+                s[i],
+                a[i : i + 1],
+                ar[i : i + 1],
+                scene,
+                arm_radius_m=ARM_M,
+                stem_allowance_m=STOP_M,
+            )[0]
+            for i in range(len(s))
+        ]
+    )
+    assert fast.any() and (~fast).any()  # the sample holds both kinds
+    assert not np.any(fast & ~exact), "the oracle called clear an approach FCL finds blocked"
+    # and it is exact up to its margin (the numpy reference with and without it)
+    ref = CapsuleChecker(p0, p1, r, sphere_radius_m=0.12)
+    loose = np.array(
+        [
+            reachable_from(
+                s[i],
+                a[i : i + 1],
+                ar[i : i + 1],
+                ref,
+                arm_radius_m=ARM_M + MARGIN_M,
+                stem_allowance_m=STOP_M,
+            )[0]
+            for i in range(len(s))
+        ]
+    )
+    assert np.array_equal(fast, loose)
+    free = oracle.free_points(s)
+    assert np.array_equal(free, np.array([ref.clearance(x) > 0.12 + MARGIN_M for x in s]))
+    assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))
+
+
+def test_mesh_oracle_never_calls_a_blocked_approach_clear() -> None:
+    rng = np.random.default_rng(5)
+    parts = [
+        trimesh.creation.capsule(height=1.5, radius=0.06).apply_translation([x, 0.0, 1.5])
+        for x in (-0.4, 0.0, 0.4)
+    ]
+    mesh = trimesh.util.concatenate(parts)
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    scene = FclScene(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), v, f, sphere_radius_m=0.1)
+    oracle = ReachOracle(
+        np.zeros((0, 3)),
+        np.zeros((0, 3)),
+        np.zeros(0),
+        v,
+        f,
+        scene,
+        arm_radius_m=ARM_M,
+        stop_m=STOP_M,
+    )
+    s, a, ar = _pairs(rng, 300)
+    s[:, :2] *= 0.5
+    fast = oracle.clear_approaches(s, a, ar)
+    exact = np.array(
+        [
+            reachable_from(
+                s[i],
+                a[i : i + 1],
+                ar[i : i + 1],
+                scene,
+                arm_radius_m=ARM_M,
+                stem_allowance_m=STOP_M,
+            )[0]
+            for i in range(len(s))
+        ]
+    )
+    assert fast.any() and exact.sum() > fast.sum() * 0.8
+    assert not np.any(fast & ~exact)
+    free = oracle.free_points(s)
+    assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))

@@ -1,0 +1,147 @@
+"""Reach-aware zoning on hand-built trees and on a catalog tree."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from orchard.collision import FclScene, reachable_from
+from orchard.fleet import load_robot
+from orchard.params import PlanParams
+from orchard.plan.tasks import run_task, tree_tasks
+from orchard.plan.tree_stage import Wood, plan_tree
+from orchard.reach.sides import Layout
+from orchard.world import load_world
+from orchard.world.tree import Tree
+from orchard.zones import fit_zones
+
+ROBOT = load_robot("ur5-lift")
+
+
+def _tree(apples: np.ndarray, p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> Tree:
+    return Tree("t0", np.zeros(3), apples, np.full(len(apples), 0.0375), p0, p1, r)
+
+
+def _plan(tree: Tree, zoning: str = "cover"):
+    params = PlanParams(zoning=zoning)
+    return plan_tree(tree, Wood.of([tree]), Layout(), ROBOT, params, ROBOT.beta_m)
+
+
+def test_trunk_through_the_enclosing_centre_still_one_zone() -> None:
+    # two apples 0.6 m apart; their enclosing ball's centre lies inside a trunk. From
+    # beside the trunk both straight approaches clear it (by hand: 0.21 m from the axis
+    # against 0.05 + 0.045 m), so one zone is enough.
+    apples = np.array([[-0.3, 0.0, 1.5], [0.3, 0.0, 1.5]])
+    tree = _tree(apples, np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 3.4]]), np.array([0.05]))
+    tp = _plan(tree)
+    assert len(tp.zones) == 1 and not tp.unreachable
+    centre = tp.zones[0].center
+    assert np.linalg.norm(centre[:2]) > 0.05 + ROBOT.swept_radius_m
+
+
+def test_a_wall_of_wood_between_two_close_apples_needs_two_zones() -> None:
+    # two apples 0.4 m apart (one zone without wood: obstacle-free k = 1), with a wall
+    # of overlapping vertical capsules between them that is wider than the arm's reach
+    # and taller than the lift: no shoulder position sees both, so by hand 2 zones.
+    apples = np.array([[0.0, -0.2, 1.5], [0.0, 0.2, 1.5]])
+    xs = np.arange(-2.0, 2.0001, 0.04)
+    p0 = np.column_stack([xs, np.zeros_like(xs), np.zeros_like(xs)])
+    p1 = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, 4.5)])
+    tree = _tree(apples, p0, p1, np.full(len(xs), 0.03))
+    assert fit_zones(apples, ROBOT.beta_m).k == 1
+    tp = _plan(tree)
+    assert len(tp.zones) == 2 and not tp.unreachable
+    assert tp.zones_candidate_lp_bound <= len(tp.zones) + 1e-9
+    assert tp.zones_candidate_lp_bound > 1.5  # the candidates prove 2 are needed
+
+
+@pytest.fixture(scope="module")
+def spindle():
+    world = load_world("tall-spindle-tree")
+    task = tree_tasks(world, ROBOT, PlanParams())[0]
+    return task, run_task(task)
+
+
+def test_catalog_tree_zones_are_exact_and_bounded(spindle) -> None:
+    task, tp = spindle
+    tree = task.tree
+    assert tp.zones_lower_bound <= len(tp.zones)
+    assert tp.zones_candidate_lp_bound <= len(tp.zones) + 1e-9
+    scene = FclScene(
+        task.wood.p0, task.wood.p1, task.wood.radius_m, sphere_radius_m=ROBOT.swept_radius_m
+    )
+    picked = []
+    for zone in tp.zones:
+        pts = tree.apple_xyz[list(zone.picks)]
+        assert np.all(np.linalg.norm(pts - zone.center, axis=1) <= ROBOT.beta_m / 2 + 1e-9)
+        assert scene.point_free(zone.center)
+        ok = reachable_from(
+            zone.center,
+            pts,
+            tree.apple_radius_m[list(zone.picks)],
+            scene,
+            arm_radius_m=ROBOT.arm_radius_m,
+            stem_allowance_m=0.05 + ROBOT.arm_radius_m,
+        )
+        assert ok.all()
+        picked += list(zone.picks)
+    lost = [a for a, _ in tp.unreachable]
+    assert sorted(picked + lost) == list(range(tree.n_apples))
+
+
+def test_reach_aware_needs_no_more_zones_than_hopp_repaired(spindle) -> None:
+    task, tp = spindle
+    hopp = plan_tree(
+        task.tree, task.wood, task.layout, ROBOT, PlanParams(zoning="hopp"), ROBOT.beta_m
+    )
+    assert len(tp.zones) <= len(hopp.zones)
+    assert len(tp.unreachable) <= len(hopp.unreachable)
+
+
+def test_certified_reach_bound_sees_the_wall() -> None:
+    # the wall tree above: the obstacle-free bound is 1, the certified reach-aware bound
+    # proves that no shoulder position anywhere in the workspace picks both apples
+    from orchard.reach.bounds import reach_bound
+    from orchard.reach.candidates import workspace
+    from orchard.reach.sides import tree_sides
+
+    apples = np.array([[0.0, -0.2, 1.5], [0.0, 0.2, 1.5]])
+    xs = np.arange(-2.0, 2.0001, 0.04)
+    p0 = np.column_stack([xs, np.zeros_like(xs), np.zeros_like(xs)])
+    p1 = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, 4.5)])
+    tree = _tree(apples, p0, p1, np.full(len(xs), 0.03))
+    sides = tree_sides(tree, Layout(), ROBOT, PlanParams().move_margin_m)
+    b = reach_bound(
+        [workspace(s) for s in sides],
+        apples,
+        tree.apple_radius_m,
+        (p0, p1, np.full(len(xs), 0.03)),
+        reach_m=ROBOT.beta_m / 2,
+        shoulder_radius_m=ROBOT.swept_radius_m,
+        arm_radius_m=ROBOT.arm_radius_m,
+        stop_m=0.05 + ROBOT.arm_radius_m,
+    )
+    assert b.value > 1.5
+
+
+def test_certified_reach_bound_never_exceeds_the_zones_planned(spindle) -> None:
+    from orchard.reach.bounds import reach_bound
+    from orchard.reach.candidates import workspace
+    from orchard.reach.sides import tree_sides
+
+    task, tp = spindle
+    picked = sorted(a for z in tp.zones for a in z.picks)
+    sides = tree_sides(task.tree, task.layout, ROBOT, PlanParams().move_margin_m)
+    b = reach_bound(
+        [workspace(s) for s in sides],
+        task.tree.apple_xyz[picked],
+        task.tree.apple_radius_m[picked],
+        (task.wood.p0, task.wood.p1, task.wood.radius_m),
+        reach_m=ROBOT.beta_m / 2,
+        shoulder_radius_m=ROBOT.swept_radius_m,
+        arm_radius_m=ROBOT.arm_radius_m,
+        stop_m=0.05 + ROBOT.arm_radius_m,
+        min_cell_m=0.06,
+    )
+    assert 0 < b.value <= len(tp.zones) + 1e-9
+    assert b.value <= tp.zones_candidate_lp_bound + 1e-6
