@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from orchard.plan.placement import stem_m
 from orchard.plan.results import Plan, RobotRoute
 
 FORMAT = "orchard-plan/1"
@@ -38,6 +39,9 @@ def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
         "id": route.id,
         "model": robot.name,
         "depot": _xyz(route.depot),
+        "reach_m": _r(robot.reach_m),
+        "arm_radius_m": _r(robot.arm_radius_m),
+        "stem_allowance_m": _r(stem_m(plan.params, robot)),
         "shoulder_radius_m": _r(robot.shoulder_radius_m),
         "clearance_m": _r(robot.clearance_m),
         "shoulder_speed_m_s": robot.shoulder_speed_m_s,
@@ -75,7 +79,14 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
     apples, zones = [], []
     for tree in world.trees:
         for i, p in enumerate(tree.apple_xyz):
-            apples.append({"id": f"{tree.id}-a{i}", "tree": tree.id, "xyz": _xyz(p)})
+            apples.append(
+                {
+                    "id": f"{tree.id}-a{i}",
+                    "tree": tree.id,
+                    "xyz": _xyz(p),
+                    "radius_m": _r(tree.apple_radius_m[i]),
+                }
+            )
     for tp in plan.trees:
         for z in tp.zones:
             zones.append(
