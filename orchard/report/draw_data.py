@@ -1,7 +1,9 @@
 """The parts of a plan dict (plan.json) the pictures draw, as arrays.
 
 Reads only the plan's fields (never the planner's objects), so pictures can be
-made for any plan folder. A missing field raises :class:`InputError` naming it.
+made for any plan folder. The plan's structure is checked first by the one reader
+of plan files (:mod:`orchard.plan_reader`); a missing field or a bad value raises
+:class:`InputError` naming it.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from orchard.errors import InputError
+from orchard.plan_reader import require_structure
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,7 +127,8 @@ def _robots(plan: Mapping[str, Any], zone_of: dict[str, int]) -> tuple[RobotView
 
 
 def index_plan(plan: Mapping[str, Any]) -> PlanIndex:
-    """Build the :class:`PlanIndex` of a plan dict."""
+    """Build the :class:`PlanIndex` of a plan dict (InputError on a structural problem)."""
+    require_structure(plan, full=False)
     apples = _get(plan, "apples", "")
     zones = _get(plan, "zones", "")
     world = _get(plan, "world", "")

@@ -7,25 +7,22 @@ plan folder.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import trimesh
 
-from orchard.errors import InputError
+from orchard.plan_reader import read_plan, read_plan_obstacles
 from orchard.report.draw_data import default_tree, index_plan
 from orchard.report.gantt import draw_gantt
 from orchard.report.scene import write_scene_glb
 from orchard.report.topview import draw_top_view
 from orchard.report.treeview import draw_tree_view
-from orchard.world.export import read_obstacles
 
 TOP_VIEW = "top_view.png"
 GANTT = "gantt.png"
 SCENE = "scene.glb"
-DEFAULT_OBSTACLES = "obstacles.ply"
 
 
 def tree_picture_name(tree_id: str) -> str:
@@ -54,26 +51,9 @@ def write_pictures(
     ]
 
 
-def load_plan(plan_dir: str | Path) -> dict[str, Any]:
-    """``plan_dir/plan.json`` as a dict; InputError with the path if missing or malformed."""
-    path = Path(plan_dir) / "plan.json"
-    if not path.is_file():
-        raise InputError("no plan here (plan.json is missing)", path)
-    try:
-        plan = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"cannot read plan: {exc}", path) from None
-    if not isinstance(plan, dict):
-        raise InputError(f"plan must be a JSON object, got {type(plan).__name__}", path)
-    return plan
-
-
-def load_plan_obstacles(plan_dir: str | Path, plan: Mapping[str, Any]) -> trimesh.Trimesh:
-    """The obstacle mesh the plan names (``"obstacles"``, default obstacles.ply)."""
-    path = Path(plan_dir) / str(plan.get("obstacles", DEFAULT_OBSTACLES))
-    if not path.is_file():
-        raise InputError("obstacle mesh named by the plan is missing", path)
-    return read_obstacles(path)
+# The one reader of plan folders (orchard.plan_reader), under the names report exports.
+load_plan = read_plan
+load_plan_obstacles = read_plan_obstacles
 
 
 def draw_tree_from_folder(plan_dir: Path, tree_id: str, out: str | None) -> Path:

@@ -1,44 +1,37 @@
-"""Entry points: validate a plan folder, or a plan already in memory."""
+"""Entry points: validate a plan folder, or a plan already in memory.
+
+First the plan's structure (:mod:`orchard.plan_reader`: keys, types, finite
+numbers); a plan with structural problems gets only those findings, since the
+rules cannot be checked on it. Then every rule.
+"""
 
 from __future__ import annotations
 
-import json
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import trimesh
 
-from orchard.errors import InputError
+from orchard.plan_reader import read_plan, read_plan_obstacles, structure_problems
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.moves import check_moves, check_rows
 from orchard.validate.safety import check_safety
 from orchard.validate.sweep import MeshSweeper
 from orchard.validate.timing import check_timing
-from orchard.world.export import read_obstacles
-
-REQUIRED = ("format", "world", "beta_m", "apples", "zones", "robots", "unreachable", "metrics")
-METRICS = (
-    "zones",
-    "zones_lower_bound",
-    "shoulder_moves",
-    "shoulder_m",
-    "arm_m",
-    "makespan_s",
-    "makespan_lower_bound_s",
-)
 
 
-def _check_format(plan: dict[str, Any]) -> list[Finding]:
-    findings = [Finding("format", key, "missing") for key in REQUIRED if key not in plan]
-    if findings:
-        return findings
-    if plan["format"] != "orchard-plan/1":
-        findings.append(Finding("format", "format", f"unknown format {plan['format']!r}"))
-    findings += [
-        Finding("format", f"metrics.{k}", "missing") for k in METRICS if k not in plan["metrics"]
-    ]
-    return findings
+@dataclass(frozen=True)
+class Report:
+    """Every finding, and what the arm sweep saw (None when the plan's structure was
+    broken and no rule was checked)."""
+
+    findings: list[Finding] = field(default_factory=list)
+    arm: None = None
+
+    def summary_lines(self) -> list[str]:
+        return [] if self.arm is None else [str(self.arm)]
 
 
 def _check_metrics(plan: dict[str, Any]) -> list[Finding]:
@@ -55,37 +48,49 @@ def _check_metrics(plan: dict[str, Any]) -> list[Finding]:
     return findings
 
 
-def validate_plan_data(plan: dict[str, Any], obstacles: trimesh.Trimesh) -> list[Finding]:
-    """Every finding for a plan (as loaded from JSON) against its obstacle mesh."""
-    findings = _check_format(plan)
-    if findings:
-        return findings
-    findings += check_coverage(plan)
+def check_plan(
+    plan: Any, obstacles: trimesh.Trimesh, *, robot_file: str | Path | None = None
+) -> Report:
+    """The :class:`Report` for a plan (as loaded from JSON) against its obstacle mesh.
+    ``robot_file`` (a path or catalog name): the robot every plan robot must match;
+    by default each robot's ``model`` is looked up in the catalog."""
+    problems = structure_problems(plan, full=True)
+    if problems:
+        return Report([Finding(p.kind, p.where, p.message) for p in problems])
+    return _check_rules(plan, obstacles, robot_file)
+
+
+def _check_rules(
+    plan: dict[str, Any], obstacles: trimesh.Trimesh, robot_file: str | Path | None
+) -> Report:
+    findings = check_coverage(plan)
     findings += check_reach(plan)
-    findings += check_moves(plan, MeshSweeper(obstacles))
+    sweeper = MeshSweeper(obstacles)
+    findings += check_moves(plan, sweeper)
     findings += check_rows(plan)
     findings += check_timing(plan)
     findings += check_safety(plan)
     findings += _check_metrics(plan)
-    return findings
+    return Report(findings)
 
 
-def validate_plan(plan_dir: str | Path) -> list[Finding]:
-    """Re-check ``plan_dir/plan.json`` against the obstacle file it names."""
-    plan_dir = Path(plan_dir)
-    plan_path = plan_dir / "plan.json"
-    if not plan_path.is_file():
-        raise InputError("no plan.json in this folder", plan_dir)
-    try:
-        plan = json.loads(plan_path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid JSON: {exc}", plan_path) from None
-    if not isinstance(plan, dict):
-        raise InputError("the plan is not a JSON object", plan_path)
-    name = plan.get("obstacles")
-    if not isinstance(name, str):
-        raise InputError("the plan names no obstacle file ('obstacles')", plan_path)
-    obstacle_path = plan_dir / name
-    if not obstacle_path.is_file():
-        raise InputError("obstacle file not found", obstacle_path)
-    return validate_plan_data(plan, read_obstacles(obstacle_path))
+def validate_plan_data(
+    plan: Any, obstacles: trimesh.Trimesh, *, robot_file: str | Path | None = None
+) -> list[Finding]:
+    """Every finding for a plan (as loaded from JSON) against its obstacle mesh."""
+    return check_plan(plan, obstacles, robot_file=robot_file).findings
+
+
+def check_plan_folder(plan_dir: str | Path, *, robot_file: str | Path | None = None) -> Report:
+    """Re-check ``plan_dir/plan.json`` against the obstacle file it names. A folder
+    without a readable plan or obstacle file raises :class:`~orchard.errors.InputError`."""
+    plan = read_plan(plan_dir)
+    problems = structure_problems(plan, full=True)
+    if problems:  # do not read a mesh the plan may not even name
+        return Report([Finding(p.kind, p.where, p.message) for p in problems])
+    return _check_rules(plan, read_plan_obstacles(plan_dir, plan), robot_file)
+
+
+def validate_plan(plan_dir: str | Path, *, robot_file: str | Path | None = None) -> list[Finding]:
+    """Every finding for ``plan_dir/plan.json``."""
+    return check_plan_folder(plan_dir, robot_file=robot_file).findings
