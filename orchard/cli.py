@@ -48,6 +48,12 @@ def _parser() -> argparse.ArgumentParser:
 
     validate = sub.add_parser("validate", help="re-check a written plan independently")
     validate.add_argument("plan_dir", metavar="PLAN_DIR")
+    validate.add_argument(
+        "--robot",
+        metavar="FILE",
+        help="robot TOML (or catalog name) the plan's robot figures must match "
+        "(default: each robot's model in the catalog)",
+    )
 
     show = sub.add_parser("show", help="draw one tree of a written plan")
     show.add_argument("plan_dir", metavar="PLAN_DIR")
@@ -91,15 +97,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from orchard.validate import validate_plan
+    from orchard.validate import check_plan_folder
 
-    findings = validate_plan(args.plan_dir)
-    for finding in findings:
+    report = check_plan_folder(args.plan_dir, robot_file=args.robot)
+    for finding in report.findings:
         print(finding)
-    if findings:
-        print(f"{len(findings)} finding(s) in {args.plan_dir}", file=sys.stderr)
+    if report.findings:
+        print(f"{len(report.findings)} finding(s) in {args.plan_dir}", file=sys.stderr)
         return EXIT_FINDINGS
     print(f"{args.plan_dir}: plan is valid")
+    for line in report.summary_lines():
+        print(line)
     return 0
 
 

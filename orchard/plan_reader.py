@@ -4,8 +4,9 @@
 :class:`~orchard.errors.InputError` when it is missing, not JSON or not an
 object) and :func:`read_plan_obstacles` the obstacle mesh the plan names.
 :func:`structure_problems` checks the plan's *shape*: every key that is needed
-is there, lists are lists, ids are strings, every number is a finite number
-(not NaN, not infinite, not a bool) and points are ``[x, y, z]``. It checks no
+is there, lists are lists, ids are strings, numbers are numbers (not bools) and
+points are ``[x, y, z]``; and every number anywhere in the plan, known field or
+not, is finite (JSON readers accept ``NaN`` and ``Infinity``). It checks no
 rule of the plan (coverage, reach, times...); those are the validator's.
 
 Two levels: ``full=True`` (the validator) needs every field of the plan
@@ -206,7 +207,7 @@ class _Walk:
         if not _is_num(v):
             self.add("format", where, f"must be a number, got {_short(v)}")
         elif not math.isfinite(v):
-            self.add("number", where, f"must be a finite number, got {v!r}")
+            pass  # reported by _non_finite, which looks at every number of the plan
         elif kind == _POS and v <= 0:
             self.add("number", where, f"must be > 0, got {v!r}")
         elif kind == _NONNEG and v < 0:
@@ -273,12 +274,27 @@ def _short(v: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
+def _non_finite(v: Any, where: str, out: list[Problem]) -> None:
+    """Every NaN or infinite number anywhere in the plan, known field or not."""
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            out.append(Problem("number", where or "plan", f"must be a finite number, got {v!r}"))
+    elif isinstance(v, dict):
+        for key, item in v.items():
+            _non_finite(item, f"{where}.{key}" if where else str(key), out)
+    elif isinstance(v, list):
+        for i, item in enumerate(v):
+            _non_finite(item, f"{where}[{i}]", out)
+
+
 def structure_problems(plan: Any, *, full: bool = True) -> list[Problem]:
     """Every structural problem of a plan dict (see the module docstring), at most
     :data:`MAX_PROBLEMS` of them plus one line counting the rest."""
     walk = _Walk(full)
     walk.obj(plan, _PLAN, "")
-    found = walk.found
+    found: list[Problem] = []
+    _non_finite(plan, "", found)
+    found += walk.found
     if full and not found and plan["format"] != "orchard-plan/1":
         found.append(Problem("format", "format", f"unknown format {plan['format']!r}"))
     if len(found) > MAX_PROBLEMS:

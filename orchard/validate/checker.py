@@ -14,9 +14,15 @@ from typing import Any
 import trimesh
 
 from orchard.plan_reader import read_plan, read_plan_obstacles, structure_problems
+from orchard.validate.arm import ArmSummary, check_arm
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.moves import check_moves, check_rows
+from orchard.validate.robots import (
+    check_figures,
+    check_pick_reach,
+    reference_robots,
+)
 from orchard.validate.safety import check_safety
 from orchard.validate.sweep import MeshSweeper
 from orchard.validate.timing import check_timing
@@ -28,7 +34,7 @@ class Report:
     broken and no rule was checked)."""
 
     findings: list[Finding] = field(default_factory=list)
-    arm: None = None
+    arm: ArmSummary | None = None
 
     def summary_lines(self) -> list[str]:
         return [] if self.arm is None else [str(self.arm)]
@@ -63,15 +69,19 @@ def check_plan(
 def _check_rules(
     plan: dict[str, Any], obstacles: trimesh.Trimesh, robot_file: str | Path | None
 ) -> Report:
-    findings = check_coverage(plan)
+    findings = check_figures(plan, reference_robots(plan, robot_file))
+    findings += check_coverage(plan)
     findings += check_reach(plan)
+    findings += check_pick_reach(plan)
     sweeper = MeshSweeper(obstacles)
     findings += check_moves(plan, sweeper)
+    arm_findings, arm = check_arm(plan, sweeper)
+    findings += arm_findings
     findings += check_rows(plan)
     findings += check_timing(plan)
     findings += check_safety(plan)
     findings += _check_metrics(plan)
-    return Report(findings)
+    return Report(findings, arm)
 
 
 def validate_plan_data(

@@ -62,3 +62,20 @@ def move_centre(plan: Plan, zone_id: str, centre: np.ndarray) -> None:
             if i + 1 < len(robot["route"]):
                 out = robot["route"][i + 1]["move"]["path"]
                 set_path(plan, r, i + 1, [zone["center"], *out[1:]], drive=False)
+
+
+def move_apple(plan: Plan, apple_id: str, xyz: np.ndarray) -> None:
+    """Put a picked apple elsewhere; the arm path and the times of its step follow."""
+    apple = next(a for a in plan["apples"] if a["id"] == apple_id)
+    centres = {z["id"]: np.asarray(z["center"], dtype=float) for z in plan["zones"]}
+    for r, robot in enumerate(plan["robots"]):
+        for i, step in enumerate(robot["route"]):
+            if apple_id not in step["picks"]:
+                continue
+            xyz_of = {a["id"]: np.asarray(a["xyz"], dtype=float) for a in plan["apples"]}
+            before = arm_m(centres[step["zone"]], [xyz_of[a] for a in step["picks"]])
+            xyz_of[apple_id] = np.asarray(xyz, dtype=float)
+            after = arm_m(centres[step["zone"]], [xyz_of[a] for a in step["picks"]])
+            step["arm_m"] += after - before
+            delay(plan, r, i, max(0.0, after - before) / robot["arm_speed_m_s"])
+    apple["xyz"] = [float(v) for v in xyz]
