@@ -5,8 +5,9 @@
 object) and :func:`read_plan_obstacles` the obstacle mesh the plan names.
 :func:`structure_problems` checks the plan's *shape*: every key that is needed
 is there, lists are lists, ids are strings, numbers are numbers (not bools) and
-points are ``[x, y, z]``; and every number anywhere in the plan, known field or
-not, is finite (JSON readers accept ``NaN`` and ``Infinity``). It checks no
+points are ``[x, y, z]``, numbers of known fields are within ``MAX_MAGNITUDE``;
+and every number anywhere in the plan, known field or not, is finite (JSON
+readers accept ``NaN`` and ``Infinity``). It checks no
 rule of the plan (coverage, reach, times...); those are the validator's.
 
 Two levels: ``full=True`` (the validator) needs every field of the plan
@@ -31,6 +32,9 @@ from orchard.errors import InputError
 PLAN_FILE = "plan.json"
 DEFAULT_OBSTACLES = "obstacles.ply"
 MAX_PROBLEMS = 50  # more are summed up in one last problem
+# No length or time of a plan comes near this (1e9 m, 1e9 s = 31 years); beyond it the
+# geometry overflows (squared lengths) and FCL's solvers misbehave.
+MAX_MAGNITUDE = 1e9
 
 
 @dataclass(frozen=True)
@@ -208,6 +212,8 @@ class _Walk:
             self.add("format", where, f"must be a number, got {_short(v)}")
         elif not math.isfinite(v):
             pass  # reported by _non_finite, which looks at every number of the plan
+        elif abs(v) > MAX_MAGNITUDE:
+            self.add("number", where, f"must be within +-{MAX_MAGNITUDE:g}, got {v!r}")
         elif kind == _POS and v <= 0:
             self.add("number", where, f"must be > 0, got {v!r}")
         elif kind == _NONNEG and v < 0:

@@ -82,3 +82,12 @@ def test_many_problems_are_capped_with_a_count(good: GoodPlan) -> None:
 
 def test_read_plan_reads_what_the_planner_wrote(good: GoodPlan) -> None:
     assert read_plan(good.folder) == json.loads((good.folder / "plan.json").read_text())
+
+
+def test_huge_numbers_are_problems_not_overflows(good: GoodPlan) -> None:
+    """1e300 in a centre used to overflow the geometry (and make FCL's solvers spin)."""
+    plan = copy.deepcopy(good.data)
+    plan["zones"][0]["center"][0] = 1e300
+    plan["robots"][0]["route"][0]["start_s"] = -1e308
+    found = [(p.kind, p.where) for p in structure_problems(plan)]
+    assert found == [("number", "zones[0].center[0]"), ("number", "robots[0].route[0].start_s")]
