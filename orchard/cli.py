@@ -105,9 +105,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if report.findings:
         print(f"{len(report.findings)} finding(s) in {args.plan_dir}", file=sys.stderr)
         return EXIT_FINDINGS
-    print(f"{args.plan_dir}: plan is valid")
-    for line in report.summary_lines():
-        print(line)
+    print("; ".join([f"{args.plan_dir}: plan is valid", *report.summary_lines()]))
     return 0
 
 

@@ -186,7 +186,7 @@ _PLAN: list[Spec] = [
     ("format", _STR, "full"),
     ("world", ("obj", _WORLD), "core"),
     ("beta_m", _POS, "full"),
-    ("obstacles", _STR, "opt"),
+    ("obstacles", _STR, "full"),
     ("apples", ("list", _APPLE), "core"),
     ("zones", ("list", _ZONE), "core"),
     ("robots", ("list", _ROBOT), "core"),

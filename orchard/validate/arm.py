@@ -59,6 +59,8 @@ class ArmSummary:
     def __str__(self) -> str:
         if self.approaches == 0:
             return "arm: no approaches to sweep"
+        if self.min_clearance_m == float("inf"):
+            return f"arm: {self.approaches} approaches swept, no wood"
         text = (
             f"arm: {self.approaches} approaches swept, smallest clearance "
             f"{self.min_clearance_m:.4f} m"

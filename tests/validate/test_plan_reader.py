@@ -91,3 +91,12 @@ def test_huge_numbers_are_problems_not_overflows(good: GoodPlan) -> None:
     plan["robots"][0]["route"][0]["start_s"] = -1e308
     found = [(p.kind, p.where) for p in structure_problems(plan)]
     assert found == [("number", "zones[0].center[0]"), ("number", "robots[0].route[0].start_s")]
+
+
+def test_validator_needs_the_obstacles_field(good: GoodPlan) -> None:
+    plan = copy.deepcopy(good.data)
+    del plan["obstacles"]
+    assert [(p.where, p.message) for p in structure_problems(plan)] == [
+        ("plan", "has no 'obstacles'")
+    ]
+    assert structure_problems(plan, full=False) == []

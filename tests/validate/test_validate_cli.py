@@ -26,8 +26,10 @@ def plan_folder(good: GoodPlan, folder: Path, plan: dict[str, Any] | None) -> Pa
 def test_clean_plan_exits_0(good: GoodPlan, cli: Callable[..., Any]) -> None:
     run = cli("validate", str(good.folder))
     assert run.code == 0 and run.err == ""
-    assert run.out_lines[0] == f"{good.folder}: plan is valid"
-    assert len(run.out_lines) == 2 and run.out_lines[1].startswith("arm: 60 approaches swept")
+    assert len(run.out_lines) == 1
+    valid, arm = run.out_lines[0].split("; ")
+    assert valid == f"{good.folder}: plan is valid"
+    assert arm.startswith("arm: 60 approaches swept, smallest clearance 0.0")
 
 
 def test_broken_plan_exits_1_one_line_per_finding(
