@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from orchard.plan.placement import stem_m
 from orchard.plan.results import Plan, RobotRoute
+from orchard.reach.approach import stop_short_m
 
 FORMAT = "orchard-plan/1"
 OBSTACLES_FILE = "obstacles.ply"
@@ -41,7 +41,7 @@ def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
         "depot": _xyz(route.depot),
         "reach_m": _r(robot.reach_m),
         "arm_radius_m": _r(robot.arm_radius_m),
-        "stem_allowance_m": _r(stem_m(plan.params, robot)),
+        "stem_allowance_m": _r(stop_short_m(plan.params.stem_allowance_m, robot.arm_radius_m)),
         "shoulder_radius_m": _r(robot.shoulder_radius_m),
         "clearance_m": _r(robot.clearance_m),
         "shoulder_speed_m_s": robot.shoulder_speed_m_s,
