@@ -6,17 +6,16 @@ API below covers what the ``orchard`` command does; each stage's own package
 ``orchard.fleet``, ``orchard.plan``, ``orchard.validate``) exposes more.
 """
 
-__version__ = "0.1.0"
-
-from orchard.errors import InputError, OrchardError, PlanningError  # noqa: E402
-from orchard.fleet import Robot, list_robots, load_robot  # noqa: E402
-from orchard.params import PlanParams  # noqa: E402
-from orchard.plan.output import write_plan  # noqa: E402
-from orchard.plan.pipeline import plan_trees, plan_world  # noqa: E402
-from orchard.plan.results import Plan  # noqa: E402
-from orchard.validate import Finding, validate_plan  # noqa: E402
-from orchard.world import Tree, World, list_worlds, load_world  # noqa: E402
-from orchard.zones import Zoning, fit_zones  # noqa: E402
+from orchard._version import __version__
+from orchard.errors import InputError, OrchardError, PlanningError
+from orchard.fleet import Robot, list_robots, load_robot
+from orchard.params import PlanParams
+from orchard.plan.output import write_plan
+from orchard.plan.pipeline import plan_trees, plan_world
+from orchard.plan.results import Plan
+from orchard.validate import Finding, validate_plan
+from orchard.world import Tree, World, list_worlds, load_world
+from orchard.zones import Zoning, fit_zones
 
 __all__ = [
     "Finding",

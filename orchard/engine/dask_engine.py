@@ -28,7 +28,7 @@ from itertools import islice
 from types import TracebackType
 from typing import Any
 
-from orchard import __version__
+from orchard._version import __version__
 from orchard.engine.local import default_workers
 from orchard.errors import OrchardError
 
