@@ -2,7 +2,7 @@
 
 Every user error is an :class:`~orchard.errors.OrchardError`; it is printed as
 one line on stderr and the exit code is 2. ``orchard validate`` exits 1 when
-it finds problems.
+it finds problems; an interrupt (Ctrl-C) exits 130.
 """
 
 from __future__ import annotations
@@ -13,10 +13,17 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
+from orchard._version import __version__
 from orchard.errors import OrchardError
 
 EXIT_FINDINGS = 1
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+EXIT_CODES = """exit codes:
+  0    success
+  1    orchard validate found problems in the plan
+  2    bad input or usage (one line on stderr; nothing written)
+  130  interrupted (Ctrl-C); orchard plan keeps DIR/.trees for --resume"""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -25,25 +32,58 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="orchard", description="Harvest planning for apple-picking robots.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    from orchard.params import PlanParams
 
-    plan = sub.add_parser("plan", help="plan a world and write DIR/plan.json")
+    defaults = PlanParams()
+    parser = _Parser(
+        prog="orchard",
+        description="Harvest planning for apple-picking robots.",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"orchard {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    plan = sub.add_parser(
+        "plan",
+        help="plan a world and write DIR/plan.json",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     plan.add_argument("world", nargs="?", help="catalog world name or path to a world TOML")
     plan.add_argument("--apples", metavar="CSV", help="plan your own tree/row from an apple CSV")
-    plan.add_argument("--units", default="m", help="length unit of --apples (m|cm|mm|ft|in)")
+    plan.add_argument("--units", help="length unit of --apples: m, cm, mm, ft or in (default: m)")
     plan.add_argument("--wood", metavar="MESH", help="wood mesh (OBJ/PLY/STL/GLB) for --apples")
-    plan.add_argument("--robot", default="ur5-lift", help="catalog robot name or robot TOML")
+    plan.add_argument(
+        "--robot", default="ur5-lift", help="catalog robot name or robot TOML (default: ur5-lift)"
+    )
     plan.add_argument("--beta", type=float, help="zone diameter in m (default: 2 x arm reach)")
-    plan.add_argument("--zoning", choices=("cover", "hopp"), help="zoning method")
-    plan.add_argument("--seed", type=int, help="random seed (same seed, same plan)")
-    plan.add_argument("--fleet", type=int, help="number of robots")
+    plan.add_argument(
+        "--zoning",
+        choices=("cover", "hopp"),
+        help=f"zoning method (default: {defaults.zoning})",
+    )
+    plan.add_argument(
+        "--seed", type=int, help=f"random seed; same seed, same plan (default: {defaults.seed})"
+    )
+    plan.add_argument("--fleet", type=int, help=f"number of robots (default: {defaults.fleet})")
     plan.add_argument("--params", metavar="TOML", help="planner parameters file")
     plan.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
-    plan.add_argument("--engine", choices=("local", "dask"), default="local")
-    plan.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler to use")
-    plan.add_argument("--resume", action="store_true", help="reuse finished trees in DIR")
-    plan.add_argument("--out", metavar="DIR", help="output folder (default: out/WORLD)")
+    plan.add_argument(
+        "--engine",
+        choices=("local", "dask"),
+        default="local",
+        help="where trees are planned: local processes or a Dask cluster (default: local)",
+    )
+    plan.add_argument(
+        "--scheduler", metavar="ADDRESS", help="Dask scheduler to use (with --engine dask)"
+    )
+    plan.add_argument("--resume", action="store_true", help="reuse finished trees in DIR/.trees")
+    plan.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder: new, empty, or one orchard wrote (default: out/WORLD)",
+    )
     plan.add_argument("--quiet", action="store_true", help="no progress output")
 
     validate = sub.add_parser("validate", help="re-check a written plan independently")
@@ -62,8 +102,6 @@ def _parser() -> argparse.ArgumentParser:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from orchard.run import PlanRequest, run_plan
 
-    if (args.world is None) == (args.apples is None):
-        raise OrchardError("give either a WORLD or --apples FILE.csv (not both, not neither)")
     request = PlanRequest(
         world=args.world,
         apples_csv=args.apples,
@@ -127,7 +165,11 @@ def _cmd_catalog(kind: str) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
     try:
         if args.command == "plan":
             return _cmd_plan(args)
@@ -141,7 +183,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("orchard: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -7,8 +7,11 @@ from pathlib import Path
 from typing import Any
 
 from orchard.engine.local import Engine, LocalEngine
+from orchard.errors import InputError
 from orchard.fleet import load_robot
+from orchard.fleet.layout import AisleLayout
 from orchard.params import PlanParams
+from orchard.plan.folder import check_out_dir, claim_out_dir
 from orchard.plan.output import write_plan
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan
@@ -27,7 +30,7 @@ class PlanRequest:
 
     world: str | None = None
     apples_csv: str | None = None
-    units: str = "m"
+    units: str | None = None  # length unit of apples_csv (None: metres)
     wood_mesh: str | None = None
     robot: str = "ur5-lift"
     params_file: str | None = None
@@ -51,7 +54,10 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
     """World, robot and parameters; every problem is an InputError naming its file."""
     if request.apples_csv is not None:
         tree = tree_from_files(
-            "t0", apples_csv=request.apples_csv, wood_mesh=request.wood_mesh, units=request.units
+            "t0",
+            apples_csv=request.apples_csv,
+            wood_mesh=request.wood_mesh,
+            units=request.units or "m",
         )
         world = single_tree_world(Path(request.apples_csv).stem, tree)
     else:
@@ -60,6 +66,40 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
     params = PlanParams.from_toml(request.params_file) if request.params_file else PlanParams()
     params = params.with_overrides(**request.overrides)
     return world, robot, params
+
+
+def check_request(request: PlanRequest) -> None:
+    """Option values and combinations, before any file is read."""
+    if (request.world is None) == (request.apples_csv is None):
+        raise InputError("give either a WORLD or --apples FILE.csv (not both, not neither)")
+    if request.world is not None:
+        for option, value in (("--wood", request.wood_mesh), ("--units", request.units)):
+            if value is not None:
+                raise InputError(
+                    f"{option} {value!r} applies to --apples only; a WORLD file names its own "
+                    "meshes and units"
+                )
+    workers = request.workers
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise InputError(f"--workers must be a positive integer, got {workers!r}")
+    if request.engine not in ("local", "dask"):
+        raise InputError(f"--engine must be local or dask, got {request.engine!r}")
+    if request.scheduler is not None and request.engine != "dask":
+        raise InputError(f"--scheduler {request.scheduler!r} needs --engine dask")
+
+
+def check_fleet(world: World, fleet: int) -> None:
+    """A row world has two headland ends per aisle to start robots from."""
+    if not world.rows:
+        return
+    n_ends = 2 * AisleLayout.from_world(world).n_aisles
+    if fleet > n_ends:
+        raise InputError(
+            f"--fleet must be at most {n_ends} for world {world.name!r} "
+            f"({len(world.rows)} rows, two headland ends per aisle), got {fleet}"
+        )
 
 
 def _engine(request: PlanRequest) -> Engine:
@@ -71,15 +111,34 @@ def _engine(request: PlanRequest) -> Engine:
 
 
 def run_plan(request: PlanRequest) -> PlanResult:
-    """Plan and write ``out_dir`` (default ``out/<world name>``); nothing is written on error."""
+    """Plan and write ``out_dir`` (default ``out/<world name>``).
+
+    Every input and the output folder are checked before planning starts. On
+    error nothing is left behind (no ``.trees/``, no folder this run made); an
+    interrupt keeps ``.trees/`` so that ``--resume`` can go on from it.
+    """
+    check_request(request)
     world, robot, params = load_inputs(request)
-    out_dir = Path(request.out_dir) if request.out_dir else Path("out") / world.name
+    check_fleet(world, params.fleet)
+    shown = Path(request.out_dir) if request.out_dir else Path("out") / world.name
+    out_dir = check_out_dir(shown)
+    engine = _engine(request)
     progress = ProgressPrinter("trees planned", quiet=request.quiet)
+    claim = claim_out_dir(out_dir)
     store = TreeStore(out_dir / TREE_STORE)
     if not request.resume:
         store.clear()
-    plan = plan_world(world, robot, params, engine=_engine(request), progress=progress, store=store)
-    if store.loaded:
-        progress.note(f"resumed {store.loaded} tree(s) from {store.folder}")
-    write_plan(plan, out_dir, keep=(TREE_STORE,))
-    return PlanResult(plan, out_dir, summary_text(plan))
+    kept_store = store.folder.exists()
+    try:
+        plan = plan_world(world, robot, params, engine=engine, progress=progress, store=store)
+        if store.loaded:
+            progress.note(f"resumed {store.loaded} tree(s) from {shown / TREE_STORE}")
+        write_plan(plan, out_dir, keep=(TREE_STORE,))
+    except KeyboardInterrupt:
+        raise
+    except BaseException:
+        if not kept_store:
+            store.clear()
+        claim.release(keep=(TREE_STORE,))
+        raise
+    return PlanResult(plan, shown, summary_text(plan))

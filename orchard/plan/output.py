@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from orchard.plan.planfile import OBSTACLES_FILE, dumps_plan, plan_to_dict, write_output
+from orchard.plan.folder import write_output
+from orchard.plan.planfile import OBSTACLES_FILE, dumps_plan, plan_to_dict
 from orchard.plan.results import Plan
 from orchard.report.pictures import load_plan_obstacles, write_pictures
 from orchard.report.summary import summary_markdown
@@ -15,6 +16,7 @@ def write_plan(
     plan: Plan, out_dir: str | Path, *, keep: tuple[str, ...] = (), pictures: bool = True
 ) -> Path:
     """Write ``out_dir`` atomically: either every file is there or the folder is untouched.
+    ``out_dir`` must be new, empty or a folder orchard wrote (see ``folder``).
     Entries named in ``keep`` that already exist in ``out_dir`` are carried over.
     The pictures are drawn from the written plan and obstacle file, as ``orchard show``
     would draw them."""

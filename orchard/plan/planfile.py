@@ -1,4 +1,5 @@
-"""The plan file: ``plan.json`` in the format of docs/plan-format.md, written atomically.
+"""The plan file: ``plan.json`` in the format of docs/plan-format.md (see ``folder`` for
+the atomic write of the output folder).
 
 Floats are rounded to nanometres / nanoseconds (9 decimals) so that the text is
 stable; the same plan object always gives the same bytes.
@@ -7,12 +8,7 @@ stable; the same plan object always gives the same bytes.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
-from collections.abc import Callable
 from dataclasses import asdict
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -132,40 +128,3 @@ def dumps_plan(data: dict[str, Any]) -> str:
 
 def plan_json(plan: Plan) -> str:
     return dumps_plan(plan_to_dict(plan))
-
-
-def write_output(
-    out_dir: str | Path,
-    files: dict[str, Callable[[Path], object]],
-    *,
-    keep: tuple[str, ...] = (),
-    then: Callable[[Path], object] | None = None,
-) -> Path:
-    """Write an output folder atomically: every file is written into a temporary
-    sibling folder that replaces ``out_dir`` only when all writers succeeded.
-    ``then`` runs last on the temporary folder (for writers of several files)."""
-    out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    tmp.chmod(0o777 & ~umask)
-    try:
-        for name, writer in files.items():
-            writer(tmp / name)
-        if then is not None:
-            then(tmp)
-        for name in keep:
-            if (out_dir / name).exists():
-                os.replace(out_dir / name, tmp / name)
-        if out_dir.exists():
-            old = out_dir.with_name(f".{out_dir.name}.old-{os.getpid()}")
-            os.replace(out_dir, old)
-            os.replace(tmp, out_dir)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out_dir
