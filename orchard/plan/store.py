@@ -1,18 +1,20 @@
 """Finished trees kept on disk as a run goes, so an interrupted run can resume.
 
-Each tree's plan is a file named after the tree, written atomically (temporary
-file, then rename). The file holds two pickles: the task's fingerprint, then
-the plan. A stored plan is used again only if its fingerprint (every field of
-the tree and its wood, the layout, robot, parameters and the orchard version)
-matches the task, so a changed input never resumes from stale work; the plan
-itself is unpickled only after its fingerprint matched.
+Each tree's plan is a JSON file named after the tree (``t12.json``), written
+atomically (temporary file, then rename). It holds data only, never code: the
+format tag, the task's fingerprint (a digest of every field of the tree and its
+wood, the layout, robot, parameters and the orchard version), the sha256 of the
+payload, and the payload, the :class:`TreePlan` encoded field by field (see
+``codec``). A stored plan is used again only if the file parses, its
+fingerprint matches the task and its payload matches its hash; anything else
+is planned again. Nothing is ever unpickled.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
-import pickle
 import shutil
 import tempfile
 from dataclasses import fields, is_dataclass
@@ -21,11 +23,15 @@ from typing import Any
 
 import numpy as np
 
-from orchard import __version__
+from orchard._version import __version__
+from orchard.plan.codec import dataclass_family, decode, encode
 from orchard.plan.results import TreePlan
 from orchard.plan.tasks import TreeTask
 
-SUFFIX = ".pkl"
+SUFFIX = ".json"
+FORMAT = "orchard-tree/1"
+MAX_BYTES = 1 << 30  # a stored tree larger than this is not read, only planned again
+_FAMILY = dataclass_family(TreePlan)
 
 
 def _feed(h: Any, value: Any) -> None:
@@ -80,27 +86,27 @@ class TreeStore:
         return sorted(p.name[: -len(SUFFIX)] for p in self.folder.glob(f"[!.]*{SUFFIX}"))
 
     def load(self, task: TreeTask) -> TreePlan | None:
-        """The stored plan of this task's tree, or None when there is none or it is stale."""
+        """The stored plan of this task's tree, or None when there is none, it is stale,
+        or it is not a valid store file."""
         path = self._path(task)
         try:
-            with path.open("rb") as f:
-                if pickle.load(f) != fingerprint(task):
-                    return None
-                plan = pickle.load(f)
-        except Exception:  # missing, unreadable or written by other code: plan it again
+            if path.is_symlink() or not path.is_file() or path.stat().st_size > MAX_BYTES:
+                return None
+            plan = decode_tree(path.read_bytes(), fingerprint(task))
+        except Exception:  # unreadable or not ours: plan it again
             return None
-        if not isinstance(plan, TreePlan):
+        if plan is None:
             return None
         self.loaded += 1
         return plan
 
     def save(self, task: TreeTask, plan: TreePlan) -> None:
+        data = encode_tree(plan, fingerprint(task))
         self.folder.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{task.tree.id}.", dir=self.folder)
         try:
             with os.fdopen(fd, "wb") as f:
-                pickle.dump(fingerprint(task), f, protocol=pickle.HIGHEST_PROTOCOL)
-                pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
+                f.write(data)
                 f.flush()
                 os.fsync(f.fileno())
             os.replace(tmp, self._path(task))
@@ -108,3 +114,33 @@ class TreeStore:
             Path(tmp).unlink(missing_ok=True)
             raise
         self.saved += 1
+
+
+def payload_text(payload: Any) -> bytes:
+    return json.dumps(payload, sort_keys=True, separators=(",", ":")).encode()
+
+
+def encode_tree(plan: TreePlan, fingerprint_hex: str) -> bytes:
+    """The bytes of a store file for ``plan`` computed from inputs with ``fingerprint_hex``."""
+    payload = encode(plan, _FAMILY)
+    record = {
+        "format": FORMAT,
+        "fingerprint": fingerprint_hex,
+        "sha256": hashlib.sha256(payload_text(payload)).hexdigest(),
+        "payload": payload,
+    }
+    return json.dumps(record, sort_keys=True).encode() + b"\n"
+
+
+def decode_tree(data: bytes, fingerprint_hex: str) -> TreePlan | None:
+    """The plan in store file ``data`` if it is one for ``fingerprint_hex``, else None."""
+    record = json.loads(data.decode("utf-8"))
+    if not isinstance(record, dict) or record.get("format") != FORMAT:
+        return None
+    if record.get("fingerprint") != fingerprint_hex:
+        return None
+    payload = record.get("payload")
+    if record.get("sha256") != hashlib.sha256(payload_text(payload)).hexdigest():
+        return None
+    plan = decode(payload, _FAMILY)
+    return plan if isinstance(plan, TreePlan) else None

@@ -21,7 +21,7 @@ POLL_S, AGAIN_S, LIMIT_S = 0.02, 1.0, 120.0
 
 
 def _stored(folder: Path) -> list[str]:
-    return sorted(p.name for p in folder.glob("t*.pkl")) if folder.is_dir() else []
+    return sorted(p.name for p in folder.glob("t*.json")) if folder.is_dir() else []
 
 
 def test_interrupt_then_resume_gives_the_same_plan(reference: Reference, tmp_path: Path) -> None:

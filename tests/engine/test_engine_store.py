@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import pickle
 import shutil
 from dataclasses import replace
 from pathlib import Path
@@ -11,7 +10,7 @@ from engine_reference import Reference
 
 from orchard.plan.pipeline import plan_world
 from orchard.plan.planfile import plan_json
-from orchard.plan.store import TreeStore, fingerprint
+from orchard.plan.store import TreeStore, decode_tree, encode_tree, fingerprint
 from orchard.plan.tasks import tree_tasks
 
 
@@ -49,15 +48,13 @@ def test_stale_and_broken_trees_are_recomputed(reference: Reference, tmp_path: P
     stale_task, broken_task = tasks[0], tasks[1]
     # tree 0: a plan stored under another seed's fingerprint
     other = tree_tasks(ref.world, ref.robot, replace(ref.params, seed=ref.params.seed + 1))[0]
-    path = folder / f"{stale_task.tree.id}.pkl"
-    with path.open("rb") as f:
-        pickle.load(f)
-        stored_plan = pickle.load(f)
-    with path.open("wb") as f:
-        pickle.dump(fingerprint(other), f)
-        pickle.dump(stored_plan, f)
+    path = folder / f"{stale_task.tree.id}.json"
+    stored_plan = decode_tree(path.read_bytes(), fingerprint(stale_task))
+    assert stored_plan is not None
+    path.write_bytes(encode_tree(stored_plan, fingerprint(other)))
     # tree 1: a truncated file
-    (folder / f"{broken_task.tree.id}.pkl").write_bytes(b"\x80\x05")
+    broken = folder / f"{broken_task.tree.id}.json"
+    broken.write_bytes(broken.read_bytes()[:100])
     store = TreeStore(folder)
     plan = plan_world(ref.world, ref.robot, ref.params, store=store)
     assert (store.loaded, store.saved) == (len(tasks) - 2, 2)
