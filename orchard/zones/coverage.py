@@ -6,25 +6,68 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
+from orchard.errors import InputError
+
+MAX_DENSE_GRID = 1_000_000  # a larger grid keeps only the points near apples
+NEAR_CELLS = 4  # ... within this many spacings of an apple, per axis
+MAX_GRID = 4_000_000  # more candidate points than this: refused
+
+
+def _ticks(lo: float, hi: float, offset: float, spacing_m: float) -> np.ndarray:
+    start = lo + offset - spacing_m * np.floor(offset / spacing_m)
+    if start > lo:
+        start -= spacing_m
+    count = int(np.floor((hi + spacing_m - start) / spacing_m)) + 1
+    if count > MAX_GRID:
+        raise InputError(
+            f"apples span {hi - lo:g} m, too wide for one tree's zone grid "
+            f"({count} points at {spacing_m:g} m spacing)"
+        )
+    ticks = np.arange(start, hi + spacing_m, spacing_m)
+    return np.clip(ticks, lo, hi)
+
 
 def grid_centers(xyz: np.ndarray, spacing_m: float, offset: np.ndarray | None = None) -> np.ndarray:
     """Grid points (m, 3) with the given spacing over the apples' bounding box.
 
     ``offset`` (3,) in ``[0, spacing)`` shifts the lattice; centres outside the
     box are never needed (projecting a centre onto the box only brings it
-    closer to every apple).
+    closer to every apple). A grid of more than :data:`MAX_DENSE_GRID` points
+    (apples spread far apart) keeps only the points within :data:`NEAR_CELLS`
+    spacings of an apple along every axis, which holds every grid point within
+    ``(NEAR_CELLS - 1) * spacing_m`` of an apple; more than :data:`MAX_GRID`
+    points is an :class:`~orchard.errors.InputError`. Points come sorted.
     """
     lo, hi = xyz.min(axis=0), xyz.max(axis=0)
     off = np.zeros(3) if offset is None else np.asarray(offset, dtype=np.float64)
-    axes = []
-    for d in range(3):
-        start = lo[d] + off[d] - spacing_m * np.floor(off[d] / spacing_m)
-        if start > lo[d]:
-            start -= spacing_m
-        ticks = np.arange(start, hi[d] + spacing_m, spacing_m)
-        axes.append(np.clip(ticks, lo[d], hi[d]))
+    axes = [_ticks(float(lo[d]), float(hi[d]), float(off[d]), spacing_m) for d in range(3)]
+    if np.prod([float(len(a)) for a in axes]) > MAX_DENSE_GRID:
+        return _near_apples(xyz, axes)
     g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     return np.unique(g, axis=0)
+
+
+def _near_apples(xyz: np.ndarray, axes: list[np.ndarray]) -> np.ndarray:
+    """The lattice points within NEAR_CELLS ticks of an apple's cell on every axis."""
+    cells = np.column_stack(
+        [
+            np.clip(np.searchsorted(a, xyz[:, d], side="right") - 1, 0, len(a) - 1)
+            for d, a in enumerate(axes)
+        ]
+    )
+    cells = np.unique(cells, axis=0)
+    steps = np.arange(-NEAR_CELLS, NEAR_CELLS + 1)
+    for d, a in enumerate(axes):
+        grown = np.repeat(cells, len(steps), axis=0)
+        grown[:, d] = np.clip(grown[:, d] + np.tile(steps, len(cells)), 0, len(a) - 1)
+        cells = np.unique(grown, axis=0)
+        if len(cells) > MAX_GRID:
+            raise InputError(
+                f"{len(xyz)} apples spread too wide for one tree's zone grid "
+                f"(more than {MAX_GRID} candidate points)"
+            )
+    points = np.column_stack([a[cells[:, d]] for d, a in enumerate(axes)])
+    return np.unique(points, axis=0)
 
 
 def close_pair_midpoints(

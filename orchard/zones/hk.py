@@ -4,8 +4,10 @@ Every opinion (initially an apple position) moves, synchronously, to the mean
 of all opinions within the confidence radius of it (itself included). Opinions
 that have met stay together forever (they see the same neighbours), so those
 closer than a tiny tolerance are merged into one weighted opinion as the run
-goes: an exact speed-up up to round-off. The surviving distinct opinions give
-``k`` and the initial centres of the distance-constrained k-means.
+goes: an exact speed-up up to round-off. Apples at exactly the same point
+start as one weighted opinion, so that many duplicates cost no pair search
+(100,000 apples at one point are one opinion). The surviving distinct
+opinions give ``k`` and the initial centres of the distance-constrained k-means.
 """
 
 from __future__ import annotations
@@ -59,6 +61,20 @@ def _merge(
     return xn, wn, comp[owner]
 
 
+def _distinct(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Opinions of the distinct apple positions (in order of first appearance), their
+    weights (how many apples share each) and each apple's opinion."""
+    _, first, inverse, counts = np.unique(
+        pts, axis=0, return_index=True, return_inverse=True, return_counts=True
+    )
+    if len(first) == len(pts):
+        return pts.copy(), np.ones(len(pts)), np.arange(len(pts))
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return pts[first[order]].copy(), counts[order].astype(np.float64), rank[inverse.reshape(-1)]
+
+
 def _step(x: np.ndarray, w: np.ndarray, radius: float) -> np.ndarray:
     pairs = cKDTree(x).query_pairs(radius, output_type="ndarray")
     m = len(x)
@@ -90,7 +106,7 @@ def hegselmann_krause(
     pts = np.asarray(xyz, dtype=np.float64)
     tiny = 1e-9 * radius_m
     final_tol = 1e-3 * radius_m if merge_tol_m is None else merge_tol_m
-    x, w, owner = _merge(pts.copy(), np.ones(len(pts)), np.arange(len(pts)), tiny)
+    x, w, owner = _merge(*_distinct(pts), tiny)
     converged = False
     it = 0
     while it < max_iterations:
