@@ -11,7 +11,14 @@ Apple CSV format (``load_apples_csv``):
   case-insensitive and may carry a unit suffix that is ignored (``x_cm``,
   ``radius (mm)``); without a header a fourth column is a radius;
 - ``units`` (m, cm, mm, ft, in) applies to every length, sizes included;
-  apples without a size get ``default_radius_m``.
+  apples without a size get ``default_radius_m``;
+- numbers use a decimal point; a file with decimal commas (``1,5;2,3;1,7``)
+  is refused with a message saying so.
+
+Refused as implausible (the message quotes the value): a radius outside
+:data:`APPLE_RADIUS_RANGE_M` (e.g. a 4th column of ids read as radii), the
+same apple twice (same x, y, z), and apples spread wider than
+:data:`MAX_SPAN_M` horizontally or :data:`MAX_HEIGHT_SPAN_M` vertically.
 """
 
 from __future__ import annotations
@@ -28,6 +35,10 @@ from orchard.world.obj_split import split_apple_obj
 from orchard.world.tree import Tree
 from orchard.world.units import unit_factor
 
+APPLE_RADIUS_RANGE_M = (0.005, 0.125)  # 1 cm to 25 cm across
+MAX_SPAN_M = 10_000.0  # no orchard block is 10 km across
+MAX_HEIGHT_SPAN_M = 100.0  # no apple tree is 100 m tall
+
 _RADIUS_NAMES = {"r", "radius", "rad"}
 _DIAMETER_NAMES = {"d", "diameter", "diam", "dia"}
 _MESH_TYPES = ("obj", "ply", "stl", "glb", "gltf", "off")
@@ -43,6 +54,14 @@ def _split(line: str) -> list[str]:
 def _column_name(field: str) -> str:
     name = field.strip().strip('"').strip("'").lower()
     return re.split(r"[\s_(\[]", name, maxsplit=1)[0]
+
+
+def _decimal_comma(text: str) -> bool:
+    """``1,5;2,3;1,7`` or ``1,5 2,3 1,7``: commas between digits plus another separator."""
+    if not re.search(r"\d,\d", text):
+        return False
+    rest = re.sub(r"(\d),(\d)", r"\1\2", text)
+    return bool(re.search(r"[;\t]", text) or re.search(r"\d\s+[-+.\d]", rest))
 
 
 def _is_number(text: str) -> bool:
@@ -99,10 +118,16 @@ def load_apples_csv(
     kind: str | None = None
     width = 0
     rows: list[list[float]] = []
+    line_nos: list[int] = []
     for line_no, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith("#"):
             continue
+        if _decimal_comma(text):
+            raise InputError(
+                f"line {line_no}: numbers must use a decimal point, not a decimal comma: {text!r}",
+                path,
+            )
         fields = _split(text)
         if cols is None:
             if not any(_is_number(f) for f in fields):
@@ -131,6 +156,7 @@ def load_apples_csv(
         if kind is not None and values[3] <= 0:
             raise InputError(f"line {line_no}: {kind} must be > 0, got {fields[cols[3]]!r}", path)
         rows.append(values)
+        line_nos.append(line_no)
     if not rows:
         raise InputError("no apples in file", path)
     data = np.asarray(rows, dtype=np.float64)
@@ -139,7 +165,56 @@ def load_apples_csv(
         radius = np.full(len(xyz), float(default_radius_m))
     else:
         radius = data[:, 3] * factor * (0.5 if kind == "diameter" else 1.0)
+        _check_radii(radius, data[:, 3], kind, units, line_nos, path)
+    _check_duplicates(data[:, :3], line_nos, path)
     return xyz, radius
+
+
+def _check_radii(
+    radius: np.ndarray,
+    given: np.ndarray,
+    kind: str,
+    units: str,
+    line_nos: list[int],
+    path: Path,
+) -> None:
+    lo, hi = APPLE_RADIUS_RANGE_M
+    bad = np.flatnonzero((radius < lo) | (radius > hi))
+    if bad.size:
+        i = int(bad[0])
+        raise InputError(
+            f"line {line_nos[i]}: {kind} {given[i]:g} {units} is not a plausible apple "
+            f"{kind} (radius {lo:g}..{hi:g} m); is that column a {kind}, and are the units right?",
+            path,
+        )
+
+
+def _check_duplicates(xyz: np.ndarray, line_nos: list[int], path: Path) -> None:
+    _, first, inverse = np.unique(xyz, axis=0, return_index=True, return_inverse=True)
+    repeats = np.flatnonzero(first[inverse.reshape(-1)] != np.arange(len(xyz)))
+    if repeats.size:
+        i = int(repeats[0])
+        j = int(first[inverse.reshape(-1)[i]])
+        where = ", ".join(f"{v:g}" for v in xyz[i])
+        raise InputError(
+            f"line {line_nos[i]} repeats the apple of line {line_nos[j]} at ({where}); "
+            f"the file holds {len(repeats)} duplicate apple(s)",
+            path,
+        )
+
+
+def check_apple_span(xyz: np.ndarray, source: str | Path | None = None) -> None:
+    """Refuse apples spread wider than any orchard (usually wrong units or columns)."""
+    span = xyz.max(axis=0) - xyz.min(axis=0)
+    for d, axis in enumerate("xyz"):
+        limit = MAX_HEIGHT_SPAN_M if axis == "z" else MAX_SPAN_M
+        if span[d] > limit:
+            raise InputError(
+                f"apples span {span[d]:g} m in {axis} ({xyz[:, d].min():g} to "
+                f"{xyz[:, d].max():g} m), more than the {limit:g} m any orchard spans; "
+                "are the units right?",
+                source,
+            )
 
 
 def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.ndarray]:
@@ -213,6 +288,7 @@ def tree_from_files(
     else:
         assert apples_csv is not None
         xyz, radius = load_apples_csv(apples_csv, units=units)
+    check_apple_span(xyz, apples_csv if apples_csv is not None else whole_obj)
     if wood_mesh is not None:
         v, f = load_wood_mesh(wood_mesh, units=units)
         parts_v.append(v)

@@ -21,12 +21,16 @@ def test_plain_xyz_in_metres_gets_default_radius(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    ("units", "factor"), [("cm", 0.01), ("mm", 0.001), ("ft", 0.3048), ("in", 0.0254)]
+    ("units", "factor", "size"),
+    [("cm", 0.01, 4.0), ("mm", 0.001, 40.0), ("ft", 0.3048, 0.125), ("in", 0.0254, 1.5)],
 )
-def test_units_apply_to_every_length(tmp_path: Path, units: str, factor: float) -> None:
-    xyz, r = load_apples_csv(write(tmp_path, "x,y,z,radius\n100,200,300,4\n"), units=units)
+def test_units_apply_to_every_length(
+    tmp_path: Path, units: str, factor: float, size: float
+) -> None:
+    text = f"x,y,z,radius\n100,200,300,{size}\n"
+    xyz, r = load_apples_csv(write(tmp_path, text), units=units)
     assert np.allclose(xyz, [[100 * factor, 200 * factor, 300 * factor]])
-    assert np.allclose(r, [4 * factor])
+    assert np.allclose(r, [size * factor])
 
 
 def test_header_variants_order_and_diameter(tmp_path: Path) -> None:

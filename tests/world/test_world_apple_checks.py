@@ -1,0 +1,91 @@
+"""Implausible apple files are refused with the value quoted: radii, duplicates, extents,
+decimal commas."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchard.errors import InputError
+from orchard.world import load_apples_csv, tree_from_files
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "apples.csv"
+    path.write_text(text)
+    return path
+
+
+def test_fourth_column_of_ids_is_not_read_as_radii(tmp_path: Path) -> None:
+    rows = [f"{0.1 * i:.1f}, 0.0, 1.5, {i}" for i in range(1, 26)]
+    with pytest.raises(InputError) as err:
+        load_apples_csv(write(tmp_path, "\n".join(rows) + "\n"))
+    assert "apples.csv" in str(err.value) and "line 1" in str(err.value)
+    assert "radius 1 m" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("text", "units", "quoted"),
+    [
+        ("x,y,z,r\n0,0,1.5,0.4\n", "m", "radius 0.4 m"),
+        ("x,y,z,diameter\n0,0,150,0.5\n", "cm", "diameter 0.5 cm"),
+        ("x,y,z,r\n0,0,1500,300\n", "mm", "radius 300 mm"),
+    ],
+)
+def test_implausible_sizes_are_refused(tmp_path: Path, text: str, units: str, quoted: str) -> None:
+    with pytest.raises(InputError, match=quoted):
+        load_apples_csv(write(tmp_path, text), units=units)
+
+
+def test_plausible_sizes_pass(tmp_path: Path) -> None:
+    _, r = load_apples_csv(write(tmp_path, "x,y,z,d\n0,0,150,7\n10,0,150,2.5\n"), units="cm")
+    np.testing.assert_allclose(r, [0.035, 0.0125])
+
+
+def test_duplicate_apples_are_refused_naming_both_lines(tmp_path: Path) -> None:
+    text = "x,y,z\n0,0,1.5\n0.1,0,1.5\n0,0,1.5\n0,0,1.5\n"
+    with pytest.raises(InputError) as err:
+        load_apples_csv(write(tmp_path, text))
+    message = str(err.value)
+    assert "line 4 repeats the apple of line 2 at (0, 0, 1.5)" in message
+    assert "2 duplicate apple(s)" in message
+
+
+def test_100k_apples_at_one_point_are_refused_at_once(tmp_path: Path) -> None:
+    path = write(tmp_path, "x,y,z\n" + "0.2,-0.1,1.5\n" * 100_000)
+    with pytest.raises(InputError, match="99999 duplicate apple"):
+        tree_from_files("t0", apples_csv=path)
+
+
+@pytest.mark.parametrize(
+    ("rows", "quoted"),
+    [
+        ("0,0,1.5\n1000,1000,1001.5\n", "apples span 1000 m in z"),
+        ("0,0,1.5\n20000,0,1.5\n", "apples span 20000 m in x"),
+    ],
+)
+def test_apples_far_outside_any_orchard_are_refused(tmp_path: Path, rows: str, quoted: str) -> None:
+    with pytest.raises(InputError, match=quoted):
+        tree_from_files("t0", apples_csv=write(tmp_path, "x,y,z\n" + rows))
+
+
+def test_a_long_row_is_fine(tmp_path: Path) -> None:
+    tree = tree_from_files("t0", apples_csv=write(tmp_path, "x,y,z\n0,0,1.5\n800,0,2.5\n"))
+    assert len(tree.apple_xyz) == 2
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["1,5;2,3;1,7\n", "x;y;z\n1,5;2,3;1,7\n", "1,5 2,3 1,7\n", "1,5\t2,3\t1,7\n"],
+    ids=["semicolons", "semicolons with header", "spaces", "tabs"],
+)
+def test_decimal_commas_get_a_clear_message(tmp_path: Path, text: str) -> None:
+    with pytest.raises(InputError, match="decimal point, not a decimal comma: '1,5"):
+        load_apples_csv(write(tmp_path, text))
+
+
+def test_comma_separated_points_are_not_decimal_commas(tmp_path: Path) -> None:
+    xyz, _ = load_apples_csv(write(tmp_path, "1.5,2.5,1.0\n1, 2, 3\n"))
+    np.testing.assert_allclose(xyz, [[1.5, 2.5, 1.0], [1, 2, 3]])
