@@ -3,14 +3,40 @@
 from __future__ import annotations
 
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from orchard.errors import InputError
 
 ZONING_METHODS = ("cover", "hopp")
+
+_KIND_NAMES = {"float": "a number", "int": "an integer", "str": "a string"}
+
+
+def _checked(name: str, annotation: str, value: Any) -> Any:
+    """``value`` as the field's type (an int is a float, a bool is no number), or InputError."""
+    kinds = [k.strip() for k in str(annotation).split("|")]
+    if value is None and "None" in kinds:
+        return None
+    kind = kinds[0]
+    if kind == "float" and isinstance(value, numbers.Real) and not _is_bool(value):
+        return float(value)
+    if kind == "int" and isinstance(value, numbers.Integral) and not _is_bool(value):
+        return int(value)
+    if kind == "str" and isinstance(value, str):
+        return value
+    if kind not in _KIND_NAMES:
+        return value
+    raise InputError(f"{name} must be {_KIND_NAMES[kind]}, got {value!r}")
+
+
+def _is_bool(value: Any) -> bool:
+    return isinstance(value, bool | np.bool_)
 
 
 @dataclass(frozen=True)
@@ -32,19 +58,21 @@ class PlanParams:
     move_margin_m: float = 0.6
 
     def __post_init__(self) -> None:
+        for f in fields(self):
+            object.__setattr__(self, f.name, _checked(f.name, str(f.type), getattr(self, f.name)))
         if self.beta_m is not None and not (math.isfinite(self.beta_m) and self.beta_m > 0):
             raise InputError(f"beta must be a positive number of metres, got {self.beta_m!r}")
         if self.zoning not in ZONING_METHODS:
             raise InputError(
                 f"zoning must be one of {', '.join(ZONING_METHODS)}, got {self.zoning!r}"
             )
-        if not isinstance(self.seed, int) or self.seed < 0:
+        if self.seed < 0:
             raise InputError(f"seed must be a non-negative integer, got {self.seed!r}")
-        if not isinstance(self.fleet, int) or self.fleet < 1:
+        if self.fleet < 1:
             raise InputError(f"fleet must be a positive number of robots, got {self.fleet!r}")
         for name in ("ompl_budget_checks", "ompl_optimize_checks", "tour_effort"):
             value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
+            if value < 1:
                 raise InputError(f"{name} must be a positive integer, got {value!r}")
         for name in ("stem_allowance_m", "move_margin_m"):
             value = getattr(self, name)
@@ -65,6 +93,8 @@ class PlanParams:
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise InputError(f"not valid TOML: {exc}", path) from None
         table = data.get("plan", data)
+        if not isinstance(table, dict):
+            raise InputError(f"[plan] must be a table, got {table!r}", path)
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(table) - known)
         if unknown:

@@ -1,0 +1,130 @@
+"""Inputs are checked before planning starts: one line naming the option or file, exit 2,
+no tree planned and nothing written."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+from test_cli import assert_one_error_line, small_csv
+
+import orchard.plan.pipeline as pipeline
+
+
+@pytest.fixture
+def no_tree_planned(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Planning any tree fails the test (the engine runs in this process)."""
+
+    def planned(task: Any) -> Any:
+        raise AssertionError(f"tree {task.tree.id} was planned before the input was refused")
+
+    monkeypatch.setattr(pipeline, "run_task", planned)
+
+
+def _params(folder: Path, text: str) -> list[str]:
+    (folder / "params.toml").write_text(text, encoding="utf-8")
+    return ["--params", str(folder / "params.toml")]
+
+
+CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
+    "fleet larger than the world allows": (
+        lambda f: ["plan", "demo", "--fleet", "1000"],
+        ("--fleet", "1000"),
+    ),
+    "workers 0": (lambda f: ["plan", "demo", "--workers", "0"], ("--workers", "0")),
+    "workers -2": (lambda f: ["plan", "demo", "--workers", "-2"], ("--workers", "-2")),
+    "scheduler without dask": (
+        lambda f: ["plan", "demo", "--scheduler", "tcp://127.0.0.1:8786"],
+        ("--scheduler", "--engine dask"),
+    ),
+    "wood with a world": (
+        lambda f: ["plan", "demo", "--wood", str(f / "trunk.ply")],
+        ("--wood", "--apples"),
+    ),
+    "units with a world": (lambda f: ["plan", "demo", "--units", "cm"], ("--units", "cm")),
+    "params string for a number": (
+        lambda f: ["plan", "demo", *_params(f, 'beta_m = "x"\n')],
+        ("params.toml", "beta_m", "'x'"),
+    ),
+    "params bool for an integer": (
+        lambda f: ["plan", "demo", *_params(f, "[plan]\nseed = true\n")],
+        ("params.toml", "seed", "True"),
+    ),
+    "params string for a margin": (
+        lambda f: ["plan", "demo", *_params(f, 'move_margin_m = "wide"\n')],
+        ("params.toml", "move_margin_m", "'wide'"),
+    ),
+    "params plan not a table": (
+        lambda f: ["plan", "demo", *_params(f, "plan = 3\n")],
+        ("params.toml", "[plan]"),
+    ),
+    "apples with ids as radii": (
+        lambda f: ["plan", "--apples", str(_ids_csv(f))],
+        ("ids.csv", "radius 1 m"),
+    ),
+}
+
+
+def _ids_csv(folder: Path) -> Path:
+    path = folder / "ids.csv"
+    path.write_text("".join(f"{0.1 * i:.1f}, 0, 1.5, {i}\n" for i in range(1, 26)))
+    return path
+
+
+@pytest.mark.parametrize("case", list(CASES), ids=list(CASES))
+@pytest.mark.usefixtures("no_tree_planned")
+def test_refused_before_planning(case: str, cli: Callable[..., Any], tmp_path: Path) -> None:
+    argv, names = CASES[case]
+    out = tmp_path / "out"
+    run = cli(*argv(tmp_path), "--out", str(out), "--quiet")
+    assert_one_error_line(run, names)
+    assert not out.exists()
+
+
+@pytest.mark.usefixtures("no_tree_planned")
+def test_fleet_limit_is_the_worlds_headland_ends(cli: Callable[..., Any], tmp_path: Path) -> None:
+    """Two headland ends per aisle; a world of n rows has n + 1 aisles."""
+    from orchard.world import load_world
+
+    ends = 2 * (len(load_world("demo").rows) + 1)
+    run = cli("plan", "demo", "--fleet", str(ends + 1), "--out", str(tmp_path / "o"), "--quiet")
+    assert_one_error_line(run, (f"--fleet must be at most {ends}", f"got {ends + 1}"))
+
+
+def test_free_standing_tree_takes_any_fleet(cli: Callable[..., Any], tmp_path: Path) -> None:
+    argv = ["plan", "--apples", str(small_csv(tmp_path)), "--units", "cm", "--fleet", "9"]
+    run = cli(*argv, "--out", str(tmp_path / "out"), "--workers", "1", "--quiet")
+    assert run.code == 0, run.err
+
+
+def test_no_arguments_print_usage_and_commands(cli: Callable[..., Any]) -> None:
+    run = cli()
+    assert run.code == 2 and run.out == ""
+    for word in ("usage: orchard", "plan", "validate", "show", "worlds", "robots"):
+        assert word in run.err
+
+
+def test_version(cli: Callable[..., Any]) -> None:
+    from orchard._version import __version__
+
+    run = cli("--version")
+    assert run.code == 0 and run.out.strip() == f"orchard {__version__}"
+
+
+def test_help_shows_defaults_and_exit_codes(cli: Callable[..., Any]) -> None:
+    run = cli("plan", "--help")
+    assert run.code == 0
+    text = " ".join(run.out.split())
+    for shown in (
+        "zoning method (default: cover)",
+        "(default: 0)",
+        "number of robots (default: 1)",
+        "(default: m)",
+        "(default: local)",
+        "(default: ur5-lift)",
+    ):
+        assert shown in text, shown
+    for code in ("0 success", "1 orchard validate", "2 bad input", "130 interrupted"):
+        assert code in text, code
