@@ -5,16 +5,29 @@ results arrive, in any order; the pipeline puts them back in task order, so the
 plan never depends on the engine. Workers receive plain arrays (pickled
 :class:`~orchard.plan.tasks.TreeTask`) and build their own FCL scenes and OMPL
 planners.
+
+Ctrl-C is the parent's alone: workers are spawned with SIGINT ignored (and
+blocked in the parent meanwhile, so an early Ctrl-C is not lost but raised as
+soon as the workers exist), so a worker still importing never prints a
+traceback. On an interrupt or any error the parent cancels what is queued and
+terminates its workers. Workers also exit when the parent dies (Linux
+parent-death signal, plus a check of the parent's pid).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import multiprocessing
 import os
 import signal
+import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Protocol
+
+_PR_SET_PDEATHSIG = 1
 
 # (done, total, counters): tasks done so far and running totals such as moves checked
 Progress = Callable[[int, int, dict[str, int]], None]
@@ -42,9 +55,48 @@ def serial_map(fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple
         yield i, fn(task)
 
 
-def _ignore_interrupts() -> None:
-    """Pool workers leave Ctrl-C to the parent, which stops the pool."""
+def _die_with_parent(parent_pid: int) -> None:
+    """Ask Linux to kill this process when its parent dies; exit if it already has."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+
+def _worker_start(parent_pid: int) -> None:
+    """Pool worker initializer: Ctrl-C is the parent's; die with the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent_pid)
+
+
+@contextlib.contextmanager
+def _children_ignore_sigint() -> Iterator[None]:
+    """Processes started inside inherit an ignored SIGINT; the parent's own Ctrl-C is
+    held (blocked) meanwhile and raised when the block ends."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    old_handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old_handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel queued work and end the workers now (they hold no state worth keeping)."""
+    processes = list(getattr(pool, "_processes", {}).values())  # no public API for this
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.terminate()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=5)
 
 
 def pool_map(
@@ -52,12 +104,22 @@ def pool_map(
 ) -> Iterator[tuple[int, Any]]:
     """Tasks in a pool of ``workers`` fresh (spawned) processes."""
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        max_workers=workers, mp_context=context, initializer=_ignore_interrupts
-    ) as pool:
-        futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
+    with _children_ignore_sigint():
+        pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=context,
+            initializer=_worker_start,
+            initargs=(os.getpid(),),
+        )
+    try:
+        with _children_ignore_sigint():
+            futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
             yield futures[future], future.result()
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
 
 
 class LocalEngine:

@@ -1,0 +1,99 @@
+"""Pool workers never outlive the parent, and Ctrl-C while they start is one line."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+DEADLINE_S = 120.0
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie waiting for its reaper counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def _wait(condition: object, what: str) -> None:
+    deadline = time.monotonic() + DEADLINE_S
+    while not condition():  # type: ignore[operator]
+        assert time.monotonic() < deadline, what
+        time.sleep(0.05)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
+def test_workers_exit_when_the_parent_is_killed(tmp_path: Path) -> None:
+    script = (
+        "import sys\n"
+        "from orchard.engine.local import LocalEngine\n"
+        "from pool_toys import note_pid_then_sleep\n"
+        f"for _ in LocalEngine(2)(note_pid_then_sleep, [{str(tmp_path)!r}] * 2):\n"
+        "    pass\n"
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
+    parent = subprocess.Popen([sys.executable, "-c", script], env=env)
+    try:
+        _wait(lambda: len(list(tmp_path.glob("*.pid"))) == 2, "workers did not start")
+        workers = [int(p.stem) for p in tmp_path.glob("*.pid")]
+        helpers = [pid for pid in _children(parent.pid) if pid not in workers]
+        assert all(_alive(pid) for pid in workers)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+        _wait(lambda: not any(_alive(pid) for pid in workers), "workers outlived the parent")
+        _wait(lambda: not any(_alive(pid) for pid in helpers), "helpers outlived the parent")
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        for p in tmp_path.glob("*.pid"):
+            if _alive(int(p.stem)):
+                os.kill(int(p.stem), signal.SIGKILL)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
+def test_ctrl_c_while_workers_start_is_one_line(tmp_path: Path) -> None:
+    """Ctrl-C reaches the whole process group (as from a terminal) the moment the first
+    pool worker exists, i.e. while the workers are still importing."""
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "orchard.cli", "plan", "demo", "--workers", "2"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [*argv, "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        start_new_session=True,
+    )
+    try:
+        _wait(lambda: bool(_children(proc.pid)) or proc.poll() is not None, "no workers")
+        assert proc.poll() is None, "the run ended before its workers started"
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=DEADLINE_S)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err.decode()
+    assert err.decode().splitlines() == ["orchard: interrupted"]
+    assert not (out / "plan.json").exists()
