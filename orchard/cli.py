@@ -8,8 +8,12 @@ it finds problems; an interrupt (Ctrl-C) exits 130.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -164,13 +168,39 @@ def _cmd_catalog(kind: str) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = _parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help(sys.stderr)
-        return EXIT_USAGE
+# The modules each command needs, imported up front with Ctrl-C held back: some
+# third-party imports catch BaseException and would swallow a KeyboardInterrupt.
+_COMMAND_MODULES = {
+    "plan": "orchard.run",
+    "validate": "orchard.validate",
+    "show": "orchard.report.pictures",
+    "worlds": "orchard.world",
+    "robots": "orchard.fleet",
+}
+
+
+@contextlib.contextmanager
+def _sigint_held() -> Iterator[None]:
+    """Delay Ctrl-C until the block ends (then it is raised as usual)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        with _sigint_held():  # a Ctrl-C now is raised when the imports are done
+            parser = _parser()
+            args = parser.parse_args(argv)
+            if args.command is None:
+                parser.print_help(sys.stderr)
+                return EXIT_USAGE
+            importlib.import_module(_COMMAND_MODULES[args.command])
         if args.command == "plan":
             return _cmd_plan(args)
         if args.command == "validate":

@@ -9,8 +9,6 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from orchard.errors import InputError
 
 ZONING_METHODS = ("cover", "hopp")
@@ -36,7 +34,7 @@ def _checked(name: str, annotation: str, value: Any) -> Any:
 
 
 def _is_bool(value: Any) -> bool:
-    return isinstance(value, bool | np.bool_)
+    return isinstance(value, bool)  # numpy's bool_ is no numbers.Real either
 
 
 @dataclass(frozen=True)

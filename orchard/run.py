@@ -135,6 +135,7 @@ def run_plan(request: PlanRequest) -> PlanResult:
             progress.note(f"resumed {store.loaded} tree(s) from {shown / TREE_STORE}")
         write_plan(plan, out_dir, keep=(TREE_STORE,))
     except KeyboardInterrupt:
+        claim.release(keep=(TREE_STORE,))  # keeps the folder when .trees/ holds work
         raise
     except BaseException:
         if not kept_store:
