@@ -94,7 +94,8 @@ def build_scene(
     template = sphere_template(len(index.apple_xyz))
     palette = zone_colours()
     picked = index.apple_zone >= 0
-    colour_of = np.where(picked, index.zone_rank[index.apple_zone] % len(palette), -1)
+    colour_of = np.full(len(index.apple_zone), -1)
+    colour_of[picked] = index.zone_rank[index.apple_zone[picked]] % len(palette)  # none: no zones
     for k in range(len(palette)):
         members = np.flatnonzero(colour_of == k)
         if len(members):

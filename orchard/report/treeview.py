@@ -129,10 +129,9 @@ def draw_tree_view(
         )
     palette = zone_colours()
     zone_of = index.apple_zone[apples]
-    colour = np.where(
-        (zone_of >= 0)[:, None], palette[index.zone_rank[zone_of] % len(palette)], 0.0
-    )
     picked = zone_of >= 0
+    colour = np.zeros((len(apples), palette.shape[1]))
+    colour[picked] = palette[index.zone_rank[zone_of[picked]] % len(palette)]  # none: no zones
     ax.scatter(
         *index.apple_xyz[apples[picked]].T, s=9, c=colour[picked], depthshade=False, lw=0, zorder=2
     )
