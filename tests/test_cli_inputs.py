@@ -128,3 +128,11 @@ def test_help_shows_defaults_and_exit_codes(cli: Callable[..., Any]) -> None:
         assert shown in text, shown
     for code in ("0 success", "1 orchard validate", "2 bad input", "130 interrupted"):
         assert code in text, code
+
+
+def test_tree_errors_name_the_table_and_file_once(cli: Callable[..., Any], tmp_path: Path) -> None:
+    world = tmp_path / "world.toml"
+    world.write_text('name = "x"\n[tree]\nform = "tall-spindle"\nn_apples = "many"\n')
+    run = cli("plan", str(world), "--out", str(tmp_path / "out"), "--quiet")
+    assert_one_error_line(run, ("n_apples", "'many'"))
+    assert run.err.count("[tree]") == 1 and run.err.count("world.toml") == 1

@@ -186,8 +186,12 @@ def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
             raise InputError(f"unknown unit {units!r} (use one of: {', '.join(UNITS_M)})")
         files = {k: _file(table, k, path) for k in _FILE_KEYS}
         return tree_from_files(tree_id, units=units, **files)
-    except InputError as exc:
-        raise InputError(f"[tree] {exc}", path) from None
+    except InputError as exc:  # one "[tree]" and one file name, however deep it was raised
+        if exc.source == str(path):
+            problem = exc.problem if exc.problem.startswith(w) else w + exc.problem
+        else:
+            problem = w + str(exc)
+        raise InputError(problem, path) from None
 
 
 def world_from_toml(path: str | Path) -> World:
