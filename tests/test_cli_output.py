@@ -213,3 +213,27 @@ def test_temporary_folders_of_a_killed_run_are_cleaned(
     assert run.code == 0, run.err
     assert not any(p.exists() for p in killed)
     assert lookalike.exists() and running.exists() and other.exists()
+
+
+def test_symbolic_link_is_refused(cli: Callable[..., Any], tmp_path: Path) -> None:
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "link").symlink_to(real)
+    run = plan(cli, tmp_path, tmp_path / "link")
+    assert_one_error_line(run, ("link", "symbolic link"))
+    assert list(real.iterdir()) == []
+
+
+def test_interrupt_before_any_tree_finished_leaves_no_folder(
+    cli: Callable[..., Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import orchard.plan.pipeline as pipeline
+
+    def interrupted(task: Any) -> Any:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "run_task", interrupted)
+    out = tmp_path / "new" / "out"
+    run = plan(cli, tmp_path, out)
+    assert run.code == 130 and run.err_lines == ["orchard: interrupted"]
+    assert not (tmp_path / "new").exists()
