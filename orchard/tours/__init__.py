@@ -1,7 +1,8 @@
 """Tours for HOPP stages 1 and 2 (zone order, apple order) and the Method 2 baseline.
 
-- :func:`solve_tour` / :func:`tour_of_points`: exact (Held-Karp) for n <= 12, our
-  deterministic iterated 3-opt local search above.
+- :func:`solve_tour` / :func:`tour_of_points`: exact (Held-Karp) for n <= 13 (a
+  shoulder and 12 apples), our deterministic iterated 3-opt local search above, both
+  compiled with numba (:mod:`orchard.tours._kernels`, see ``docs/tours.md``).
 - :func:`lazy_tour`: tours on real (e.g. collision-aware) costs, evaluating only the
   edges a tour wants to use.
 - :func:`method2` / :func:`method2_runs`: the paper's nearest-apple baseline.

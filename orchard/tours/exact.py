@@ -1,9 +1,9 @@
-"""Exact tours by Held-Karp dynamic programming, vectorised over subsets.
+"""Exact tours by Held-Karp dynamic programming (compiled, :mod:`orchard.tours._kernels`).
 
 ``dp[S, j]`` is the cheapest path that leaves the anchor (the fixed start, or nothing
 when both ends are free), visits exactly the DP nodes in bit set ``S`` and ends at DP
-node ``j``. Subsets are processed one popcount layer at a time, every layer in a few
-numpy operations, so a 12-node instance takes a few milliseconds.
+node ``j``. Subsets are processed in increasing order (every subset after its
+subsets); a 12-node instance takes well under a millisecond.
 
 The DP always runs over at most ``EXACT_MAX_NODES`` nodes: callers use it for
 ``n <= EXACT_MAX_NODES``. Ties are broken towards the lowest index (``argmin``),
@@ -16,8 +16,8 @@ import numpy as np
 
 from orchard.errors import InputError
 
-EXACT_MAX_NODES = 12
-"""Largest tour (number of nodes) :func:`held_karp_order` accepts."""
+EXACT_MAX_NODES = 13
+"""Largest tour (number of nodes) :func:`held_karp_order` accepts: a shoulder and 12 apples."""
 
 
 def held_karp_order(
@@ -49,7 +49,9 @@ def held_karp_order(
         final[int(np.flatnonzero(nodes == end)[0])] = 0.0
     else:
         final = np.zeros(b)
-    last, parent = _solve_layers(w, init)
+    from orchard.tours._kernels import held_karp_dp  # numba: loaded on first use
+
+    last, parent = held_karp_dp(np.ascontiguousarray(w), np.ascontiguousarray(init))
     full = (1 << b) - 1
     j = int(np.argmin(last + final))
     seq = []
@@ -64,31 +66,6 @@ def held_karp_order(
     if anchor is None:
         return body
     return np.concatenate([np.array([anchor], dtype=np.int64), body])
-
-
-def _solve_layers(w: np.ndarray, init: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Run the DP; return ``dp[full, :]`` and the parent table (``-1`` for first nodes)."""
-    b = w.shape[0]
-    size = 1 << b
-    dp = np.full((size, b), np.inf)
-    parent = np.full((size, b), -1, dtype=np.int64)
-    bits = np.arange(b, dtype=np.int64)
-    singles = np.left_shift(np.int64(1), bits)
-    dp[singles, bits] = init
-    masks = np.arange(size, dtype=np.int64)
-    popcount = ((masks[:, None] >> bits[None, :]) & 1).sum(axis=1)
-    wt = w.T  # wt[j, i] = w[i, j]
-    for k in range(2, b + 1):
-        layer = masks[popcount == k]
-        prev = layer[:, None] ^ singles[None, :]  # (L, j): S without j (or with j if j not in S)
-        cand = dp[prev] + wt[None, :, :]  # (L, j, i): reach i over S\{j}, then step i -> j
-        best_i = np.argmin(cand, axis=2)
-        best = np.take_along_axis(cand, best_i[:, :, None], axis=2)[:, :, 0]
-        member = ((layer[:, None] >> bits[None, :]) & 1).astype(bool)
-        best = np.where(member, best, np.inf)
-        dp[layer] = best
-        parent[layer] = np.where(member, best_i, -1)
-    return dp[size - 1], parent
 
 
 def _tiny_order(n: int, start: int | None, end: int | None) -> np.ndarray:

@@ -3,12 +3,17 @@
 Construction: nearest neighbour from the fixed start (or node 0). Local search:
 sequential 3-opt moves, which contain every 2-opt move and every Or-opt segment move
 (segments of any length, both orientations), over 10-nearest-neighbour candidate lists
-(5 at the third level) with don't-look bits (:mod:`orchard.tours.local_search`).
+(5 at the third level) and a FIFO queue of active nodes (don't-look bits).
 Iterated local search: ``effort`` kicks, each a *local* double bridge (three adjacent
-segments of 1-``KICK_SEGMENT`` nodes, a 4-edge change 3-opt cannot undo, drawn from
-``np.random.default_rng(seed)``) followed by local search from the 8 touched nodes;
-the kicked tour is kept when it is no longer than the current one, otherwise undone.
-Budgets are kick counts, never wall time: same input + seed => same tour.
+segments of 1-``KICK_SEGMENT`` nodes, a 4-edge change 3-opt cannot undo; all kicks are
+drawn up front from ``np.random.default_rng(seed)``, :func:`draw_kicks`) followed by
+local search from the 8 touched nodes; the kicked tour is kept when it is no longer
+than the current one, otherwise undone. Budgets are kick counts, never wall time:
+same input + seed => same tour.
+
+The search runs compiled (numba, :mod:`orchard.tours._kernels`); this module prepares
+the arrays and reads the result. The compiled search is the former pure-Python search
+move for move (``tests/tours/tours_reference.py`` keeps that one as the oracle).
 
 Open paths become cycles with one dummy node at zero cost from everybody; a fixed start
 or end is an edge to the dummy that no move may remove (no big-M penalties, so large
@@ -35,10 +40,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from orchard.tours.local_search import CycleSearch, neighbour_lists
-
 KICK_SEGMENT = 30
 """Longest segment a double-bridge kick moves."""
+
+NEIGHBOURS = 10
+"""Candidate neighbours per node (the ``t3`` level of a move)."""
+
+DEEP_NEIGHBOURS = 5
+"""Candidates for ``t5`` (the third level)."""
 
 
 def default_effort(n: int) -> int:
@@ -59,91 +68,69 @@ def heuristic_order(
 
     Same semantics as :func:`orchard.tours.solve_tour`; ``effort`` is the number of kicks.
     """
+    from orchard.tours import _kernels  # numba: imported (and loaded) on first use
+
     n = int(dist.shape[0])
     if closed:
         cost = np.array(dist, dtype=np.float64)
-        dummy = None
-        fixed: set[tuple[int, int]] = set()
+        dummy = -1
     else:
         cost = np.zeros((n + 1, n + 1))
         cost[:n, :n] = dist
         dummy = n
-        fixed = {(dummy, v) for v in (start, end) if v is not None}
     np.fill_diagonal(cost, 0.0)
-    search = CycleSearch(cost, neighbour_lists(cost, dummy), fixed, dummy)
-    search.set_tour(_nearest_neighbour(cost, start, end, dummy))
-    search.optimise(list(search.tour))
-    _iterate(search, np.random.default_rng(seed), effort)
-    return _read_order(search.tour, start, end, closed, dummy)
-
-
-def _nearest_neighbour(
-    cost: np.ndarray, start: int | None, end: int | None, dummy: int | None
-) -> list[int]:
-    """NN cycle: (dummy,) fixed start or end (or node 0), nearest unvisited, (fixed end)."""
     m = cost.shape[0]
-    free = np.ones(m, dtype=bool)
-    tour = []
-    if dummy is not None:
-        tour.append(dummy)
-        free[dummy] = False
-    last = end if (dummy is not None and start is not None) else None
-    if last is not None:
-        free[last] = False
-    v = start if start is not None else (end if end is not None and dummy is not None else 0)
-    while True:
-        tour.append(v)
-        free[v] = False
-        if not free.any():
-            break
-        v = int(np.argmin(np.where(free, cost[v], np.inf)))
-    if last is not None:
-        tour.append(last)
-    return tour
+    fixed = np.zeros((m, m), dtype=np.bool_)
+    if dummy >= 0:
+        for v in (start, end):
+            if v is not None:
+                fixed[dummy, v] = fixed[v, dummy] = True
+    free_dummy = dummy >= 0 and start is None and end is None
+    near, near_len = neighbour_lists(cost, dummy)
+    last = end if (dummy >= 0 and start is not None and end is not None) else -1
+    if start is not None:
+        first = start
+    elif end is not None and dummy >= 0:
+        first = end
+    else:
+        first = 0
+    tour = _kernels.nearest_neighbour(cost, first, last, dummy)
+    kick_pos, kick_len = draw_kicks(m, seed, effort)
+    tour = _kernels.iterated_three_opt(
+        cost, tour, near, near_len, DEEP_NEIGHBOURS, fixed, dummy, free_dummy, kick_pos, kick_len
+    )
+    return _read_order(tour.tolist(), start, end, closed, None if dummy < 0 else dummy)
 
 
-def _iterate(search: CycleSearch, rng: np.random.Generator, effort: int) -> None:
-    m = len(search.tour)
-    if m < 8:
-        return
-    max_seg = max(1, min(KICK_SEGMENT, (m - 1) // 3))
-    for _ in range(effort):
-        saved_tour, saved_pos = list(search.tour), list(search.pos)
-        kicked = _double_bridge(search, rng, max_seg)
-        if kicked is None:
-            continue
-        delta, touched = kicked
-        if search.optimise(touched) < delta:  # longer than before the kick: undo
-            search.tour, search.pos = saved_tour, saved_pos
+def draw_kicks(m: int, seed: int, effort: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``effort`` kicks for a cycle of ``m`` nodes: start positions (effort,) and
+    segment lengths (effort, 3), all drawn up front from ``np.random.default_rng(seed)``.
 
-
-def _double_bridge(
-    search: CycleSearch, rng: np.random.Generator, max_seg: int
-) -> tuple[float, list[int]] | None:
-    """Local double bridge ``A B C D -> A D C B`` (B, C, D short): (length added, touched).
-
-    None when it would cut a fixed edge.
+    No kicks below 8 nodes (too small for three segments and a rest).
     """
-    tour, pos, c, m = search.tour, search.pos, search.cost, len(search.tour)
-    p = int(rng.integers(m))
-    l1, l2, l3 = (int(v) for v in rng.integers(1, max_seg + 1, size=3))
-    k1, k2, k3 = l1, l1 + l2, l1 + l2 + l3
-    window = [tour[(p + i) % m] for i in range(k3 + 1)]  # B C D and the first node of A
-    a_end = tour[p - 1]
-    b0, b1, c0, c1, d0, d1, a0 = (
-        window[0], window[k1 - 1], window[k1], window[k2 - 1], window[k2], window[k3 - 1],
-        window[k3],
-    )  # fmt: skip
-    cuts = [(a_end, b0), (b1, c0), (c1, d0), (d1, a0)]
-    if any(edge in search.fixed for edge in cuts):
-        return None
-    removed = c[a_end][b0] + c[b1][c0] + c[c1][d0] + c[d1][a0]
-    added = c[a_end][d0] + c[d1][c0] + c[c1][b0] + c[b1][a0]
-    for i, v in enumerate(window[k2:k3] + window[k1:k2] + window[:k1]):
-        q = (p + i) % m
-        tour[q] = v
-        pos[v] = q
-    return added - removed, [v for edge in cuts for v in edge]
+    if m < 8 or effort == 0:
+        return np.zeros(0, dtype=np.int64), np.ones((0, 3), dtype=np.int64)
+    max_seg = max(1, min(KICK_SEGMENT, (m - 1) // 3))
+    rng = np.random.default_rng(seed)
+    kick_pos = rng.integers(m, size=effort, dtype=np.int64)
+    kick_len = rng.integers(1, max_seg + 1, size=(effort, 3), dtype=np.int64)
+    return kick_pos, kick_len
+
+
+def neighbour_lists(cost: np.ndarray, dummy: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``NEIGHBOURS`` cheapest other nodes of every node (ties: lowest index), as an
+    (m, k) int64 array and the number of valid entries per row (0 for the dummy: a move
+    never starts by adding a zero-cost dummy edge).
+    """
+    m = cost.shape[0]
+    k = min(NEIGHBOURS, m - 1)
+    masked = cost.astype(np.float64, copy=True)
+    np.fill_diagonal(masked, np.inf)
+    near = np.ascontiguousarray(np.argsort(masked, axis=1, kind="stable")[:, :k], dtype=np.int64)
+    near_len = np.full(m, k, dtype=np.int64)
+    if dummy >= 0:
+        near_len[dummy] = 0
+    return near, near_len
 
 
 def _read_order(

@@ -1,4 +1,4 @@
-"""The iterated 3-opt search: agreement with Held-Karp, consistent move gains."""
+"""The compiled iterated 3-opt: agreement with Held-Karp, consistent move gains."""
 
 from __future__ import annotations
 
@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 
 from orchard.tours import tour_length
+from orchard.tours._kernels import apply_move, best_move
 from orchard.tours.exact import held_karp_order
-from orchard.tours.heuristic import heuristic_order
-from orchard.tours.local_search import CycleSearch, neighbour_lists
-from orchard.tours.three_opt import apply_three_opt, best_three_opt
+from orchard.tours.heuristic import DEEP_NEIGHBOURS, heuristic_order, neighbour_lists
 
 MODES = [
     (True, None, None),
@@ -49,26 +48,41 @@ def test_heuristic_agrees_with_held_karp(closed, start, end):
     assert sum(g < 1e-9 for g in gaps) >= 7  # optimal on (nearly) all of them
 
 
+def _length(d: np.ndarray, tour: np.ndarray) -> float:
+    return float(d[tour, np.roll(tour, -1)].sum())
+
+
 def test_each_move_gains_exactly_what_it_claims():
     rng = np.random.default_rng(0)
     for trial in range(15):
         m = int(rng.integers(6, 40))
         d = _matrix(m, trial)
-        dummy = m - 1 if trial % 3 else None
-        fixed = {(m - 1, 0)} if trial % 3 == 2 else set()
-        if dummy is not None:
+        dummy = m - 1 if trial % 3 else -1
+        fixed = np.zeros((m, m), dtype=bool)
+        if trial % 3 == 2:
+            fixed[m - 1, 0] = fixed[0, m - 1] = True
+        if dummy >= 0:
             d[dummy, :] = d[:, dummy] = 0.0
-        search = CycleSearch(d, neighbour_lists(d, dummy), fixed, dummy)
-        middle = (rng.permutation(m - 2) + 1).tolist()
-        search.set_tour([m - 1, 0, *middle])  # contains the fixed edge (m - 1, 0)
+        near, near_len = neighbour_lists(d, dummy)
+        middle = rng.permutation(m - 2) + 1
+        tour = np.array([m - 1, 0, *middle], dtype=np.int64)  # holds the fixed edge
+        pos = np.argsort(tour)
+        mv = np.empty(8, dtype=np.int64)
         for _ in range(200):
-            moves = [(best_three_opt(search, v), v) for v in range(m)]
-            (gain, move), _ = max(moves, key=lambda mv: mv[0][0])
-            if move is None:
+            best_gain, best = 0.0, None
+            for v in range(m):
+                gain = best_move(
+                    d, tour, pos, near, near_len, DEEP_NEIGHBOURS, fixed, bool(fixed.any()), v, mv
+                )
+                if mv[0] >= 0 and gain > best_gain:
+                    best_gain, best = gain, mv.copy()
+            if best is None:
                 break
-            before = search.length()
-            apply_three_opt(search, move)
-            assert sorted(search.tour) == list(range(m))
-            assert before - search.length() == pytest.approx(gain, abs=1e-9)
-            for a, b in fixed:
-                assert search.succ(a) == b or search.pred(a) == b
+            before = _length(d, tour)
+            apply_move(tour, pos, best)
+            assert sorted(tour.tolist()) == list(range(m))
+            assert np.array_equal(pos[tour], np.arange(m))
+            assert before - _length(d, tour) == pytest.approx(best_gain, abs=1e-9)
+            if fixed.any():
+                p = pos[0]
+                assert m - 1 in (tour[(p + 1) % m], tour[p - 1])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from orchard.errors import InputError
-from orchard.tours import Tour, solve_tour, tour_length, tour_of_points
+from orchard.tours import EXACT_MAX_NODES, Tour, solve_tour, tour_length, tour_of_points
 
 
 def _points(n: int, seed: int) -> np.ndarray:
@@ -63,7 +63,7 @@ def test_tour_invariants(n, closed, start, end):
         assert t.order[-1] == end
     d = np.linalg.norm(pts[:, None] - pts[None, :], axis=2)
     assert t.length == pytest.approx(tour_length(d, t.order, closed=closed), rel=1e-12)
-    assert t.proved_optimal == (n <= 12)
+    assert t.proved_optimal == (n <= EXACT_MAX_NODES)
 
 
 def test_same_seed_same_tour_and_effort_zero_is_local_optimum_only():
