@@ -8,13 +8,16 @@ path with fixed start and end. Our solver runs with its default effort (seed 0).
 LKH-3 is a yardstick only (non-commercial licence; never imported by orchard/). It gets
 an integer matrix scaled so the longest edge is 1e5, open paths via a dummy node (cost
 0 to allowed ends, a bound above any feasible path to the others), RUNS = 10; its tour
-is then measured on the float matrix. Run: /tmp/venv/bin/python benchmarks/tours.py
+is then measured on the float matrix. For n > EXACT_MAX_NODES our heuristic also runs
+at effort 200 (``PlanParams.tour_effort``'s default, the budget the tree stage passes).
+Run: python benchmarks/tours.py
 """
 
 from __future__ import annotations
 
 import json
 import platform
+import subprocess
 import time
 from pathlib import Path
 
@@ -28,7 +31,7 @@ from orchard.tours.heuristic import heuristic_order
 OUT = Path(__file__).parent / "results"
 SEEDS = range(5)
 FAMILIES = {
-    "apple-ball": [5, 8, 12, 20, 40, 60],
+    "apple-ball": [5, 8, 12, 13, 20, 40, 60],
     "zone-box": [10, 20, 50, 100, 200],
     "zone-strip": [10, 20, 50, 100, 200],
 }
@@ -79,7 +82,16 @@ def lkh(d: np.ndarray, closed: bool, start: int | None, end: int | None, bound: 
     return np.array(seq), dt
 
 
+PLAN_EFFORT = 200
+"""``PlanParams.tour_effort`` default."""
+
+
 def main() -> None:
+    load_start = _uptime()
+    warm = points("zone-box", 20, 0)
+    warm_d = np.linalg.norm(warm[:, None] - warm[None, :], axis=2)
+    for closed, start, end in MODES.values():  # compile / load the kernels outside timing
+        solve_tour(warm_d, start=start, end=end, closed=closed)
     records = []
     for family, sizes in FAMILIES.items():
         for n in sizes:
@@ -95,6 +107,9 @@ def main() -> None:
                         d, start=start, end=end, closed=closed, seed=0, effort=0
                     )
                     ref_order, lkh_s = lkh(d, closed, start, end, ours.length)
+                    plan = solve_tour(
+                        d, start=start, end=end, closed=closed, seed=0, effort=PLAN_EFFORT
+                    )
                     ref = tour_length(d, ref_order, closed=closed)
                     rec = {
                         "family": family,
@@ -110,6 +125,8 @@ def main() -> None:
                         "lkh_length": ref,
                         "lkh_wall_s": lkh_s,
                         "gap_vs_lkh_pct": 100 * (ours.length / ref - 1),
+                        "plan_effort_length": plan.length,
+                        "plan_effort_gap_vs_lkh_pct": 100 * (plan.length / ref - 1),
                     }
                     if n <= EXACT_MAX_NODES:
                         # solve_tour ran Held-Karp; measure the heuristic alone against it.
@@ -120,7 +137,11 @@ def main() -> None:
                         rec["heuristic_length"] = tour_length(d, h, closed=closed)
                     records.append(rec)
                 print(summary_line(records[-len(SEEDS) :]), flush=True)
-    write(records)
+    write(records, load_start, _uptime())
+
+
+def _uptime() -> str:
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
 
 
 def summarise(group: list[dict]) -> dict:
@@ -138,6 +159,10 @@ def summarise(group: list[dict]) -> dict:
         "exact": all(r["ours_proved_optimal"] for r in group),
         "gap_mean_pct": float(gaps.mean()),
         "gap_max_pct": float(gaps.max()),
+        "plan_effort_gap_mean_pct": float(
+            np.mean([r["plan_effort_gap_vs_lkh_pct"] for r in group])
+        ),
+        "plan_effort_gap_max_pct": float(np.max([r["plan_effort_gap_vs_lkh_pct"] for r in group])),
         "matched_lkh": int((gaps < 1e-6).sum()),
         "ls_only_gap_mean_pct": float(ls_gaps.mean()),
         "wall_mean_ms": 1e3 * float(np.mean([r["ours_wall_s"] for r in group])),
@@ -160,17 +185,20 @@ def summary_line(group: list[dict]) -> str:
     )
 
 
-def write(records: list[dict]) -> None:
+def write(records: list[dict], load_start: str, load_end: str) -> None:
     groups: dict[tuple, list[dict]] = {}
     for r in records:
         groups.setdefault((r["family"], r["n"], r["mode"]), []).append(r)
     table = [summarise(g) for g in groups.values()]
     meta = {
-        "command": "/tmp/venv/bin/python benchmarks/tours.py",
+        "command": "python benchmarks/tours.py",
         "python": platform.python_version(),
         "machine": platform.machine(),
         "elkai_runs": 10,
         "seeds": list(SEEDS),
+        "plan_effort": PLAN_EFFORT,
+        "uptime_start": load_start,
+        "uptime_end": load_end,
     }
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "tours.json").write_text(
@@ -186,17 +214,21 @@ def write(records: list[dict]) -> None:
         f"Command: `{meta['command']}` (Python {meta['python']}, {meta['machine']}, shared",
         "2-core machine with other jobs running: CPU time = process time of the call, the",
         "fairer measure here; wall time is inflated by the load).",
+        f"Load: start `{load_start}`; end `{load_end}`.",
         "Gap = our length / LKH-3 length - 1 (LKH-3 via elkai, RUNS = 10, integer matrix",
-        "scaled to 1e5, measured on the float matrix). n <= 12 is solved by Held-Karp",
+        f"scaled to 1e5, measured on the float matrix). n <= {EXACT_MAX_NODES} is solved by "
+        "Held-Karp",
         "(proved optimal); for those sizes the heuristic alone (default effort) is also run",
         "and compared with the exact optimum. Effort = default kicks, max(50, 2n). `LS only`",
-        "= the heuristic with no kicks (construction + 3-opt local search).",
+        "= the heuristic with no kicks (construction + 3-opt local search). `effort 200` =",
+        f"the same solver at effort {PLAN_EFFORT} (`PlanParams.tour_effort`), gap to LKH-3.",
         "Modes: closed cycle; open path, free ends; open path, fixed start and end.",
         "",
         "| family | n | mode | effort | exact | gap mean % | gap max % | = LKH | LS only gap % "
+        "| effort 200 gap mean % | effort 200 gap max % "
         "| heuristic vs exact, max % | LKH vs exact, max % | CPU ms mean | CPU ms max "
         "| wall ms mean | LKH wall ms |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in table:
         hx, lx = s["heuristic_vs_exact_max_pct"], s["lkh_vs_exact_max_pct"]
@@ -205,6 +237,7 @@ def write(records: list[dict]) -> None:
             f"{'yes' if s['exact'] else 'no'} | "
             f"{pct(s['gap_mean_pct'])} | {pct(s['gap_max_pct'])} | "
             f"{s['matched_lkh']}/{s['runs']} | {pct(s['ls_only_gap_mean_pct'])} | "
+            f"{pct(s['plan_effort_gap_mean_pct'])} | {pct(s['plan_effort_gap_max_pct'])} | "
             f"{pct(hx)} | {pct(lx)} | "
             f"{s['cpu_mean_ms']:.1f} | {s['cpu_max_ms']:.1f} | {s['wall_mean_ms']:.1f} | "
             f"{s['lkh_wall_mean_ms']:.1f} |"
