@@ -19,6 +19,9 @@ class PlanParams:
 
     Budgets are counted in work (validity checks, iterations), never in wall
     time, so that the same seed gives the same plan on any machine.
+    ``tour_effort``: kicks of the iterated 3-opt of every apple tour and zone tour
+    (``effort=`` of :func:`orchard.tours.tour_of_points` / ``lazy_tour``); tours of
+    at most ``orchard.tours.EXACT_MAX_NODES`` nodes are solved exactly and ignore it.
     """
 
     beta_m: float | None = None

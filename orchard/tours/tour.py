@@ -44,7 +44,9 @@ def solve_tour(
     ``closed=True``: a cycle with ``order[0] == start`` (default 0); ``end`` must be None.
     ``closed=False``: a Hamiltonian path, ``start`` and/or ``end`` fixed when given.
     ``effort``: number of local-search kicks for ``n > EXACT_MAX_NODES`` (ignored below);
-    None means ``default_effort(n) = max(50, 2 n)``.
+    None means ``default_effort(n) = max(50, 2 n)``. The planner's budget is
+    ``PlanParams.tour_effort``. CPU per call (see ``docs/tours.md``): well under 1 ms up
+    to 30 nodes, a few ms at 100, plus about 0.3 s once per process to load numba.
     The diagonal is ignored. Same input + seed => identical tour.
     """
     d = _validated(dist)

@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from tours_reference import numpy_held_karp_dp, reference_order
 
+import orchard
 from orchard.tours import EXACT_MAX_NODES, default_effort, solve_tour, tour_length, tour_of_points
 from orchard.tours._kernels import held_karp_dp
 from orchard.tours.exact import held_karp_order
@@ -97,3 +104,28 @@ def test_held_karp_covers_twelve_apples_and_the_shoulder():
     d = np.linalg.norm(pts[:, None] - pts[None, :], axis=2)
     order = held_karp_order(d, start=0, end=None, closed=True)
     assert np.array_equal(t.order, order)
+
+
+def test_same_tour_in_a_fresh_process():
+    """Byte-identical orders across processes (numba's cached code vs this process)."""
+    code = (
+        "import json, numpy as np\n"
+        "from orchard.tours import tour_of_points\n"
+        "out = []\n"
+        "for n, closed in ((11, True), (40, True), (90, False)):\n"
+        "    pts = np.random.default_rng(n).random((n, 3))\n"
+        "    t = tour_of_points(pts, start=0, closed=closed, seed=5, effort=80)\n"
+        "    out.append([t.order.tolist(), t.length.hex()])\n"
+        "print(json.dumps(out))\n"
+    )
+    root = str(Path(orchard.__file__).resolve().parents[1])  # this checkout's orchard
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]))
+    here = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    ).stdout
+    ours = []
+    for n, closed in ((11, True), (40, True), (90, False)):
+        pts = np.random.default_rng(n).random((n, 3))
+        t = tour_of_points(pts, start=0, closed=closed, seed=5, effort=80)
+        ours.append([t.order.tolist(), t.length.hex()])
+    assert json.loads(here) == ours
