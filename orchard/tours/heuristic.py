@@ -24,16 +24,17 @@ repeatable under a budget (fast-tsp: time budget only) or are slower per small c
 less quality (OR-Tools local search, PyVRP); LKH-3 (elkai) is non-commercial and only
 the benchmark yardstick. While choosing (3 seeds x closed/open/fixed-ends, 100 kicks,
 mean/max gap to LKH-3, process CPU time): 2-opt + Or-opt local search gave n=40
-0.14/0.53 %, n=200 1.10/2.22 % in 60/104 ms; sequential 3-opt (this module) n=40
+0.14/0.53 %, n=200 1.10/2.22 % in 60/104 ms; sequential 3-opt (this search) n=40
 0.00/0.00 %, n=200 0.59/1.31 % in 49/97 ms; a separate Or-opt pass on top of 3-opt cost
 about 50 % more time for no gain; a 3-edge "double bridge" (segment swap) is undone by
 3-opt, hence the 4-edge kick.
 
-Final benchmark (``benchmarks/results/tours.md``, 5 seeds x 3 modes per size, default
-effort ``max(50, 2 n)``): gap to LKH-3 at most 0.954 % (mean <= 0.44 % per size and
-mode), 0 % at n <= 50 except 0.11-0.14 % means on the 0.85 m ball at n = 40-60; on
-n <= 12 the heuristic alone matched Held-Karp on every instance. CPU per call:
-n = 40 34-45 ms, n = 200 294-424 ms (shared, loaded 2-core machine).
+Benchmark of the compiled search (``benchmarks/results/tours.md``, 5 seeds x 3 modes
+per size, default effort ``max(50, 2 n)``): gap to LKH-3 at most 0.954 % (mean <= 0.44 %
+per size and mode, 0.068 % over all instances above Held-Karp's range); up to 13
+nodes the heuristic alone matched Held-Karp on every instance. CPU per
+``tour_of_points`` call: 0.7 ms at 30 apples, 4.7 ms at 120 (the pure-Python search:
+9.9 and 59 ms, ``benchmarks/results/tours_speed.md``; see ``docs/tours.md``).
 """
 
 from __future__ import annotations
