@@ -178,7 +178,9 @@ def _route_side(
         real_cost = _MoveCost(planner, nodes, cache)
 
         try:
-            lazy = lazy_tour(straight, real_cost, start=0, closed=True, seed=seed)
+            lazy = lazy_tour(
+                straight, real_cost, start=0, closed=True, seed=seed, effort=params.tour_effort
+            )
         except PlanningError:
             worst = _least_connected(cache, len(nodes))
             dropped += [
@@ -199,7 +201,9 @@ def _route_side(
         for rank, node in enumerate(order[1:]):
             zone = work[node - 1]
             pts = np.vstack([zone.center, tree.apple_xyz[zone.apples]])
-            apple_tour = tour_of_points(pts, start=0, closed=True, seed=seed)
+            apple_tour = tour_of_points(
+                pts, start=0, closed=True, seed=seed, effort=params.tour_effort
+            )
             picks = tuple(int(zone.apples[i - 1]) for i in apple_tour.order[1:])
             zone_plans.append(
                 ZonePlan(
