@@ -163,6 +163,7 @@ _ROBOT: list[Spec] = [
     ("stem_allowance_m", _NONNEG, "full"),
     ("shoulder_radius_m", _NONNEG, "full"),
     ("clearance_m", _NONNEG, "opt"),
+    ("arm_clearance_m", _NONNEG, "opt"),
     ("shoulder_speed_m_s", _POS, "full"),
     ("drive_speed_m_s", _POS, "full"),
     ("arm_speed_m_s", _POS, "full"),

@@ -13,7 +13,14 @@ SIDES = ("left", "right", "both")
 
 # Fields that may be zero (a shoulder on the ground, no clearance margin, no safety
 # distance); every other number must be strictly positive.
-_MAY_BE_ZERO = frozenset({"clearance_m", "lift_min_m", "safety_distance_m"})
+_MAY_BE_ZERO = frozenset({"clearance_m", "arm_clearance_m", "lift_min_m", "safety_distance_m"})
+
+# Kept between the arm and the wood on top of its radius during every planned
+# approach (not within the stem allowance at the apple): branches sway and the
+# platform settles, and a picking arm brushing a branch loses the fruit or bends
+# the branch. A few centimetres, the same order as the shoulder's clearance; an
+# assumption, no published figure.
+DEFAULT_ARM_CLEARANCE_M = 0.01
 
 
 @dataclass(frozen=True)
@@ -31,6 +38,7 @@ class Robot:
     arm_speed_m_s: float = 0.5
     pick_s: float = 3.0
     arm_radius_m: float = 0.04
+    arm_clearance_m: float = DEFAULT_ARM_CLEARANCE_M
     shoulder_radius_m: float = 0.08
     shoulder_speed_m_s: float = 0.3
     clearance_m: float = 0.02

@@ -12,6 +12,7 @@ A robot file (``robots/<name>.toml``)::
     speed_m_s = 0.5                   # arm tip speed
     pick_s = 3.5                      # per apple: grasp, detach, hand over
     radius_m = 0.045                  # link radius (for collision checks)
+    clearance_m = 0.02                # optional: kept from wood on top of radius_m
 
     [shoulder]
     radius_m = 0.09                   # swept sphere radius
@@ -25,7 +26,8 @@ A robot file (``robots/<name>.toml``)::
     width_m = 1.2
     drive_speed_m_s = 1.0             # along aisles and headlands
 
-Every key is required except ``name``; unknown keys are errors.
+Every key is required except ``name`` and ``arm.clearance_m`` (default
+``DEFAULT_ARM_CLEARANCE_M`` = 0.02 m); unknown keys are errors.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from typing import Any
 
 from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
-from orchard.fleet.robot import Robot
+from orchard.fleet.robot import DEFAULT_ARM_CLEARANCE_M, Robot
 
 # TOML key (section, key) -> Robot field name.
 SCHEMA: dict[tuple[str, str], str] = {
@@ -55,6 +57,9 @@ SCHEMA: dict[tuple[str, str], str] = {
     ("base", "width_m"): "base_width_m",
     ("base", "drive_speed_m_s"): "drive_speed_m_s",
 }
+# keys that may be left out, with the value a missing key means
+OPTIONAL: dict[tuple[str, str], float] = {("arm", "clearance_m"): DEFAULT_ARM_CLEARANCE_M}
+SCHEMA[("arm", "clearance_m")] = "arm_clearance_m"
 _SECTIONS = ("arm", "shoulder", "base")
 _TOP_TEXT = ("name", "description")
 
@@ -91,7 +96,7 @@ def _check_keys(data: dict[str, Any], path: Path) -> None:
                 )
     for section, key in SCHEMA:
         table = data[section] if section else data
-        if key not in table:
+        if key not in table and (section, key) not in OPTIONAL:
             raise InputError(f"missing key {_key(section, key)!r}", path)
     for key in _TOP_TEXT:
         if key in data and not isinstance(data[key], str):
@@ -108,8 +113,9 @@ def load_robot(name_or_path: str | Path) -> Robot:
     path = resolve("robots", name_or_path)
     data = _read(path)
     _check_keys(data, path)
-    values = {
-        field: (data[section] if section else data)[key] for (section, key), field in SCHEMA.items()
+    values: dict[str, Any] = {
+        field: (data[section] if section else data).get(key, OPTIONAL.get((section, key)))
+        for (section, key), field in SCHEMA.items()
     }
     robot = Robot(name=data.get("name", path.stem), **values)
     labels = {field: _key(section, key) for (section, key), field in SCHEMA.items()}

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from orchard.plan.results import Plan, RobotRoute
-from orchard.reach.approach import stop_short_m
+from orchard.reach.approach import arm_sweep
 
 FORMAT = "orchard-plan/1"
 OBSTACLES_FILE = "obstacles.ply"
@@ -37,7 +37,10 @@ def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
         "depot": _xyz(route.depot),
         "reach_m": _r(robot.reach_m),
         "arm_radius_m": _r(robot.arm_radius_m),
-        "stem_allowance_m": _r(stop_short_m(plan.params.stem_allowance_m, robot.arm_radius_m)),
+        "arm_clearance_m": _r(robot.arm_clearance_m),
+        "stem_allowance_m": _r(
+            arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, plan.params.stem_allowance_m)[1]
+        ),
         "shoulder_radius_m": _r(robot.shoulder_radius_m),
         "clearance_m": _r(robot.clearance_m),
         "shoulder_speed_m_s": robot.shoulder_speed_m_s,

@@ -18,7 +18,7 @@ from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
-from orchard.reach.approach import stop_short_m
+from orchard.reach.approach import arm_sweep
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.placement import place_zones
 from orchard.reach.sides import Layout, Side, tree_sides
@@ -75,6 +75,7 @@ BOX_SLACK_M = 0.05
 
 def _oracle(wood: Wood, scene: FclScene, robot: Robot, params: PlanParams) -> ReachOracle:
     has_mesh = len(wood.faces) > 0
+    radius_m, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)
     return ReachOracle(
         wood.p0,
         wood.p1,
@@ -82,8 +83,8 @@ def _oracle(wood: Wood, scene: FclScene, robot: Robot, params: PlanParams) -> Re
         wood.vertices if has_mesh else None,
         wood.faces if has_mesh else None,
         scene,
-        arm_radius_m=robot.arm_radius_m,
-        stop_m=stop_short_m(params.stem_allowance_m, robot.arm_radius_m),
+        arm_radius_m=radius_m,
+        stop_m=stop_m,
     )
 
 

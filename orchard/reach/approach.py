@@ -21,6 +21,16 @@ def stop_short_m(stem_allowance_m: float, arm_radius_m: float) -> float:
     return float(stem_allowance_m) + float(arm_radius_m)
 
 
+def arm_sweep(
+    arm_radius_m: float, arm_clearance_m: float, stem_allowance_m: float
+) -> tuple[float, float]:
+    """``(radius_m, stop_m)`` of the sweep every planned approach is checked with: the
+    arm's radius plus its clearance, stopping that much plus the stem allowance short
+    of the apple's surface (so the clearance holds all the way to the allowance)."""
+    radius = float(arm_radius_m) + float(arm_clearance_m)
+    return radius, stop_short_m(stem_allowance_m, radius)
+
+
 def approach_ends(
     shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray, stop_m: float
 ) -> np.ndarray:

@@ -18,6 +18,7 @@ import numpy as np
 from orchard.collision import FclScene, reachable_from
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
+from orchard.reach.approach import arm_sweep
 from orchard.reach.orphans import orphan_zones
 from orchard.reach.outward import best_center
 from orchard.reach.sides import Side
@@ -83,7 +84,7 @@ def place_zones(
         arm,
         side.lo,
         side.hi,
-        arm_radius_m=robot.arm_radius_m,
+        arm_radius_m=arm_radius_m(robot),
         stem_allowance_m=stem_m(params, robot),
     )
     lost = gone + [(a, UNREACHED) for a in still]
@@ -93,7 +94,7 @@ def place_zones(
         work + extra,
         beta_m,
         arm,
-        robot.arm_radius_m,
+        arm_radius_m(robot),
         stem_m(params, robot),
     )
     return PlacedZones(kept, lost, zoning.lower_bound, moved, split, reassigned)
@@ -153,17 +154,22 @@ class _SideContext:
             work,
             self.beta_m,
             self.arm,
-            self.robot.arm_radius_m,
+            arm_radius_m(self.robot),
             stem_m(self.params, self.robot),
         )
         return work, gone, [a for a, _ in blocked], moved, split, reassigned
+
+
+def arm_radius_m(robot: Robot) -> float:
+    """Radius of the sphere every planned approach is swept with (arm plus clearance)."""
+    return arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, 0.0)[0]
 
 
 def stem_m(params: PlanParams, robot: Robot) -> float:
     """Length of the arm sweep left unchecked before an apple's centre, beyond its radius:
     ``stem_allowance_m`` is measured from the apple's surface to the arm's rounded tip, so
     the sweep of a sphere of the arm's radius stops that radius earlier."""
-    return params.stem_allowance_m + robot.arm_radius_m
+    return arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)[1]
 
 
 def _reach_score(
@@ -184,7 +190,7 @@ def _reach_score(
             tree.apple_xyz[apples],
             tree.apple_radius_m[apples],
             arm,
-            arm_radius_m=robot.arm_radius_m,
+            arm_radius_m=arm_radius_m(robot),
             stem_allowance_m=stem_m(params, robot),
         )
         return int(ok.sum())

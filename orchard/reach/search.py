@@ -50,10 +50,11 @@ def _search(
 
 
 def shrink_cover(
-    cov: np.ndarray, cover: np.ndarray, floor: int, seed: int, swaps: int = DEFAULT_SWAPS
+    cov: np.ndarray, cover: np.ndarray, floor: int, seed: int, swaps: int | None = None
 ) -> np.ndarray:
     """The smallest cover found from ``cover`` (rows of the bool matrix ``cov``), never
     below ``floor`` (a lower bound: no search below it)."""
+    swaps = DEFAULT_SWAPS if swaps is None else swaps
     best = sorted(int(r) for r in cover)
     rng = np.random.default_rng(seed)
     while len(best) - 1 >= max(floor, 1):

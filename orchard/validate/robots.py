@@ -32,6 +32,7 @@ APPLE_RADIUS_MAX_M = 0.1
 FIGURES = {
     "reach_m": "reach_m",
     "arm_radius_m": "arm_radius_m",
+    "arm_clearance_m": "arm_clearance_m",
     "shoulder_radius_m": "shoulder_radius_m",
     "clearance_m": "clearance_m",
     "shoulder_speed_m_s": "shoulder_speed_m_s",

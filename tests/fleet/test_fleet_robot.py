@@ -127,3 +127,17 @@ def test_validate_on_dataclass() -> None:
     with pytest.raises(InputError, match="lift_min_m must be below lift_max_m"):
         Robot("r", lift_min_m=2.0, lift_max_m=1.0).validate()
     assert Robot("r", clearance_m=0.0, safety_distance_m=0.0).validate().clearance_m == 0.0
+
+
+def test_arm_clearance_is_optional_with_a_default(tmp_path: Path) -> None:
+    from orchard.fleet.robot import DEFAULT_ARM_CLEARANCE_M
+
+    path = tmp_path / "old-bot.toml"
+    path.write_text(_replace_line(GOOD, "arm", "clearance_m", None), encoding="utf-8")
+    assert "clearance_m = 0.01" not in path.read_text(encoding="utf-8").split("[shoulder]")[0]
+    assert load_robot(path).arm_clearance_m == DEFAULT_ARM_CLEARANCE_M
+    path.write_text(_replace_line(GOOD, "arm", "clearance_m", "clearance_m = 0.035"), "utf-8")
+    assert load_robot(path).arm_clearance_m == 0.035
+    path.write_text(_replace_line(GOOD, "arm", "clearance_m", "clearance_m = -0.01"), "utf-8")
+    with pytest.raises(InputError, match="arm.clearance_m"):
+        load_robot(path)

@@ -48,8 +48,11 @@ def test_plan_records_the_robot_figures(good: GoodPlan, ur5: Robot) -> None:
         assert robot["model"] == "ur5-lift"
         assert robot["reach_m"] == ur5.reach_m
         assert robot["arm_radius_m"] == ur5.arm_radius_m
-        # the planner's stem allowance (0.05 m, surface to the arm's tip) plus the arm radius
-        assert robot["stem_allowance_m"] == pytest.approx(0.05 + ur5.arm_radius_m, abs=1e-9)
+        assert robot["arm_clearance_m"] == ur5.arm_clearance_m
+        # where the planner's checked sweep (arm radius plus clearance) stops short of the
+        # apple's surface: the stem allowance (0.05 m, surface to the tip) plus that radius
+        swept = ur5.arm_radius_m + ur5.arm_clearance_m
+        assert robot["stem_allowance_m"] == pytest.approx(0.05 + swept, abs=1e-9)
         assert robot["pick_s"] == ur5.pick_s and robot["arm_speed_m_s"] == ur5.arm_speed_m_s
     assert {a["radius_m"] for a in good.data["apples"]} == {0.04}
 
