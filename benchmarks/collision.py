@@ -30,18 +30,19 @@ import sys
 import tempfile
 import time
 from collections import Counter
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 from _common import TimedEngine, load_note, machine, say, write_results
 
 from orchard.engine import LocalEngine
-from orchard.fleet import load_robot
+from orchard.fleet import Robot, load_robot
 from orchard.params import PlanParams
 from orchard.plan.output import write_plan
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan, TreePlan
-from orchard.plan.tasks import layout_of
+from orchard.plan.tasks import layout_of, run_task, tree_tasks
 from orchard.plan.tree_stage import tree_seed
 from orchard.reach.sides import tree_sides
 from orchard.validate import validate_plan
@@ -134,6 +135,18 @@ def tree_row(world: World, tp: TreePlan, ks: dict[str, int], seconds: float) -> 
     }
 
 
+def without_arm_clearance(robot: Robot) -> dict[str, dict[str, int]]:
+    """Zones and unreachable apples per tree when the arm keeps no clearance (the arm model
+    of the planner before ``[arm] clearance_m``): what the clearance costs."""
+    bare = replace(robot, arm_clearance_m=0.0)
+    out: dict[str, dict[str, int]] = {}
+    for name in WORLDS:
+        for task in tree_tasks(load_world(name), bare, PlanParams(fleet=1)):
+            tp = run_task(task)
+            out[f"{name}/{tp.tree}"] = {"zones": len(tp.zones), "unreachable": len(tp.unreachable)}
+    return out
+
+
 def validate(plan: Plan) -> list[str]:
     with tempfile.TemporaryDirectory(prefix="orchard-bench-") as tmp:
         out = write_plan(plan, f"{tmp}/plan")
@@ -193,6 +206,17 @@ def markdown(data: dict[str, Any]) -> str:
         "Zones / sum of candidate LP bounds: "
         f"{t['zones'] / max(t['candidate_lp_bound'], 1e-9):.2f}.",
         "",
+        f"What the arm's clearance ({data['arm_clearance_m']} m, `[arm] clearance_m`) costs: "
+        "the same trees planned with no clearance (the arm model before it) need "
+        f"{t['zones_no_arm_clearance']} zones and leave {t['unreachable_no_arm_clearance']} "
+        f"apples unreachable, against {t['zones']} and {t['unreachable']} with it. Per tree "
+        "(zones without / with): "
+        + ", ".join(
+            f"{r['world']} {r['tree']} {r['zones_no_arm_clearance']} / {r['zones']}"
+            for r in data["trees"]
+        )
+        + ".",
+        "",
         "Per world (whole plan):",
         "",
         "| world | trees | apples | zones | shoulder m | makespan | plan time | fleet stage "
@@ -225,7 +249,7 @@ def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "apples", "zones", "zoning_k", "zones_lower_bound", "candidate_lp_bound",
         "straight_checks", "blocked_moves",
         "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
-        "unreachable",
+        "unreachable", "zones_no_arm_clearance", "unreachable_no_arm_clearance",
         "plan_seconds", "straight_m", "real_m", "zone_to_zone_straight_m", "zone_to_zone_real_m",
     )  # fmt: skip
     t: dict[str, Any] = {k: sum(r[k] for r in rows) for k in keys}
@@ -275,9 +299,16 @@ def main() -> int:
             }
         )
         say(f"{name}: {total:.1f} s, {m.zones} zones, {len(findings)} validator findings")
+    say("the same trees with no arm clearance ...")
+    bare = without_arm_clearance(robot)
+    for r in rows:
+        b = bare[f"{r['world']}/{r['tree']}"]
+        r["zones_no_arm_clearance"] = b["zones"]
+        r["unreachable_no_arm_clearance"] = b["unreachable"]
     end = machine()
     data = {
         "benchmark": "collision",
+        "arm_clearance_m": robot.arm_clearance_m,
         "command": "python benchmarks/collision.py",
         "robot": ROBOT,
         "params": {

@@ -24,7 +24,7 @@ from scipy.spatial import cKDTree
 
 from orchard.reach.sides import Side
 
-GRID_SPACING_M = 0.12
+GRID_SPACING_M = 0.15
 REFINE_BELOW = 6
 REFINE_DIRECTIONS = 40
 REFINE_FRACTIONS = (0.35, 0.65, 0.92)

@@ -1,18 +1,22 @@
-"""Reach-aware zoning of one tree side: a set cover over candidate shoulder positions.
+"""Reach-aware zoning of one tree: a set cover over candidate shoulder positions.
 
 A candidate position covers an apple when the apple is within ``beta/2`` of it, the
 shoulder sphere there is free of wood, and the arm's straight approach to the apple
-is clear (the reach oracle). The cover is chosen by greedy and LP rounding, then the
-node-limited HiGHS ILP looks for a smaller one (a work budget, not wall time, so
-plans stay deterministic). Each apple joins the nearest chosen position that covers
-it; each position is then moved to the candidate that covers all of its zone's
-apples with the shortest mean arm reach (:func:`_improve`). Apples no candidate
-covers are unreachable. Every position and approach the zones use is confirmed
-with FCL afterwards (:mod:`orchard.reach.confirm`).
+is clear (the reach oracle). Candidates of every side's workspace compete for all of
+the tree's apples. Distinct coverage sets are kept, minus those contained in a nearby
+candidate's set (never needed by a minimum cover, nor by the LP). Then: greedy, the
+LP relaxation (certified dual bound), LP rounding, a local search for a cover one set
+smaller (:mod:`orchard.reach.search`), and where the LP leaves a gap of one zone the
+node-limited HiGHS ILP (a work budget, not wall time, so plans stay deterministic).
+Each apple joins the nearest chosen position that covers it; each position is then
+moved to the candidate that covers all of its zone's apples with the shortest mean
+arm reach (:func:`_improve`). Apples no candidate covers are unreachable. Every
+position and approach the zones use is confirmed with FCL afterwards
+(:mod:`orchard.reach.confirm`).
 
 The LP value over the candidates is reported as ``candidate_lp_bound``: no cover
 *from these candidates* needs fewer zones. It is not a bound over all of space; see
-:mod:`orchard.reach.bounds` for the certified one.
+:mod:`orchard.reach.bounds` for a certified one.
 """
 
 from __future__ import annotations
@@ -34,15 +38,19 @@ from orchard.reach.search import shrink_cover
 from orchard.reach.sides import Side
 from orchard.reach.zone_fix import WorkZone
 from orchard.zones.setcover import (
+    CoverSolution,
     LPBound,
     exact_cover,
     greedy_cover,
+    lp_bound,
     lp_bound_generated,
     round_cover,
 )
 
 NO_POSITION = "no free shoulder position in the side's workspace reaches it with a clear arm"
 DEFAULT_NODE_LIMIT = 500  # HiGHS branch-and-bound nodes: the ILP's work budget
+DOMINANCE_M = 0.3  # candidates this close are compared for contained sets
+FULL_LP_ROWS = 20_000  # up to this many candidate sets one LP over all of them is fastest
 LP_START_ROWS = 300  # largest candidate sets the LP starts from (then row generation)
 SEARCH_ROWS = 600  # candidate sets of smallest reduced cost the local search may use
 IMPROVE_ROUNDS = 2
@@ -127,6 +135,23 @@ def _unique_rows(cov: np.ndarray) -> np.ndarray:
     return np.sort(first)
 
 
+def _drop_near_dominated(cands: np.ndarray, sub: np.ndarray, radius_m: float) -> np.ndarray:
+    """Indices of the rows of ``sub`` (distinct sets) not strictly contained in the set of
+    a candidate within ``radius_m`` (neighbours cover nearly the same apples; a contained
+    set is never needed by a minimum cover, nor by the LP), ascending."""
+    if len(sub) < 2:
+        return np.arange(len(sub))
+    packed = np.packbits(sub, axis=1)
+    pairs = cKDTree(cands).query_pairs(radius_m, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    i_in_j = ~np.any(packed[i] & ~packed[j], axis=1)
+    j_in_i = ~np.any(packed[j] & ~packed[i], axis=1)
+    dominated = np.zeros(len(sub), dtype=bool)
+    dominated[i[i_in_j]] = True
+    dominated[j[j_in_i]] = True
+    return np.flatnonzero(~dominated)
+
+
 def _restricted(mat: csr_matrix, bound: LPBound, incumbent: np.ndarray) -> np.ndarray:
     """The rows the local search may use: the incumbent, the LP's support and the
     ``SEARCH_ROWS`` of smallest reduced cost."""
@@ -145,18 +170,25 @@ def cover_tree(
         return TreeCover([], lost, 0.0, 0, 0, True)
     cols = np.flatnonzero(reached)
     rows = _unique_rows(c.cov[:, cols])
+    rows = rows[_drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
     sub = c.cov[np.ix_(rows, cols)]
     mat = csr_matrix(sub.astype(np.float64))
     greedy = greedy_cover(mat)
     sizes = sub.sum(axis=1)
     start = np.r_[greedy, np.lexsort((np.arange(len(sizes)), -sizes))[:LP_START_ROWS]]
-    bound = lp_bound_generated(mat, start)
+    bound = lp_bound(mat) if mat.shape[0] <= FULL_LP_ROWS else lp_bound_generated(mat, start)
     rounded = round_cover(mat, bound.x)
     incumbent = rounded if len(rounded) < len(greedy) else greedy
     floor = int(np.ceil(bound.value - 1e-7))
     pool = _restricted(mat, bound, incumbent)
     local = pool[shrink_cover(sub[pool], np.searchsorted(pool, incumbent), floor, seed)]
-    sol = exact_cover(mat, len(local), bound, node_limit=node_limit)
+    # the ILP only where the LP leaves a gap of one zone: there reduced-cost fixing keeps
+    # few sets and the node budget usually settles it; wider gaps it rarely closes
+    sol = (
+        exact_cover(mat, len(local), bound, node_limit=node_limit)
+        if floor >= len(local) - 1
+        else CoverSolution(rows=None, optimal=False, ilp_ran=False, ilp_sets=0)
+    )
     chosen = local if sol.rows is None else sol.rows
     labels, centres_idx = _improve(c, rows[chosen], cols, xyz)
     zones = []

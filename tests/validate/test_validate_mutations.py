@@ -131,6 +131,12 @@ def test_two_robots_on_one_tree_at_once_is_a_safety_finding(
     ), safety
 
 
+def _row_of(plan: dict[str, Any], xyz: list[float]) -> int:
+    """Index of the row nearest to a point (the row a shoulder position works)."""
+    rows = plan["world"]["rows"]
+    return min(range(len(rows)), key=lambda k: abs(rows[k]["y_m"] - xyz[1]))
+
+
 def _foreign_x(plan: dict[str, Any], row: int, allowed_x: list[float]) -> float:
     """An x in the cell of a tree of ``row`` that the step does not work, 0.6 m from its
     trunk (under its crown, clear of its wood at 0.5 m height)."""
@@ -152,11 +158,12 @@ def test_segment_across_a_row_between_trees_is_a_row_finding(
 ) -> None:
     r, i = 1, len(plan["robots"][1]["route"]) - 1  # the last step: only its times change
     step = plan["robots"][r]["route"][i]
-    row = plan["world"]["rows"][1]
+    k = _row_of(plan, step["move"]["path"][0])
+    row = plan["world"]["rows"][k]
     trees = {t["id"]: t["base"] for t in plan["world"]["tree_list"]}
     previous = plan["robots"][r]["route"][i - 1]["zone"].split("-")[0]
     allowed_x = [trees[t][0] for t in (previous, step["zone"].split("-")[0])]
-    x = _foreign_x(plan, 1, allowed_x)
+    x = _foreign_x(plan, k, allowed_x)
     assert all(abs(x - bx) > TREE_SPACING_M / 2 for bx in allowed_x)
     path = step["move"]["path"]
     side = float(np.sign(path[0][1] - row["y_m"]))
@@ -169,7 +176,7 @@ def test_segment_across_a_row_between_trees_is_a_row_finding(
     assert kinds(found) == {"row"}
     assert len(found) == 2  # across and back
     assert all(f.where == f"r{r} step {i} ({step['zone']})" for f in found)
-    assert all(f"crosses row 1 at x={x:.3f} m" in f.message for f in found)
+    assert all(f"crosses row {k} at x={x:.3f} m" in f.message for f in found)
 
 
 def test_wrong_makespan_is_a_metrics_finding(good: GoodPlan, plan: dict[str, Any]) -> None:
@@ -193,8 +200,9 @@ def test_row_crossing_through_a_waypoint_on_the_row_line(
     path = step["move"]["path"]
     trees = {t["id"]: t["base"] for t in plan["world"]["tree_list"]}
     previous = plan["robots"][r]["route"][i - 1]["zone"].split("-")[0]
-    x = _foreign_x(plan, 1, [trees[t][0] for t in (previous, step["zone"].split("-")[0])])
-    y = plan["world"]["rows"][1]["y_m"]
+    k = _row_of(plan, path[0])
+    x = _foreign_x(plan, k, [trees[t][0] for t in (previous, step["zone"].split("-")[0])])
+    y = plan["world"]["rows"][k]["y_m"]
     side = float(np.sign(path[0][1] - y))
     near, on, far = [x, y + 0.5 * side, 0.5], [x, y, 0.5], [x, y - 0.5 * side, 0.5]
     out = _out_to_aisle(path[0], y, side, x)
