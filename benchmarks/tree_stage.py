@@ -4,7 +4,9 @@ Both are measured in the same run, one after the other, each in its own process
 (``python -c`` with that checkout first on ``sys.path``): the earlier commit is
 checked out into a temporary git worktree, which is removed afterwards. Each
 process plans every tree of the worlds below with ``tree_tasks`` / ``run_task`` (the
-engine's unit of work) and reports ``time.process_time`` per tree. One warm-up
+engine's unit of work) and reports ``time.process_time`` per tree, the least of
+``REPEATS`` runs (the plans are identical; the minimum filters out the machine's
+other work). One warm-up
 tree is planned first and not counted, so one-time costs (imports, numba's compiled
 kernels loading from their cache) are excluded; the warm-up time is reported.
 
@@ -28,6 +30,7 @@ from _common import load_note, machine, say, write_results
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_BASE = "8c488ab"
+REPEATS = 3  # each tree is planned this many times in a row; the least CPU time counts
 GROUPS = {
     "collision trees": [("paper-tree", None), ("tall-spindle-tree", None),
                         ("fruiting-wall-tree", None), ("wide-tree", None), ("demo", None)],
@@ -42,6 +45,7 @@ from orchard.params import PlanParams
 from orchard.plan.tasks import run_task, tree_tasks
 robot = orchard.load_robot("ur5-lift")
 groups = json.loads(sys.argv[2])
+REPEATS = int(sys.argv[3])
 tasks = {g: [] for g in groups}
 for g, worlds in groups.items():
     for name, limit in worlds:
@@ -53,8 +57,10 @@ out = {"warmup_cpu_s": warm_s, "groups": {}}
 for g, ts in tasks.items():
     rows = []
     for task in ts:
-        t = time.process_time(); tp = run_task(task); dt = time.process_time() - t
-        rows.append({"tree": task.tree.id, "apples": task.tree.n_apples, "cpu_s": dt,
+        best = float("inf")
+        for _ in range(REPEATS):
+            t = time.process_time(); tp = run_task(task); best = min(best, time.process_time() - t)
+        rows.append({"tree": task.tree.id, "apples": task.tree.n_apples, "cpu_s": best,
                      "zones": len(tp.zones), "unreachable": len(tp.unreachable)})
     out["groups"][g] = rows
 print(json.dumps(out))
@@ -63,7 +69,7 @@ print(json.dumps(out))
 
 def measure(checkout: Path) -> dict[str, Any]:
     res = subprocess.run(
-        [sys.executable, "-c", MEASURE, str(checkout), json.dumps(GROUPS)],
+        [sys.executable, "-c", MEASURE, str(checkout), json.dumps(GROUPS), str(REPEATS)],
         capture_output=True, text=True, check=True, cwd=checkout,
     )  # fmt: skip
     return json.loads(res.stdout.strip().splitlines()[-1])
@@ -118,7 +124,7 @@ def main() -> int:
         "",
         f"Command: `{data['command']}`. Robot `ur5-lift`, default parameters, one process "
         "per checkout, trees planned one after another, `time.process_time` per tree "
-        "after one uncounted warm-up tree.",
+        "after one uncounted warm-up tree; each tree planned 3 times, the least CPU time counted.",
         "",
         "| trees | apples | base ms/apple | now ms/apple | now / base | base zones | now zones "
         "| base unreachable | now unreachable |",

@@ -18,6 +18,12 @@ class MovePlanner:
     scene: ``key`` (a stable integer such as a pair index) is mixed into the seed,
     so results do not depend on the order of calls. Endpoints in wood give an
     infeasible move; a blocked straight move is handed to :func:`plan_detour`.
+
+    ``confirm``: an exact checker (FCL) for what the plan keeps; ``checker`` then only
+    drives OMPL's search (e.g. the faster :class:`~orchard.collision.fast.KernelChecker`).
+    Endpoints and straight moves are checked with ``confirm``, every segment of a
+    detour is confirmed with it, and a detour it refuses is planned again with
+    ``confirm`` driving the search.
     """
 
     def __init__(
@@ -32,8 +38,10 @@ class MovePlanner:
         simplify_checks: int = 300,
         resolution_m: float = 0.01,
         optimizer: str = "AORRTC",
+        confirm: Checker | None = None,
     ) -> None:
         self.checker = checker
+        self.confirm = checker if confirm is None else confirm
         self.lo = np.asarray(lo, dtype=np.float64).reshape(3)
         self.hi = np.asarray(hi, dtype=np.float64).reshape(3)
         self.seed = int(seed)
@@ -53,18 +61,28 @@ class MovePlanner:
         a = np.asarray(a, dtype=np.float64).reshape(3)
         b = np.asarray(b, dtype=np.float64).reshape(3)
         self.n_moves += 1
-        if not (self.checker.point_free(a) and self.checker.point_free(b)):
+        if not (self.confirm.point_free(a) and self.confirm.point_free(b)):
             self.n_infeasible += 1
             return Move.infeasible(a, b)
         self.n_straight_checks += 1
-        if self.checker.segment_free(a, b):
+        if self.confirm.segment_free(a, b):
             return Move.straight(a, b)
         self.n_blocked += 1
         self.n_ompl_calls += 1
-        move = plan_detour(
+        move = self._detour(a, b, key, self.checker)
+        if move.status == "detour" and self.confirm is not self.checker:
+            p = move.path
+            if not all(self.confirm.segment_free(p[i], p[i + 1]) for i in range(len(p) - 1)):
+                move = self._detour(a, b, key, self.confirm)
+        if move.status == "infeasible":
+            self.n_infeasible += 1
+        return move
+
+    def _detour(self, a: np.ndarray, b: np.ndarray, key: int, checker: Checker) -> Move:
+        return plan_detour(
             a,
             b,
-            self.checker,
+            checker,
             self.lo,
             self.hi,
             seed=ompl_seed(self.seed, key),
@@ -74,6 +92,3 @@ class MovePlanner:
             resolution_m=self.resolution_m,
             optimizer=self.optimizer,
         )
-        if move.status == "infeasible":
-            self.n_infeasible += 1
-        return move

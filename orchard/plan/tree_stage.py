@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from orchard.collision import FclScene, MovePlanner
+from orchard.collision.fast import KernelChecker
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
@@ -96,6 +97,13 @@ def plan_tree(
     ``beta_m`` is the zone diameter, resolved once by the pipeline."""
     seed = tree_seed(params.seed, tree.id)
     scene = _scene(wood, robot.swept_radius_m)
+    # OMPL's searches ask thousands of questions: capsule wood answers them compiled,
+    # FCL (``scene``) confirms every move kept; mesh wood keeps FCL for both
+    search = (
+        scene
+        if len(wood.faces)
+        else KernelChecker(wood.p0, wood.p1, wood.radius_m, sphere_radius_m=robot.swept_radius_m)
+    )
     oracle = _oracle(wood, scene, robot, params) if params.zoning == "cover" else None
     zones: list[ZonePlan] = []
     sides: list[SidePlan] = []
@@ -125,12 +133,13 @@ def plan_tree(
         # Relocated centres may lie just outside the side's box: the planning space holds them.
         nodes = np.vstack([side.access_xyz, *[z.center for z in work]])
         planner = MovePlanner(
-            scene,
+            search,
             np.minimum(side.lo, nodes.min(axis=0) - BOX_SLACK_M),
             np.maximum(side.hi, nodes.max(axis=0) + BOX_SLACK_M),
             seed=seed + s,
             budget_checks=params.ompl_budget_checks,
             optimize_checks=params.ompl_optimize_checks,
+            confirm=scene,
         )
         side_plan, side_zones, dropped = _route_side(
             tree, side, work, planner, robot, params, len(zones), seed

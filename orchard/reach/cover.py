@@ -49,6 +49,7 @@ from orchard.zones.setcover import (
 
 NO_POSITION = "no free shoulder position in the side's workspace reaches it with a clear arm"
 DEFAULT_NODE_LIMIT = 500  # HiGHS branch-and-bound nodes: the ILP's work budget
+ILP_MAX_SETS = 150  # sets left after reduced-cost fixing above which the ILP is skipped
 DOMINANCE_M = 0.3  # candidates this close are compared for contained sets
 FULL_LP_ROWS = 20_000  # up to this many candidate sets one LP over all of them is fastest
 LP_START_ROWS = 300  # largest candidate sets the LP starts from (then row generation)
@@ -185,7 +186,7 @@ def cover_tree(
     # the ILP only where the LP leaves a gap of one zone: there reduced-cost fixing keeps
     # few sets and the node budget usually settles it; wider gaps it rarely closes
     sol = (
-        exact_cover(mat, len(local), bound, node_limit=node_limit)
+        exact_cover(mat, len(local), bound, node_limit=node_limit, max_ilp_sets=ILP_MAX_SETS)
         if floor >= len(local) - 1
         else CoverSolution(rows=None, optimal=False, ilp_ran=False, ilp_sets=0)
     )

@@ -5,7 +5,7 @@ Wood comes as capsules (procedural trees, and the branches of any tree given as
 capsules) and/or a triangle mesh (loaded trees).
 
 * Capsules are answered exactly by compiled segment-to-segment distances
-  (:mod:`orchard.reach.kernels`), with a safety margin of :data:`MARGIN_M` so that
+  (:mod:`orchard.collision.kernels`), with a safety margin of :data:`MARGIN_M` so that
   the oracle never calls clear what FCL calls touching.
 * A mesh is screened conservatively: its surface is sampled densely
   (:class:`SurfaceSamples`, every surface point within ``cover_m`` of a sample), and a
@@ -23,12 +23,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from orchard.collision import FclScene, MeshInside
+from orchard.collision.kernels import capsule_boxes, segments_clear
 from orchard.reach.approach import approach_ends
-from orchard.reach.kernels import capsule_boxes, segments_clear
 
 MARGIN_M = 1e-5  # the oracle's capsule answers keep this much more gap than FCL needs
 SURFACE_COVER_M = 0.02  # mesh screen: every surface point within this of a sample
 TRACE_STEPS = 24  # sphere-tracing steps per mesh query before FCL decides
+CHUNK = 2048  # segments checked together against the capsules near them
 
 
 class SurfaceSamples:
@@ -105,20 +106,33 @@ class ReachOracle:
 
     # -- capsules -------------------------------------------------------------------
     def _capsules_clear(self, a: np.ndarray, b: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
+        """Per segment: clear of every capsule by more than its radius plus the margin.
+        Segments go in chunks of nearby ones (sorted along x), each chunk against only
+        the capsules whose boxes meet the chunk's box."""
+        out = np.ones(len(a), dtype=bool)
         if len(self.p0) == 0 or len(a) == 0:
-            return np.ones(len(a), dtype=bool)
-        return np.asarray(
-            segments_clear(
-                np.ascontiguousarray(a),
-                np.ascontiguousarray(b),
-                np.ascontiguousarray(radius_m + MARGIN_M),
-                self.p0,
-                self.p1,
-                self.r,
-                self.lo,
-                self.hi,
+            return out
+        order = np.argsort(np.minimum(a[:, 0], b[:, 0]), kind="stable")
+        for start in range(0, len(order), CHUNK):
+            idx = order[start : start + CHUNK]
+            sa, sb, sr = a[idx], b[idx], radius_m[idx] + MARGIN_M
+            reach = float(np.max(sr))
+            lo = np.minimum(sa.min(axis=0), sb.min(axis=0)) - reach
+            hi = np.maximum(sa.max(axis=0), sb.max(axis=0)) + reach
+            k = np.flatnonzero(np.all((self.hi >= lo) & (self.lo <= hi), axis=1))
+            if len(k) == 0:
+                continue
+            out[idx] = segments_clear(
+                np.ascontiguousarray(sa),
+                np.ascontiguousarray(sb),
+                np.ascontiguousarray(sr),
+                np.ascontiguousarray(self.p0[k]),
+                np.ascontiguousarray(self.p1[k]),
+                np.ascontiguousarray(self.r[k]),
+                np.ascontiguousarray(self.lo[k]),
+                np.ascontiguousarray(self.hi[k]),
             )
-        )
+        return out
 
     # -- mesh ------------------------------------------------------------------------
     def _mesh_state(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:

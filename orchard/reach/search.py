@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-DEFAULT_SWAPS = 400
+DEFAULT_SWAPS = 200
 
 
 def _search(

@@ -1,4 +1,4 @@
-"""Compiled geometry kernels of the reach oracle (numba): segment and point distances to
+"""Compiled geometry kernels (numba) of the reach oracle and the fast move checker:
 many capsules, with axis-aligned box culling.
 
 A sphere of radius ``r`` swept along a segment touches a capsule (axis ``p0 -> p1``,
@@ -123,6 +123,45 @@ def segments_clear(
                 out[i] = False
                 break
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_clear(
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    r: float,
+    cap_p0: np.ndarray,
+    cap_p1: np.ndarray,
+    cap_r: np.ndarray,
+    cap_lo: np.ndarray,
+    cap_hi: np.ndarray,
+) -> bool:
+    """One segment of :func:`segments_clear`, from plain floats (no arrays to build)."""
+    rr = max(r, 0.0)
+    lox, hix = min(ax, bx) - rr, max(ax, bx) + rr
+    loy, hiy = min(ay, by) - rr, max(ay, by) + rr
+    loz, hiz = min(az, bz) - rr, max(az, bz) + rr
+    for k in range(cap_p0.shape[0]):
+        if cap_lo[k, 0] > hix or cap_hi[k, 0] < lox:
+            continue
+        if cap_lo[k, 1] > hiy or cap_hi[k, 1] < loy:
+            continue
+        if cap_lo[k, 2] > hiz or cap_hi[k, 2] < loz:
+            continue
+        lim = cap_r[k] + r
+        if lim <= 0.0:
+            continue
+        d2 = _seg_seg_dist2(
+            ax, ay, az, bx, by, bz,
+            cap_p0[k, 0], cap_p0[k, 1], cap_p0[k, 2], cap_p1[k, 0], cap_p1[k, 1], cap_p1[k, 2],
+        )  # fmt: skip
+        if d2 <= lim * lim:
+            return False
+    return True
 
 
 def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
