@@ -20,8 +20,8 @@ from orchard.errors import InputError, OrchardError, PlanningError
 
 if TYPE_CHECKING:
     from orchard.fleet import Robot, list_robots, load_robot
+    from orchard.output import write_plan
     from orchard.params import PlanParams
-    from orchard.plan.output import write_plan
     from orchard.plan.pipeline import plan_trees, plan_world
     from orchard.plan.results import Plan
     from orchard.validate import Finding, validate_plan
@@ -33,7 +33,7 @@ _WHERE = {
     "list_robots": "orchard.fleet",
     "load_robot": "orchard.fleet",
     "PlanParams": "orchard.params",
-    "write_plan": "orchard.plan.output",
+    "write_plan": "orchard.output",
     "plan_trees": "orchard.plan.pipeline",
     "plan_world": "orchard.plan.pipeline",
     "Plan": "orchard.plan.results",

@@ -10,9 +10,9 @@ from orchard.engine.local import Engine, LocalEngine
 from orchard.errors import InputError
 from orchard.fleet import load_robot
 from orchard.fleet.layout import AisleLayout
+from orchard.output import write_plan
+from orchard.output.folder import check_out_dir, claim_out_dir
 from orchard.params import PlanParams
-from orchard.plan.folder import check_out_dir, claim_out_dir
-from orchard.plan.output import write_plan
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan
 from orchard.plan.store import TreeStore

@@ -21,7 +21,7 @@ import pytest
 from test_cli import assert_one_error_line, small_csv
 
 from orchard.errors import PlanningError
-from orchard.plan import folder as out_folder
+from orchard.output import folder as out_folder
 
 ROOT = Path(__file__).resolve().parents[1]
 

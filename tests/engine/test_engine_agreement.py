@@ -14,7 +14,7 @@ from engine_reference import Reference
 
 from orchard.engine.dask_engine import DaskEngine
 from orchard.engine.local import LocalEngine
-from orchard.plan.output import write_plan
+from orchard.output import write_plan
 from orchard.plan.pipeline import plan_world
 from orchard.plan.planfile import plan_json
 from orchard.validate import validate_plan

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from engine_reference import Reference
 
-from orchard.plan import folder as out_folder
+from orchard.output import folder as out_folder
 from orchard.plan.codec import CodecError, dataclass_family, decode, encode
 from orchard.plan.store import TreeStore, decode_tree, encode_tree, fingerprint, payload_text
 from orchard.plan.tasks import tree_tasks

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from orchard.plan.folder import write_output
+from orchard.output.folder import write_output
 from orchard.plan.planfile import OBSTACLES_FILE, dumps_plan, plan_to_dict
 from orchard.plan.results import Plan
 from orchard.report.pictures import load_plan_obstacles, write_pictures
