@@ -71,61 +71,6 @@ def _seg_seg_dist2(
 
 
 @numba.njit(cache=True, nogil=True)
-def segments_clear(
-    seg_a: np.ndarray,
-    seg_b: np.ndarray,
-    radius_m: np.ndarray,
-    cap_p0: np.ndarray,
-    cap_p1: np.ndarray,
-    cap_r: np.ndarray,
-    cap_lo: np.ndarray,
-    cap_hi: np.ndarray,
-) -> np.ndarray:
-    """``(p,)`` bools: segment ``seg_a[i] -> seg_b[i]`` swept by a sphere of ``radius_m[i]``
-    keeps a gap of more than zero to every capsule. ``cap_lo``/``cap_hi`` are the capsules'
-    bounding boxes (radius included)."""
-    p = seg_a.shape[0]
-    nc = cap_p0.shape[0]
-    out = np.ones(p, dtype=np.bool_)
-    for i in range(p):
-        ax, ay, az = seg_a[i, 0], seg_a[i, 1], seg_a[i, 2]
-        bx, by, bz = seg_b[i, 0], seg_b[i, 1], seg_b[i, 2]
-        r = radius_m[i]
-        rr = max(r, 0.0)
-        lox, hix = min(ax, bx) - rr, max(ax, bx) + rr
-        loy, hiy = min(ay, by) - rr, max(ay, by) + rr
-        loz, hiz = min(az, bz) - rr, max(az, bz) + rr
-        for k in range(nc):
-            if cap_lo[k, 0] > hix or cap_hi[k, 0] < lox:
-                continue
-            if cap_lo[k, 1] > hiy or cap_hi[k, 1] < loy:
-                continue
-            if cap_lo[k, 2] > hiz or cap_hi[k, 2] < loz:
-                continue
-            lim = cap_r[k] + r
-            if lim <= 0.0:
-                continue
-            d2 = _seg_seg_dist2(
-                ax,
-                ay,
-                az,
-                bx,
-                by,
-                bz,
-                cap_p0[k, 0],
-                cap_p0[k, 1],
-                cap_p0[k, 2],
-                cap_p1[k, 0],
-                cap_p1[k, 1],
-                cap_p1[k, 2],
-            )
-            if d2 <= lim * lim:
-                out[i] = False
-                break
-    return out
-
-
-@numba.njit(cache=True, nogil=True)
 def segment_clear(
     ax: float,
     ay: float,
@@ -140,7 +85,8 @@ def segment_clear(
     cap_lo: np.ndarray,
     cap_hi: np.ndarray,
 ) -> bool:
-    """One segment of :func:`segments_clear`, from plain floats (no arrays to build)."""
+    """Segment ``a -> b`` swept by a sphere of radius ``r`` keeps a gap of more than zero to
+    every capsule (boxes ``cap_lo``/``cap_hi`` include the radius); plain floats in."""
     rr = max(r, 0.0)
     lox, hix = min(ax, bx) - rr, max(ax, bx) + rr
     loy, hiy = min(ay, by) - rr, max(ay, by) + rr
@@ -162,6 +108,30 @@ def segment_clear(
         if d2 <= lim * lim:
             return False
     return True
+
+
+@numba.njit(cache=True, nogil=True)
+def segments_clear(
+    seg_a: np.ndarray,
+    seg_b: np.ndarray,
+    radius_m: np.ndarray,
+    cap_p0: np.ndarray,
+    cap_p1: np.ndarray,
+    cap_r: np.ndarray,
+    cap_lo: np.ndarray,
+    cap_hi: np.ndarray,
+) -> np.ndarray:
+    """``(p,)`` bools: segment ``seg_a[i] -> seg_b[i]`` swept by a sphere of ``radius_m[i]``
+    keeps a gap of more than zero to every capsule. ``cap_lo``/``cap_hi`` are the capsules'
+    bounding boxes (radius included)."""
+    p = seg_a.shape[0]
+    out = np.ones(p, dtype=np.bool_)
+    for i in range(p):
+        out[i] = segment_clear(
+            seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], seg_b[i, 0], seg_b[i, 1], seg_b[i, 2],
+            radius_m[i], cap_p0, cap_p1, cap_r, cap_lo, cap_hi,
+        )  # fmt: skip
+    return out
 
 
 def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

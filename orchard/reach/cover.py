@@ -177,7 +177,11 @@ def cover_tree(
     greedy = greedy_cover(mat)
     sizes = sub.sum(axis=1)
     start = np.r_[greedy, np.lexsort((np.arange(len(sizes)), -sizes))[:LP_START_ROWS]]
-    bound = lp_bound(mat) if mat.shape[0] <= FULL_LP_ROWS else lp_bound_generated(mat, start)
+    bound = (
+        lp_bound(mat, fast=True)
+        if mat.shape[0] <= FULL_LP_ROWS
+        else lp_bound_generated(mat, start, fast=True)
+    )
     rounded = round_cover(mat, bound.x)
     incumbent = rounded if len(rounded) < len(greedy) else greedy
     floor = int(np.ceil(bound.value - 1e-7))

@@ -51,16 +51,20 @@ class CoverSolution:
     ilp_sets: int  # sets left after reduced-cost fixing
 
 
-def _solve_lp(mat: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
-    """Primal ``x`` and (clipped) dual ``y`` of ``min sum x : mat.T x >= 1, x >= 0``."""
+def _solve_lp(mat: csr_matrix, fast: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Primal ``x`` and (clipped) dual ``y`` of ``min sum x : mat.T x >= 1, x >= 0``.
+
+    ``fast``: dual simplex without presolve (measured 20 % faster on the reach-aware
+    cover's small dense LPs); it may return another optimal vertex, so callers whose
+    results are pinned keep the default."""
     m, n = mat.shape
     res = linprog(
         np.ones(m),
         A_ub=-mat.T.tocsr(),
         b_ub=-np.ones(n),
         bounds=(0.0, None),
-        method="highs-ds",
-        options={"presolve": False},  # measured 20 % faster on these small, dense LPs
+        method="highs-ds" if fast else "highs",
+        options={"presolve": False} if fast else {},
     )
     if res.status != 0 or res.x is None:
         raise ValueError(f"set-cover LP failed: {res.message}")
@@ -77,14 +81,15 @@ def _certify(mat: csr_matrix, y: np.ndarray, x: np.ndarray) -> LPBound:
     return LPBound(value=float(y.sum()), x=x, reduced_cost=1.0 - load)
 
 
-def lp_bound(mat: csr_matrix) -> LPBound:
-    """LP relaxation ``min sum x : mat.T x >= 1, x >= 0`` with a certified dual bound."""
-    x, y = _solve_lp(mat)
+def lp_bound(mat: csr_matrix, fast: bool = False) -> LPBound:
+    """LP relaxation ``min sum x : mat.T x >= 1, x >= 0`` with a certified dual bound
+    (``fast``: see :func:`_solve_lp`)."""
+    x, y = _solve_lp(mat, fast)
     return _certify(mat, y, x)
 
 
 def lp_bound_generated(
-    mat: csr_matrix, start: np.ndarray, rounds: int = 5, batch: int = 1500
+    mat: csr_matrix, start: np.ndarray, rounds: int = 5, batch: int = 1500, fast: bool = False
 ) -> LPBound:
     """:func:`lp_bound` by row generation: solve over ``start`` (which must cover every
     column), add the ``batch`` sets of most negative reduced cost, repeat up to
@@ -92,7 +97,7 @@ def lp_bound_generated(
     valid however early the generation stops (and exact when it converges)."""
     m = mat.shape[0]
     active = np.unique(np.asarray(start, dtype=np.int64))
-    x_a, y = _solve_lp(mat[active])
+    x_a, y = _solve_lp(mat[active], fast)
     for _ in range(rounds):
         rc = 1.0 - np.asarray(mat @ y).ravel()
         rc[active] = 0.0
@@ -101,7 +106,7 @@ def lp_bound_generated(
             break
         new = new[np.lexsort((new, rc[new]))][:batch]
         active = np.union1d(active, new)
-        x_a, y = _solve_lp(mat[active])
+        x_a, y = _solve_lp(mat[active], fast)
     x = np.zeros(m)
     x[active] = x_a
     return _certify(mat, y, x)

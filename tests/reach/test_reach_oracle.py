@@ -25,6 +25,17 @@ def _pairs(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np
     return s, a, np.full(n, 0.0375)
 
 
+def _one_by_one(s: np.ndarray, a: np.ndarray, ar: np.ndarray, checker, arm_m: float) -> np.ndarray:
+    """The approaches checked one at a time by ``checker`` (the reference answer)."""
+    return np.array(
+        [
+            reachable_from(s[i], a[i : i + 1], ar[i : i + 1], checker, arm_radius_m=arm_m,
+                           stem_allowance_m=STOP_M)[0]
+            for i in range(len(s))
+        ]
+    )  # fmt: skip
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_capsule_oracle_agrees_with_fcl_and_numpy(seed: int) -> None:
     rng = np.random.default_rng(seed)
@@ -33,36 +44,12 @@ def test_capsule_oracle_agrees_with_fcl_and_numpy(seed: int) -> None:
     oracle = ReachOracle(p0, p1, r, None, None, scene, arm_radius_m=ARM_M, stop_m=STOP_M)
     s, a, ar = _pairs(rng, 600)
     fast = oracle.clear_approaches(s, a, ar)
-    exact = np.array(
-        [
-            reachable_from(
-                s[i],
-                a[i : i + 1],
-                ar[i : i + 1],
-                scene,
-                arm_radius_m=ARM_M,
-                stem_allowance_m=STOP_M,
-            )[0]
-            for i in range(len(s))
-        ]
-    )
+    exact = _one_by_one(s, a, ar, scene, ARM_M)
     assert fast.any() and (~fast).any()  # the sample holds both kinds
     assert not np.any(fast & ~exact), "the oracle called clear an approach FCL finds blocked"
     # and it is exact up to its margin (the numpy reference with and without it)
     ref = CapsuleChecker(p0, p1, r, sphere_radius_m=0.12)
-    loose = np.array(
-        [
-            reachable_from(
-                s[i],
-                a[i : i + 1],
-                ar[i : i + 1],
-                ref,
-                arm_radius_m=ARM_M + MARGIN_M,
-                stem_allowance_m=STOP_M,
-            )[0]
-            for i in range(len(s))
-        ]
-    )
+    loose = _one_by_one(s, a, ar, ref, ARM_M + MARGIN_M)
     assert np.array_equal(fast, loose)
     free = oracle.free_points(s)
     assert np.array_equal(free, np.array([ref.clearance(x) > 0.12 + MARGIN_M for x in s]))
@@ -91,19 +78,7 @@ def test_mesh_oracle_never_calls_a_blocked_approach_clear() -> None:
     s, a, ar = _pairs(rng, 300)
     s[:, :2] *= 0.5
     fast = oracle.clear_approaches(s, a, ar)
-    exact = np.array(
-        [
-            reachable_from(
-                s[i],
-                a[i : i + 1],
-                ar[i : i + 1],
-                scene,
-                arm_radius_m=ARM_M,
-                stem_allowance_m=STOP_M,
-            )[0]
-            for i in range(len(s))
-        ]
-    )
+    exact = _one_by_one(s, a, ar, scene, ARM_M)
     assert fast.any() and exact.sum() > fast.sum() * 0.8
     assert not np.any(fast & ~exact)
     free = oracle.free_points(s)

@@ -22,6 +22,16 @@ def _tree(apples: np.ndarray, p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> 
     return Tree("t0", np.zeros(3), apples, np.full(len(apples), 0.0375), p0, p1, r)
 
 
+def _wall_tree() -> Tree:
+    """Two apples 0.4 m apart with a wall of overlapping vertical capsules between them,
+    wider than the arm's reach and taller than the lift."""
+    apples = np.array([[0.0, -0.2, 1.5], [0.0, 0.2, 1.5]])
+    xs = np.arange(-2.0, 2.0001, 0.04)
+    p0 = np.column_stack([xs, np.zeros_like(xs), np.zeros_like(xs)])
+    p1 = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, 4.5)])
+    return _tree(apples, p0, p1, np.full(len(xs), 0.03))
+
+
 def _plan(tree: Tree, zoning: str = "cover"):
     params = PlanParams(zoning=zoning)
     return plan_tree(tree, Wood.of([tree]), Layout(), ROBOT, params, ROBOT.beta_m)
@@ -43,11 +53,8 @@ def test_a_wall_of_wood_between_two_close_apples_needs_two_zones() -> None:
     # two apples 0.4 m apart (one zone without wood: obstacle-free k = 1), with a wall
     # of overlapping vertical capsules between them that is wider than the arm's reach
     # and taller than the lift: no shoulder position sees both, so by hand 2 zones.
-    apples = np.array([[0.0, -0.2, 1.5], [0.0, 0.2, 1.5]])
-    xs = np.arange(-2.0, 2.0001, 0.04)
-    p0 = np.column_stack([xs, np.zeros_like(xs), np.zeros_like(xs)])
-    p1 = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, 4.5)])
-    tree = _tree(apples, p0, p1, np.full(len(xs), 0.03))
+    tree = _wall_tree()
+    apples = tree.apple_xyz
     assert fit_zones(apples, ROBOT.beta_m).k == 1
     tp = _plan(tree)
     assert len(tp.zones) == 2 and not tp.unreachable
@@ -105,17 +112,14 @@ def test_certified_reach_bound_sees_the_wall() -> None:
     from orchard.reach.candidates import workspace
     from orchard.reach.sides import tree_sides
 
-    apples = np.array([[0.0, -0.2, 1.5], [0.0, 0.2, 1.5]])
-    xs = np.arange(-2.0, 2.0001, 0.04)
-    p0 = np.column_stack([xs, np.zeros_like(xs), np.zeros_like(xs)])
-    p1 = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, 4.5)])
-    tree = _tree(apples, p0, p1, np.full(len(xs), 0.03))
+    tree = _wall_tree()
+    apples = tree.apple_xyz
     sides = tree_sides(tree, Layout(), ROBOT, PlanParams().move_margin_m)
     b = reach_bound(
         [workspace(s) for s in sides],
         apples,
         tree.apple_radius_m,
-        (p0, p1, np.full(len(xs), 0.03)),
+        (tree.branch_p0, tree.branch_p1, tree.branch_radius_m),
         reach_m=ROBOT.beta_m / 2,
         shoulder_radius_m=ROBOT.swept_radius_m,
         arm_radius_m=ROBOT.arm_radius_m,
