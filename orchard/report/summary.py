@@ -41,7 +41,11 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
         ("drive path", f"{m.drive_m:.2f} m"),
         ("moves checked", f"{m.straight_checks} straight, {m.blocked_moves} blocked"),
         ("OMPL detours", f"{m.ompl_calls} calls, {m.infeasible_moves} infeasible"),
-        ("zone centres moved", f"{m.centers_moved} (zones split {m.zones_split})"),
+        *(
+            [("zone centres moved", f"{m.centers_moved} (zones split {m.zones_split})")]
+            if plan.params.zoning == "hopp"
+            else []
+        ),
         ("makespan", f"{m.makespan_s:.1f} s ({_fmt_s(m.makespan_s)})"),
         ("makespan lower bound", f"{m.makespan_lower_bound_s:.1f} s"),
         ("efficiency", f"{100.0 * m.efficiency:.1f} %"),
