@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-DEFAULT_SWAPS = 200
+SWAPS_PER_ZONE = 150  # swap budget of one attempt, per zone of the cover it starts from
 
 
 def _search(
@@ -53,8 +53,10 @@ def shrink_cover(
     cov: np.ndarray, cover: np.ndarray, floor: int, seed: int, swaps: int | None = None
 ) -> np.ndarray:
     """The smallest cover found from ``cover`` (rows of the bool matrix ``cov``), never
-    below ``floor`` (a lower bound: no search below it)."""
-    swaps = DEFAULT_SWAPS if swaps is None else swaps
+    below ``floor`` (a lower bound: no search below it). ``swaps``: budget of each
+    attempt (default ``SWAPS_PER_ZONE`` per zone of ``cover``: larger covers have more
+    ways to rearrange)."""
+    swaps = SWAPS_PER_ZONE * len(cover) if swaps is None else swaps
     best = sorted(int(r) for r in cover)
     rng = np.random.default_rng(seed)
     while len(best) - 1 >= max(floor, 1):
