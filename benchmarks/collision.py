@@ -38,8 +38,8 @@ from _common import TimedEngine, load_note, machine, say, write_results
 
 from orchard.engine import LocalEngine
 from orchard.fleet import Robot, load_robot
+from orchard.output import write_plan
 from orchard.params import PlanParams
-from orchard.plan.output import write_plan
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan, TreePlan
 from orchard.plan.tasks import layout_of, run_task, tree_tasks
