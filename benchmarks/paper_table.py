@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -99,7 +100,8 @@ def method2_row(xyz: np.ndarray, z: Zoning) -> dict[str, Any]:
 
 def wood_row(world: World, beta: float, method: str) -> dict[str, Any]:
     """The tree planned with its wood (the per-tree stage only)."""
-    robot = load_robot("ur5-lift")
+    # the paper's betas are arm workspaces: an arm of reach beta/2 (otherwise ur5-lift)
+    robot = replace(load_robot("ur5-lift"), reach_m=beta / 2.0)
     params = PlanParams(beta_m=beta, zoning=method, seed=SEED)
     t0 = time.perf_counter()
     tp = run_task(tree_tasks(world, robot, params)[0])
@@ -177,7 +179,7 @@ def markdown(data: dict[str, Any]) -> str:
     lines += [
         "",
         "Zones with wood (the same tree planned with its branches, `plan_tree` with robot "
-        "`ur5-lift` and the beta above; `hopp` is repaired afterwards as before, `cover` is "
+        "`ur5-lift` given a reach of beta/2; `hopp` is repaired afterwards as before, `cover` is "
         "the reach-aware cover): zones beside the obstacle-free zones of the table above, "
         "the candidate LP bound (over the reach-aware cover's candidate positions only) and "
         "apples left unreachable.",

@@ -125,6 +125,7 @@ BAD_INPUT: dict[str, Case] = {
     "beta 0": Case(_small("--beta", "0"), ("beta",)),
     "beta -1": Case(_small("--beta", "-1"), ("beta",)),
     "beta not a number": Case(_small("--beta", "wide"), ("beta", "wide")),
+    "beta wider than the arm": Case(_small("--beta", "1e9"), ("beta", "1e+09", "reach_m")),
     "wood mesh garbage": Case(_garbage_wood, ("wood.ply",)),
     "wood mesh missing": Case(lambda f: _small("--wood", str(f / "gone.ply"))(f), ("gone.ply",)),
     "unit furlong": Case(

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from orchard.errors import InputError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import TreePlan
@@ -27,8 +28,19 @@ class TreeTask:
 
 
 def zone_diameter_m(params: PlanParams, robot: Robot) -> float:
-    """The zone diameter of a plan: ``params.beta_m``, or the robot's ``2 * reach_m``."""
-    return float(params.beta_m) if params.beta_m is not None else robot.beta_m
+    """The zone diameter of a plan: ``params.beta_m``, or the robot's ``2 * reach_m``.
+
+    A zone wider than the arm reaches would pick apples the arm cannot reach, so a
+    ``beta_m`` above ``2 * reach_m`` is refused."""
+    if params.beta_m is None:
+        return robot.beta_m
+    beta = float(params.beta_m)
+    if beta > robot.beta_m * (1.0 + 1e-12):
+        raise InputError(
+            f"beta {beta:g} m is wider than the arm of {robot.name!r} reaches: at most "
+            f"2 x reach_m = {robot.beta_m:g} m"
+        )
+    return beta
 
 
 def run_task(task: TreeTask) -> TreePlan:

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from orchard.collision import FclScene
 from orchard.reach.confirm import confirm_zones
 from orchard.reach.cover import cover_tree, tree_coverage
@@ -27,7 +29,7 @@ class TreeZones:
 
     by_side: list[list[WorkZone]]  # zones of sides[i]
     lost: list[tuple[int, str]]  # (apple index, reason)
-    lower_bound: int  # certified, obstacle-free (apples pairwise farther than beta)
+    lower_bound: int  # certified, obstacle-free, for the apples picked (pairwise > beta apart)
     candidate_lp_bound: float  # LP bound over this tree's candidates (not a certificate)
     n_candidates: int
     rejected: int  # oracle answers the exact FCL check overturned
@@ -61,11 +63,14 @@ def reach_aware_zones(
         by_side.append(done.zones)
         lost += done.lost
         rejected += done.rejected
-    bound = zone_lower_bound(xyz, beta_m, seed=seed) if tree.n_apples else None
+    # the bound is for the apples the zones pick (those left unreachable need none)
+    parts = [z.apples for zs in by_side for z in zs]
+    picked = np.sort(np.concatenate(parts)) if parts else np.zeros(0, dtype=np.int64)
+    bound = zone_lower_bound(xyz[picked], beta_m, seed=seed).value if len(picked) else 0
     return TreeZones(
         by_side,
         sorted(lost),
-        0 if bound is None else bound.value,
+        bound,
         chosen.candidate_lp_bound,
         chosen.n_candidates,
         rejected,

@@ -149,3 +149,14 @@ def test_certified_reach_bound_never_exceeds_the_zones_planned(spindle) -> None:
     )
     assert 0 < b.value <= len(tp.zones) + 1e-9
     assert b.value <= tp.zones_candidate_lp_bound + 1e-6
+
+
+def test_apples_inside_the_wood_are_unreachable_and_need_no_zones() -> None:
+    apples = np.array([[0.0, 0.0, 1.4], [0.1, 0.0, 1.5], [0.0, 0.1, 1.6]])
+    tree = _tree(apples, np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 3.0]]),
+                 np.array([0.5]))  # fmt: skip
+    tp = _plan(tree)
+    assert tp.zones == ()
+    assert sorted(a for a, _ in tp.unreachable) == [0, 1, 2]
+    assert all("no free shoulder position" in why for _, why in tp.unreachable)
+    assert tp.zones_lower_bound == 0  # nothing is picked, so no zone is needed
