@@ -7,46 +7,92 @@ uncovered apples among the sets covering one uncovered apple, and raise the weig
 every apple still uncovered (so the search leaves local minima; after Gao et al.,
 "An efficient local search heuristic with row weighting for the unicost set covering
 problem", EJOR 2015). The budget is a number of swaps, and ties break by row index
-and a seeded generator, so the result is deterministic.
+and draws from a seeded generator, so the result is deterministic. The swaps run
+compiled (numba).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
-SWAPS_PER_ZONE = 150  # swap budget of one attempt, per zone of the cover it starts from
+SWAPS_PER_ZONE = 300  # swap budget of one attempt, per zone of the cover it starts from
 
 
+@numba.njit(cache=True, nogil=True)
 def _search(
-    cov: np.ndarray, start: list[int], swaps: int, rng: np.random.Generator
-) -> list[int] | None:
-    """A cover with ``len(start)`` sets found from ``start`` within ``swaps``, or None."""
-    n = cov.shape[1]
+    cov: np.ndarray, start: np.ndarray, swaps: int, draws: np.ndarray
+) -> tuple[bool, np.ndarray]:
+    """A cover with ``len(start)`` sets found from ``start`` within ``swaps`` (compiled).
+    ``draws`` (``swaps`` uniform numbers in [0, 1)) pick the uncovered apple of each
+    swap. Returns (found, rows)."""
+    m, n = cov.shape
+    t = len(start)
     weight = np.ones(n)
-    chosen = list(start)
-    count = cov[chosen].sum(axis=0).astype(np.int64)
+    chosen = start.copy()
+    count = np.zeros(n, dtype=np.int64)
+    for c in chosen:
+        for j in range(n):
+            if cov[c, j]:
+                count[j] += 1
+    uncovered = np.empty(n, dtype=np.int64)
     last_added = -1
-    for _ in range(swaps):
-        uncovered = np.flatnonzero(count == 0)
-        if len(uncovered) == 0:
-            return sorted(chosen)
-        only = count == 1
-        loss = np.array([weight[cov[c] & only].sum() for c in chosen])
-        if last_added in chosen and len(chosen) > 1:
-            loss[chosen.index(last_added)] = np.inf
-        out = chosen.pop(int(np.argmin(loss)))
-        count -= cov[out]
-        uncovered = np.flatnonzero(count == 0)
-        j = uncovered[int(rng.integers(len(uncovered)))]
-        rows = np.flatnonzero(cov[:, j])
-        rows = rows[rows != out] if len(rows) > 1 else rows
-        gain = (cov[rows][:, uncovered] * weight[uncovered]).sum(axis=1)
-        add = int(rows[int(np.argmax(gain))])
-        chosen.append(add)
-        count += cov[add]
+    for step in range(swaps):
+        n_unc = 0
+        for j in range(n):
+            if count[j] == 0:
+                n_unc += 1
+        if n_unc == 0:
+            return True, chosen
+        # remove the chosen set of least loss (not the one added last)
+        best_k, best_loss = -1, np.inf
+        for k in range(t):
+            c = chosen[k]
+            if c == last_added and t > 1:
+                continue
+            loss = 0.0
+            for j in range(n):
+                if cov[c, j] and count[j] == 1:
+                    loss += weight[j]
+            if loss < best_loss:
+                best_k, best_loss = k, loss
+        out = chosen[best_k]
+        for j in range(n):
+            if cov[out, j]:
+                count[j] -= 1
+        n_unc = 0
+        for j in range(n):
+            if count[j] == 0:
+                uncovered[n_unc] = j
+                n_unc += 1
+        pick = uncovered[min(int(draws[step] * n_unc), n_unc - 1)]
+        n_rows = 0
+        for r in range(m):
+            if cov[r, pick]:
+                n_rows += 1
+        # add the set covering ``pick`` with the most uncovered weight
+        add, best_gain = -1, -1.0
+        for r in range(m):
+            if not cov[r, pick] or (r == out and n_rows > 1):
+                continue
+            gain = 0.0
+            for q in range(n_unc):
+                if cov[r, uncovered[q]]:
+                    gain += weight[uncovered[q]]
+            if gain > best_gain:
+                add, best_gain = r, gain
+        chosen[best_k] = add
+        for j in range(n):
+            if cov[add, j]:
+                count[j] += 1
         last_added = add
-        weight[count == 0] += 1.0
-    return sorted(chosen) if np.all(count > 0) else None
+        for j in range(n):
+            if count[j] == 0:
+                weight[j] += 1.0
+    for j in range(n):
+        if count[j] == 0:
+            return False, chosen
+    return True, chosen
 
 
 def shrink_cover(
@@ -63,8 +109,13 @@ def shrink_cover(
         counts = cov[best].sum(axis=0)
         loss = [int((cov[c] & (counts == 1)).sum()) for c in best]
         start = [c for k, c in enumerate(best) if k != int(np.argmin(loss))]
-        found = _search(cov, start, swaps, rng)
-        if found is None:
+        ok, rows = _search(
+            np.ascontiguousarray(cov, dtype=np.bool_),
+            np.asarray(start, dtype=np.int64),
+            int(swaps),
+            rng.random(int(swaps)),
+        )
+        if not ok:
             break
-        best = found
+        best = sorted(int(r) for r in rows)
     return np.asarray(best, dtype=np.int64)
