@@ -6,6 +6,9 @@ with the default pipeline's pieces (``tree_coverage`` then ``cover_tree``, robot
 and CPU seconds of the zoning (coverage + cover). The default spacing is
 ``orchard.reach.candidates.GRID_SPACING_M``.
 
+Then, at the default spacing, each tree's cover against the exact minimum cover over
+the same candidates (HiGHS ILP, time-limited: a yardstick, never part of a plan).
+
 Run: python benchmarks/candidates.py. Writes benchmarks/results/candidates.{md,json}.
 """
 
@@ -15,26 +18,57 @@ import sys
 import time
 from typing import Any
 
+import numpy as np
 from _common import load_note, machine, say, write_results
+from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.sparse import csr_matrix
 
 from orchard.fleet import load_robot
 from orchard.params import PlanParams
 from orchard.plan.tasks import tree_tasks
 from orchard.plan.tree_stage import _oracle, _scene, tree_seed
 from orchard.reach.candidates import GRID_SPACING_M
-from orchard.reach.cover import cover_tree, tree_coverage
+from orchard.reach.cover import (
+    DOMINANCE_M,
+    Coverage,
+    _drop_near_dominated,
+    _unique_rows,
+    cover_tree,
+    tree_coverage,
+)
 from orchard.reach.sides import tree_sides
 from orchard.world import load_world
+from orchard.zones.coverage import drop_dominated
 
 WORLDS = ("paper-tree", "tall-spindle-tree", "fruiting-wall-tree", "wide-tree", "demo")
 SPACINGS_M = (0.08, 0.10, 0.12, 0.15, 0.20)
+ILP_TIME_LIMIT_S = 60.0
+
+
+def optimum(cov: Coverage) -> tuple[int | None, bool, int]:
+    """The exact minimum cover over the candidates (HiGHS ILP, 60 s per tree, a yardstick
+    only): (zones or None, proved optimal, sets after dominance)."""
+    cols = np.flatnonzero(cov.cov.any(axis=0))
+    rows = _unique_rows(cov.cov[:, cols])
+    rows = rows[_drop_near_dominated(cov.cands[rows], cov.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    mat, _ = drop_dominated(csr_matrix(cov.cov[np.ix_(rows, cols)].astype(float)), rows)
+    res = milp(
+        c=np.ones(mat.shape[0]),
+        constraints=LinearConstraint(mat.T.tocsr(), lb=1.0, ub=np.inf),
+        integrality=np.ones(mat.shape[0]),
+        bounds=Bounds(0.0, 1.0),
+        options={"time_limit": ILP_TIME_LIMIT_S},
+    )
+    k = None if res.x is None else int(round(float(res.x.sum())))
+    return k, res.status == 0, int(mat.shape[0])
 
 
 def main() -> int:
     start = machine()
     robot = load_robot("ur5-lift")
     params = PlanParams()
-    tasks = [t for w in WORLDS for t in tree_tasks(load_world(w), robot, params)]
+    named = [(w, t) for w in WORLDS for t in tree_tasks(load_world(w), robot, params)]
+    tasks = [t for _, t in named]
     rows: list[dict[str, Any]] = []
     for h in SPACINGS_M:
         zones = cands = 0
@@ -54,6 +88,18 @@ def main() -> int:
         rows.append({"spacing_m": h, "zones": zones, "candidate_lp_bound": lp,
                      "candidate_sets": cands, "cpu_s": cpu})  # fmt: skip
         say(f"spacing {h}: {zones} zones, LP {lp:.1f}, {cands} sets, {cpu:.1f} s")
+    say(f"exact optimum over the default candidates ({GRID_SPACING_M} m), per tree ...")
+    exact: list[dict[str, Any]] = []
+    for world, task in named:
+        scene = _scene(task.wood, robot.swept_radius_m)
+        oracle = _oracle(task.wood, scene, robot, params)
+        sides = tree_sides(task.tree, task.layout, robot, params.move_margin_m)
+        cov = tree_coverage(oracle, sides, task.tree.apple_xyz, task.tree.apple_radius_m,
+                            task.beta_m / 2.0)  # fmt: skip
+        tc = cover_tree(cov, task.tree.apple_xyz, tree_seed(params.seed, task.tree.id))
+        k, proved, sets = optimum(cov)
+        exact.append({"tree": f"{world} {task.tree.id}", "zones": len(tc.zones), "optimum": k,
+                      "proved": proved, "sets": sets, "lp": tc.candidate_lp_bound})  # fmt: skip
     end = machine()
     data = {
         "benchmark": "candidates",
@@ -61,6 +107,7 @@ def main() -> int:
         "trees": len(tasks),
         "default_spacing_m": GRID_SPACING_M,
         "rows": rows,
+        "exact": exact,
         "machine_start": start,
         "machine_end": end,
         "load_note": load_note(start, end),
@@ -81,6 +128,24 @@ def main() -> int:
             f"| {r['spacing_m']:.2f} m | {r['zones']} | {r['candidate_lp_bound']:.1f} | "
             f"{r['candidate_sets']} | {r['cpu_s']:.1f} s |"
         )
+    lines += [
+        "",
+        f"The cover against the exact optimum over the default candidates ({GRID_SPACING_M} m): "
+        f"HiGHS ILP on all candidate sets, {ILP_TIME_LIMIT_S:.0f} s per tree (a yardstick, "
+        "not part of the planner).",
+        "",
+        "| tree | zones | exact optimum | proved | LP bound | sets |",
+        "|---|---|---|---|---|---|",
+    ]
+    for e in exact:
+        lines.append(
+            f"| {e['tree']} | {e['zones']} | {e['optimum']} | {'yes' if e['proved'] else 'no'} | "
+            f"{e['lp']:.2f} | {e['sets']} |"
+        )
+    lines.append(
+        f"| all | {sum(e['zones'] for e in exact)} | "
+        f"{sum(e['optimum'] or 0 for e in exact)} | | {sum(e['lp'] for e in exact):.1f} | |"
+    )
     lines += ["", "- " + data["load_note"], ""]
     write_results("candidates", data, "\n".join(lines))
     return 0
