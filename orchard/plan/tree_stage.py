@@ -20,6 +20,7 @@ from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.reach.approach import arm_sweep
+from orchard.reach.candidates import workspace
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.placement import place_zones
 from orchard.reach.sides import Layout, Side, tree_sides
@@ -74,7 +75,15 @@ def _scene(wood: Wood, radius_m: float) -> FclScene:
 BOX_SLACK_M = 0.05
 
 
-def _oracle(wood: Wood, scene: FclScene, robot: Robot, params: PlanParams) -> ReachOracle:
+def _oracle(
+    wood: Wood,
+    scene: FclScene,
+    robot: Robot,
+    params: PlanParams,
+    region: tuple[np.ndarray, np.ndarray] | None = None,
+) -> ReachOracle:
+    """The reach oracle of one tree; ``region``: the box every query lies in (the sides'
+    workspaces and the apples), over which mesh wood gets a distance field."""
     has_mesh = len(wood.faces) > 0
     radius_m, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)
     return ReachOracle(
@@ -86,7 +95,15 @@ def _oracle(wood: Wood, scene: FclScene, robot: Robot, params: PlanParams) -> Re
         scene,
         arm_radius_m=radius_m,
         stop_m=stop_m,
+        region=region,
     )
+
+
+def _query_box(tree: Tree, sides: list[Side]) -> tuple[np.ndarray, np.ndarray]:
+    """The box holding every candidate position and apple of the tree."""
+    boxes = [workspace(s) for s in sides]
+    pts = np.vstack([tree.apple_xyz, *[np.vstack(b) for b in boxes]])
+    return pts.min(axis=0), pts.max(axis=0)
 
 
 def plan_tree(
@@ -104,14 +121,18 @@ def plan_tree(
         if len(wood.faces)
         else KernelChecker(wood.p0, wood.p1, wood.radius_m, sphere_radius_m=robot.swept_radius_m)
     )
-    oracle = _oracle(wood, scene, robot, params) if params.zoning == "cover" else None
+    all_sides = tree_sides(tree, layout, robot, params.move_margin_m)
+    oracle = (
+        _oracle(wood, scene, robot, params, _query_box(tree, all_sides))
+        if params.zoning == "cover"
+        else None
+    )
     zones: list[ZonePlan] = []
     sides: list[SidePlan] = []
     lost: list[tuple[int, str]] = []
     stats = TreeStats()
     bound = 0
     lp_bound = 0.0
-    all_sides = tree_sides(tree, layout, robot, params.move_margin_m)
     if oracle is not None:
         reach = reach_aware_zones(tree, all_sides, scene, oracle, beta_m, seed)
         bound, lp_bound, lost = reach.lower_bound, reach.candidate_lp_bound, list(reach.lost)

@@ -20,6 +20,7 @@ and approach it uses with FCL (:mod:`orchard.reach.confirm`).
 from __future__ import annotations
 
 import numpy as np
+from scipy.ndimage import distance_transform_edt
 from scipy.spatial import cKDTree
 
 from orchard.collision import FclScene, MeshInside
@@ -29,6 +30,11 @@ from orchard.reach.approach import approach_ends
 MARGIN_M = 1e-5  # the oracle's capsule answers keep this much more gap than FCL needs
 SURFACE_COVER_M = 0.02  # mesh screen: every surface point within this of a sample
 TRACE_STEPS = 24  # sphere-tracing steps per mesh query before FCL decides
+FIELD_VOXEL_M = 0.015  # voxel of the mesh distance field
+FIELD_MAX_VOXELS = 6_000_000  # a larger field is built with coarser voxels
+PROBE_M = 0.01  # spacing of the points that look for a certain contact past a stop
+TRACE_CAP_M = 0.3  # sphere tracing looks for samples this far at the most (a longer step
+# gains little and costs the k-d tree a wider search)
 CHUNK = 2048  # segments checked together against the capsules near them
 
 
@@ -57,11 +63,83 @@ class SurfaceSamples:
         self.cover_m = float(cover_m)
         self.tree = cKDTree(self.points)
 
-    def distance(self, xyz: np.ndarray) -> np.ndarray:
-        """Distance to the nearest sample: an upper bound on the distance to the surface,
-        and at most ``cover_m`` more than it."""
-        d, _ = self.tree.query(np.asarray(xyz, dtype=np.float64).reshape(-1, 3))
-        return np.asarray(d, dtype=np.float64)
+    def distance(self, xyz: np.ndarray, cap_m: float = np.inf) -> np.ndarray:
+        """Distance to the nearest sample, capped at ``cap_m``: an upper bound on the
+        distance to the surface (below the cap), and at most ``cover_m`` more than it.
+        The cap prunes the search; a capped answer still bounds the distance below."""
+        d, _ = self.tree.query(
+            np.asarray(xyz, dtype=np.float64).reshape(-1, 3), distance_upper_bound=cap_m
+        )
+        return np.minimum(np.asarray(d, dtype=np.float64), cap_m)
+
+    def bounds(self, xyz: np.ndarray, cap_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)``: ``lower <= distance to the surface <= upper`` for each point
+        (``lower`` at most ``cap_m``; ``upper`` may be ``cap_m`` when no sample is near).
+        From the distance field where one covers the point, else from the k-d tree."""
+        x = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+        lower = np.empty(len(x))
+        upper = np.empty(len(x))
+        inside = self.field.covers(x) if self.field is not None else np.zeros(len(x), bool)
+        if inside.any():
+            assert self.field is not None
+            lo, up = self.field.bounds(x[inside], cap_m)
+            lower[inside], upper[inside] = lo - self.cover_m, up
+        if not inside.all():
+            d = self.distance(x[~inside], cap_m)
+            lower[~inside], upper[~inside] = d - self.cover_m, d
+        return lower, upper
+
+    field: DistanceField | None = None
+
+    def build_field(self, lo: np.ndarray, hi: np.ndarray, pad_m: float) -> None:
+        """A distance field over the box ``lo..hi`` (queries are answered from it there)."""
+        self.field = DistanceField(self.points, lo, hi, pad_m)
+
+
+class DistanceField:
+    """Distances from voxel centres to the nearest voxel holding a surface sample
+    (``scipy.ndimage.distance_transform_edt``), over a query box padded by ``pad_m``.
+
+    For a point ``x`` in voxel ``v`` and the nearest sample ``s`` (in voxel ``u``):
+    ``|x - s| <= EDT(v) + h sqrt(3)``, and every sample in the padded grid is at least
+    ``EDT(v) - h sqrt(3)`` away; samples outside the grid are farther than ``pad_m``
+    from the query box. So ``min(EDT - h sqrt(3), pad)`` bounds the distance to the
+    samples from below and ``EDT + h sqrt(3)`` from above (when below the pad).
+    """
+
+    def __init__(self, samples: np.ndarray, lo: np.ndarray, hi: np.ndarray, pad_m: float):
+        self.query_lo = np.asarray(lo, dtype=np.float64).reshape(3)
+        self.query_hi = np.asarray(hi, dtype=np.float64).reshape(3)
+        self.pad_m = float(pad_m)
+        g_lo, g_hi = self.query_lo - pad_m, self.query_hi + pad_m
+        h = FIELD_VOXEL_M
+        while np.prod(np.ceil((g_hi - g_lo) / h)) > FIELD_MAX_VOXELS:
+            h *= 1.25
+        self.h = h
+        self.origin = g_lo
+        shape = np.maximum(1, np.ceil((g_hi - g_lo) / h)).astype(np.int64)
+        occupied = np.zeros(tuple(int(v) for v in shape), dtype=bool)
+        idx = np.floor((samples - g_lo) / h).astype(np.int64)
+        keep = np.all((idx >= 0) & (idx < shape), axis=1)
+        occupied[tuple(idx[keep].T)] = True
+        self.shape = shape
+        self.slack = h * np.sqrt(3.0)
+        if occupied.any():
+            self.edt = np.asarray(distance_transform_edt(~occupied, sampling=h), np.float32)
+        else:
+            self.edt = np.full(occupied.shape, np.inf, dtype=np.float32)
+
+    def covers(self, x: np.ndarray) -> np.ndarray:
+        return np.all((x >= self.query_lo) & (x <= self.query_hi), axis=1)
+
+    def bounds(self, x: np.ndarray, cap_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` bounds on the distance to the nearest sample (points inside
+        the query box only)."""
+        idx = np.clip(np.floor((x - self.origin) / self.h).astype(np.int64), 0, self.shape - 1)
+        e = self.edt[idx[:, 0], idx[:, 1], idx[:, 2]].astype(np.float64)
+        lower = np.minimum(np.minimum(e - self.slack, self.pad_m), cap_m)
+        upper = np.where(e + self.slack < self.pad_m, e + self.slack, np.inf)
+        return lower, np.minimum(upper, np.inf)
 
 
 class ReachOracle:
@@ -82,6 +160,7 @@ class ReachOracle:
         *,
         arm_radius_m: float,
         stop_m: float,
+        region: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         self.p0 = np.ascontiguousarray(np.asarray(capsule_p0, dtype=np.float64).reshape(-1, 3))
         self.p1 = np.ascontiguousarray(np.asarray(capsule_p1, dtype=np.float64).reshape(-1, 3))
@@ -102,6 +181,8 @@ class ReachOracle:
             if has_mesh and scene.mesh_inside_test
             else None
         )
+        if self.surface is not None and region is not None:
+            self.surface.build_field(region[0], region[1], TRACE_CAP_M)
         self.n_fcl = 0  # queries the screen left to FCL
 
     # -- capsules -------------------------------------------------------------------
@@ -144,23 +225,53 @@ class ReachOracle:
         length = np.sqrt(np.einsum("ij,ij->i", seg, seg))
         t = np.zeros(n)
         active = np.arange(n)
-        cover = self.surface.cover_m
         for _ in range(TRACE_STEPS):
             if len(active) == 0:
                 break
             frac = np.where(length[active] > 0, t[active] / np.maximum(length[active], 1e-300), 0)
             x = a[active] + seg[active] * frac[:, None]
-            d = self.surface.distance(x)
-            hit = d <= radius_m
+            lower, upper = self.surface.bounds(x, TRACE_CAP_M)
+            hit = upper <= radius_m
             state[active[hit]] = 0
-            step = d - cover - radius_m - MARGIN_M
+            step = lower - radius_m - MARGIN_M
             stuck = ~hit & (step <= 1e-4)
             go = ~hit & ~stuck
             t[active[go]] += step[go]
             done = go & (t[active] >= length[active])
             state[active[done]] = 1
             active = active[go & ~done]
+        self._probe_blocked(a, seg, length, t, state, radius_m)
         return state
+
+    def _probe_blocked(
+        self,
+        a: np.ndarray,
+        seg: np.ndarray,
+        length: np.ndarray,
+        t: np.ndarray,
+        state: np.ndarray,
+        radius_m: float,
+    ) -> None:
+        """Tracing stops near the surface without a verdict. From there on, points every
+        ``PROBE_M`` along the segment: one within ``radius_m`` of a surface sample (a
+        point of the surface) proves the segment blocked."""
+        assert self.surface is not None
+        open_ = np.flatnonzero(state == -1)
+        if len(open_) == 0:
+            return
+        left = np.maximum(length[open_] - t[open_], 0.0)
+        counts = np.ceil(left / PROBE_M).astype(np.int64) + 1
+        owner = np.repeat(np.arange(len(open_)), counts)
+        step = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        along = np.minimum(t[open_][owner] + step * PROBE_M, length[open_][owner])
+        frac = np.where(
+            length[open_][owner] > 0, along / np.maximum(length[open_][owner], 1e-300), 0
+        )
+        x = a[open_][owner] + seg[open_][owner] * frac[:, None]
+        _, upper = self.surface.bounds(x, TRACE_CAP_M)
+        hit = np.zeros(len(open_), dtype=bool)
+        hit[owner[upper <= radius_m]] = True
+        state[open_[hit]] = 0
 
     # -- public ---------------------------------------------------------------------
     def free_points(self, xyz: np.ndarray) -> np.ndarray:
@@ -179,20 +290,42 @@ class ReachOracle:
             out[idx] = ok
         return out
 
+    def approach_states(
+        self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
+    ) -> np.ndarray:
+        """``(p,)`` int8 per approach from ``shoulders[i]`` to ``apples[i]``: 1 certainly
+        clear, 0 blocked, -1 uncertain (the mesh screen could not tell; :meth:`decide`
+        settles those with FCL). Reach and the shoulder's own freedom are not checked."""
+        s = np.ascontiguousarray(np.asarray(shoulders, dtype=np.float64).reshape(-1, 3))
+        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
+        out = self._capsules_clear(s, e, np.full(len(s), self.arm_radius_m)).astype(np.int8)
+        if self.surface is not None:
+            idx = np.flatnonzero(out)
+            out[idx] = self._mesh_state(s[idx], e[idx], self.arm_radius_m)
+        return out
+
+    def decide(
+        self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
+    ) -> np.ndarray:
+        """``(p,)`` bools: FCL's exact answer for approaches the screen left uncertain."""
+        s = np.asarray(shoulders, dtype=np.float64).reshape(-1, 3)
+        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
+        self.n_fcl += len(s)
+        return np.array(
+            [self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m) for i in range(len(s))],
+            dtype=bool,
+        )
+
     def clear_approaches(
         self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
     ) -> np.ndarray:
-        """``(p,)`` bools: the arm's approach from ``shoulders[i]`` to ``apples[i]`` is
-        certainly clear (reach and the shoulder's own freedom are not checked here)."""
-        s = np.ascontiguousarray(np.asarray(shoulders, dtype=np.float64).reshape(-1, 3))
-        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
-        out = self._capsules_clear(s, e, np.full(len(s), self.arm_radius_m))
-        if self.surface is not None:
-            idx = np.flatnonzero(out)
-            state = self._mesh_state(s[idx], e[idx], self.arm_radius_m)
-            for k in np.flatnonzero(state == -1):
-                self.n_fcl += 1
-                i = idx[k]
-                state[k] = 1 if self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m) else 0
-            out[idx] = state == 1
-        return out
+        """``(p,)`` bools: the approach is clear (uncertain ones decided by FCL)."""
+        state = self.approach_states(shoulders, apples, apple_radius_m)
+        k = np.flatnonzero(state == -1)
+        if len(k):
+            state[k] = self.decide(
+                np.asarray(shoulders).reshape(-1, 3)[k],
+                np.asarray(apples).reshape(-1, 3)[k],
+                np.asarray(apple_radius_m).reshape(-1)[k],
+            )
+        return state == 1

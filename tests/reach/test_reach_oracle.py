@@ -56,7 +56,8 @@ def test_capsule_oracle_agrees_with_fcl_and_numpy(seed: int) -> None:
     assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))
 
 
-def test_mesh_oracle_never_calls_a_blocked_approach_clear() -> None:
+@pytest.mark.parametrize("field", [False, True])
+def test_mesh_oracle_never_calls_a_blocked_approach_clear(field: bool) -> None:
     rng = np.random.default_rng(5)
     parts = [
         trimesh.creation.capsule(height=1.5, radius=0.06).apply_translation([x, 0.0, 1.5])
@@ -74,6 +75,8 @@ def test_mesh_oracle_never_calls_a_blocked_approach_clear() -> None:
         scene,
         arm_radius_m=ARM_M,
         stop_m=STOP_M,
+        # with a region the mesh screen answers from a distance field (else a k-d tree)
+        region=(np.array([-1.6, -1.6, 0.0]), np.array([1.6, 1.6, 3.5])) if field else None,
     )
     s, a, ar = _pairs(rng, 300)
     s[:, :2] *= 0.5
