@@ -12,7 +12,7 @@ first on ``sys.path``; spawned workers inherit it), so edits made while the
 benchmark runs cannot mix two versions. ``--working-tree`` measures the
 checked-out files instead.
 
-    /tmp/venv/bin/python benchmarks/engines.py [--world fruiting-wall-block]
+    python benchmarks/engines.py [--world fruiting-wall-block]
         [--rows R] [--trees T] [--fleet M] [--workers 2] [--working-tree]
 
 Writes benchmarks/results/engines.md and engines.json.
@@ -225,7 +225,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="orchard-bench-") as tmp:
         code = "working tree" if args.working_tree else f"commit {snapshot_head(Path(tmp))[:12]}"
         report = {**measure(args), "code": code}
-    command = "/tmp/venv/bin/python benchmarks/engines.py " + " ".join(sys.argv[1:])
+    command = "python benchmarks/engines.py " + " ".join(sys.argv[1:])
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "engines.json").write_text(
         json.dumps({**report, "command": command}, indent=2) + "\n", encoding="utf-8"

@@ -92,7 +92,7 @@ def main() -> int:
         [
             "# A whole farm block, end to end",
             "",
-            f"Command: `/tmp/venv/bin/python benchmarks/farm.py --rows {args.rows} "
+            f"Command: `python benchmarks/farm.py --rows {args.rows} "
             f"--trees-per-row {args.trees_per_row} --fleet {args.fleet} "
             f"--workers {args.workers}`. Tall-spindle rows 3.5 m apart, trees 1 m apart, "
             "robot `ur5-lift`, default parameters. Every tree planned (no copies).",

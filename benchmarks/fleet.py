@@ -12,7 +12,7 @@ OR-Tools: min-max via SetGlobalSpanCostCoefficient, service time in the time
 dimension, open routes (a shared dummy end), guided local search, 30 s limit,
 warm start from a nearest-depot split ordered nearest-neighbour.
 
-Run: /tmp/venv/bin/python benchmarks/fleet.py [--quick]
+Run: python benchmarks/fleet.py [--quick]
 Writes benchmarks/results/fleet.md and fleet.json. OR-Tools is a benchmark-only
 dependency (pip extra "bench"); orchard itself never imports it.
 """
@@ -233,7 +233,7 @@ def write_markdown(out: dict, path: Path) -> None:
     lines = [
         "# Fleet split: orchard vs OR-Tools",
         "",
-        "Command: `/tmp/venv/bin/python benchmarks/fleet.py` (machine: "
+        "Command: `python benchmarks/fleet.py` (machine: "
         f"{platform.machine()}, {platform.python_version()}, 2 cores shared).",
         "",
         "Orchard rows 3.5 m apart, trees 1 m apart, zones at their trees with service times",
@@ -307,7 +307,7 @@ def main() -> None:
     RESULTS.mkdir(exist_ok=True)
     load.append(os.getloadavg()[0])
     out = {
-        "command": "/tmp/venv/bin/python benchmarks/fleet.py",
+        "command": "python benchmarks/fleet.py",
         "load_average_1min_start_end": [round(x, 2) for x in load],
         "peak_rss_mb": round(peak_mb()),
         "cases": cases,

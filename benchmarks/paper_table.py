@@ -17,7 +17,7 @@ paper-tree:
 
 Asserts that cover needs no more zones than hopp at both betas (exit 1 if not).
 
-Run: /tmp/venv/bin/python benchmarks/paper_table.py
+Run: python benchmarks/paper_table.py
 Writes benchmarks/results/paper_table.md and paper_table.json.
 """
 

@@ -23,7 +23,7 @@ unreachable, see _common.TimedEngine) instead of ending the run.
 
 Growth exponents: least squares of log(time) on log(apples).
 
-Run: /tmp/venv/bin/python benchmarks/scaling.py [--quick]
+Run: python benchmarks/scaling.py [--quick]
 Writes benchmarks/results/scaling.md and scaling.json.
 """
 
@@ -342,8 +342,7 @@ def main() -> int:
     end = machine()
     data = {
         "benchmark": "scaling",
-        "command": "/tmp/venv/bin/python benchmarks/scaling.py"
-        + (" --quick" if args.quick else ""),
+        "command": "python benchmarks/scaling.py" + (" --quick" if args.quick else ""),
         "form": FORM,
         "apples_per_tree": APPLES,
         "seed": SEED,
