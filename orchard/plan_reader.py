@@ -11,7 +11,7 @@ readers accept ``NaN`` and ``Infinity``). It checks no
 rule of the plan (coverage, reach, times...); those are the validator's.
 
 Two levels: ``full=True`` (the validator) needs every field of the plan
-contract (``/work/shared/plan-contract.md``) plus the robot figures the checks
+contract (``docs/plan-format.md``) plus the robot figures the checks
 use; ``full=False`` (the pictures) needs only what is drawn. Fields that are
 present are always checked, whatever the level.
 """
