@@ -27,6 +27,8 @@ from orchard.fleet import load_robot
 from orchard.params import PlanParams
 from orchard.plan.tasks import tree_tasks
 from orchard.plan.tree_stage import _oracle, _scene, tree_seed
+from orchard.reach import reach_bound, workspace
+from orchard.reach.approach import arm_sweep
 from orchard.reach.candidates import GRID_SPACING_M
 from orchard.reach.cover import (
     DOMINANCE_M,
@@ -38,11 +40,13 @@ from orchard.reach.cover import (
 )
 from orchard.reach.sides import tree_sides
 from orchard.world import load_world
+from orchard.zones import zone_lower_bound
 from orchard.zones.coverage import drop_dominated
 
 WORLDS = ("paper-tree", "tall-spindle-tree", "fruiting-wall-tree", "wide-tree", "demo")
 SPACINGS_M = (0.08, 0.10, 0.12, 0.15, 0.20)
 ILP_TIME_LIMIT_S = 60.0
+CERTIFY_CELL_M = 0.06
 
 
 def optimum(cov: Coverage) -> tuple[int | None, bool, int]:
@@ -98,8 +102,21 @@ def main() -> int:
                             task.beta_m / 2.0)  # fmt: skip
         tc = cover_tree(cov, task.tree.apple_xyz, tree_seed(params.seed, task.tree.id))
         k, proved, sets = optimum(cov)
+        picked = np.sort(np.concatenate([z.apples for _, z in tc.zones]))
+        radius_m, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m,
+                                     params.stem_allowance_m)  # fmt: skip
+        t0 = time.process_time()
+        certified = reach_bound(
+            [workspace(s) for s in sides], task.tree.apple_xyz[picked],
+            task.tree.apple_radius_m[picked], (task.wood.p0, task.wood.p1, task.wood.radius_m),
+            reach_m=task.beta_m / 2.0, shoulder_radius_m=robot.swept_radius_m,
+            arm_radius_m=radius_m, stop_m=stop_m, min_cell_m=CERTIFY_CELL_M,
+        )  # fmt: skip
         exact.append({"tree": f"{world} {task.tree.id}", "zones": len(tc.zones), "optimum": k,
-                      "proved": proved, "sets": sets, "lp": tc.candidate_lp_bound})  # fmt: skip
+                      "proved": proved, "sets": sets, "lp": tc.candidate_lp_bound,
+                      "certified": certified.value, "certify_cpu_s": time.process_time() - t0,
+                      "obstacle_free": zone_lower_bound(task.tree.apple_xyz[picked],
+                                                        task.beta_m).value})  # fmt: skip
     end = machine()
     data = {
         "benchmark": "candidates",
@@ -134,17 +151,26 @@ def main() -> int:
         f"HiGHS ILP on all candidate sets, {ILP_TIME_LIMIT_S:.0f} s per tree (a yardstick, "
         "not part of the planner).",
         "",
-        "| tree | zones | exact optimum | proved | LP bound | sets |",
-        "|---|---|---|---|---|---|",
+        "Bounds beside it: the candidate LP bound (over these candidates only), the "
+        "certified reach-aware bound (`orchard.reach.reach_bound`, cells down to "
+        f"{CERTIFY_CELL_M} m, valid for every shoulder position in the workspaces) and the "
+        "certified obstacle-free bound (apples pairwise farther than beta).",
+        "",
+        "| tree | zones | exact optimum | proved | LP bound | certified reach bound "
+        "| obstacle-free bound | certify CPU | sets |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for e in exact:
         lines.append(
             f"| {e['tree']} | {e['zones']} | {e['optimum']} | {'yes' if e['proved'] else 'no'} | "
-            f"{e['lp']:.2f} | {e['sets']} |"
+            f"{e['lp']:.2f} | {e['certified']:.2f} | {e['obstacle_free']} | "
+            f"{e['certify_cpu_s']:.1f} s | {e['sets']} |"
         )
     lines.append(
         f"| all | {sum(e['zones'] for e in exact)} | "
-        f"{sum(e['optimum'] or 0 for e in exact)} | | {sum(e['lp'] for e in exact):.1f} | |"
+        f"{sum(e['optimum'] or 0 for e in exact)} | | {sum(e['lp'] for e in exact):.1f} | "
+        f"{sum(e['certified'] for e in exact):.1f} | "
+        f"{sum(e['obstacle_free'] for e in exact)} | | |"
     )
     lines += ["", "- " + data["load_note"], ""]
     write_results("candidates", data, "\n".join(lines))

@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from orchard.collision.capsules import as_capsules
-from orchard.collision.kernels import capsule_boxes, segment_clear
+from orchard.collision.capsules import CapsuleChecker
+from orchard.collision.kernels import capsule_boxes, segment_clear, segments_clear
 
 DEFAULT_MARGIN_M = 1e-5
 
 
-class KernelChecker:
-    """Exact capsule checks with a margin; counts its calls like the other checkers."""
+class KernelChecker(CapsuleChecker):
+    """:class:`CapsuleChecker`'s questions answered by the compiled kernel, with a margin;
+    ``clearance`` and the call counters are the reference checker's."""
 
     def __init__(
         self,
@@ -31,19 +32,18 @@ class KernelChecker:
         sphere_radius_m: float,
         margin_m: float = DEFAULT_MARGIN_M,
     ) -> None:
-        p0, p1, r = as_capsules(capsule_p0, capsule_p1, capsule_radius_m)
-        self.p0, self.p1, self.r = (np.ascontiguousarray(a) for a in (p0, p1, r))
-        self.lo, self.hi = capsule_boxes(self.p0, self.p1, self.r)
-        self.sphere_radius_m = float(sphere_radius_m)
+        super().__init__(capsule_p0, capsule_p1, capsule_radius_m, sphere_radius_m)
+        self.p0, self.p1, self.radius_m = (
+            np.ascontiguousarray(a) for a in (self.p0, self.p1, self.radius_m)
+        )
+        self.lo, self.hi = capsule_boxes(self.p0, self.p1, self.radius_m)
         self.margin_m = float(margin_m)
-        self.n_point_checks = 0
-        self.n_segment_checks = 0
 
     def _free(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         return bool(
             segment_clear(
                 float(a[0]), float(a[1]), float(a[2]), float(b[0]), float(b[1]), float(b[2]),
-                radius_m + self.margin_m, self.p0, self.p1, self.r, self.lo, self.hi,
+                radius_m + self.margin_m, self.p0, self.p1, self.radius_m, self.lo, self.hi,
             )
         )  # fmt: skip
 
@@ -58,3 +58,12 @@ class KernelChecker:
     def segment_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         self.n_segment_checks += 1
         return self._free(a, b, float(radius_m))
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a = np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
+        b = np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, 3))
+        self.n_segment_checks += len(a)
+        r = np.full(len(a), self.sphere_radius_m + self.margin_m)
+        return np.asarray(
+            segments_clear(a, b, r, self.p0, self.p1, self.radius_m, self.lo, self.hi)
+        )

@@ -8,6 +8,20 @@ from orchard.collision.interfaces import RadiusChecker
 from orchard.errors import InputError
 
 
+def approach_ends(
+    shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray, stop_m: float
+) -> np.ndarray:
+    """``(p, 3)`` end points of the checked arm sweeps ``shoulders[i] -> end[i]``: the
+    sweep stops ``stop_m`` plus the apple's radius short of its centre, or stays at
+    the shoulder when the apple is closer than that (see :func:`reachable_from`)."""
+    s = np.asarray(shoulders, dtype=np.float64).reshape(-1, 3)
+    d = np.asarray(apples, dtype=np.float64).reshape(-1, 3) - s
+    dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+    keep = dist - float(stop_m) - np.asarray(apple_radius_m, dtype=np.float64).reshape(-1)
+    frac = np.where(keep > 0.0, keep / np.where(dist > 0.0, dist, 1.0), 0.0)
+    return s + d * frac[:, None]
+
+
 def reachable_from(
     shoulder_xyz: np.ndarray,
     apple_xyz: np.ndarray,
@@ -36,11 +50,8 @@ def reachable_from(
         raise InputError(f"stem_allowance_m must be >= 0, got {stem_allowance_m}")
     if np.any(radius < 0.0):
         raise InputError(f"apple_radius_m must be >= 0, got {float(radius.min())}")
-    out = np.zeros(len(apples), dtype=bool)
-    for i in range(len(apples)):
-        d = apples[i] - s
-        dist = float(np.linalg.norm(d))
-        keep = dist - stem_allowance_m - float(radius[i])
-        end = s + d * (keep / dist) if keep > 0.0 else s
-        out[i] = scene.segment_free_radius(s, end, arm_radius_m)
-    return out
+    ends = approach_ends(np.broadcast_to(s, apples.shape), apples, radius, stem_allowance_m)
+    return np.array(
+        [scene.segment_free_radius(s, ends[i], arm_radius_m) for i in range(len(apples))],
+        dtype=bool,
+    )

@@ -122,35 +122,32 @@ def plan_tree(
         else KernelChecker(wood.p0, wood.p1, wood.radius_m, sphere_radius_m=robot.swept_radius_m)
     )
     all_sides = tree_sides(tree, layout, robot, params.move_margin_m)
-    oracle = (
-        _oracle(wood, scene, robot, params, _query_box(tree, all_sides))
-        if params.zoning == "cover"
-        else None
-    )
     zones: list[ZonePlan] = []
     sides: list[SidePlan] = []
-    lost: list[tuple[int, str]] = []
-    stats = TreeStats()
-    bound = 0
     lp_bound = 0.0
-    if oracle is not None:
+    if params.zoning == "cover":
+        oracle = _oracle(wood, scene, robot, params, _query_box(tree, all_sides))
         reach = reach_aware_zones(tree, all_sides, scene, oracle, beta_m, seed)
+        work_by_side = reach.by_side
         bound, lp_bound, lost = reach.lower_bound, reach.candidate_lp_bound, list(reach.lost)
         stats = TreeStats(candidates=reach.n_candidates, exact_rejections=reach.rejected)
-    for s, side in enumerate(all_sides):
-        if oracle is not None:
-            work = reach.by_side[s]
-            side_stats = TreeStats()
-        else:
-            placed = place_zones(tree, side, scene, robot, params, beta_m, seed)
-            work = placed.zones
-            bound += placed.lower_bound
-            lost += placed.lost
-            side_stats = TreeStats(
-                centers_moved=placed.centers_moved,
-                zones_split=placed.zones_split,
-                apples_reassigned=placed.apples_reassigned,
-            )
+    else:
+        placed = [place_zones(tree, side, scene, robot, params, beta_m, seed) for side in all_sides]
+        work_by_side = [p.zones for p in placed]
+        bound = sum(p.lower_bound for p in placed)
+        lost = [a for p in placed for a in p.lost]
+        stats = sum(
+            (
+                TreeStats(
+                    centers_moved=p.centers_moved,
+                    zones_split=p.zones_split,
+                    apples_reassigned=p.apples_reassigned,
+                )
+                for p in placed
+            ),
+            TreeStats(),
+        )
+    for s, (side, work) in enumerate(zip(all_sides, work_by_side, strict=True)):
         # Relocated centres may lie just outside the side's box: the planning space holds them.
         nodes = np.vstack([side.access_xyz, *[z.center for z in work]])
         planner = MovePlanner(
@@ -169,15 +166,11 @@ def plan_tree(
         if side_plan is not None:
             sides.append(side_plan)
             zones += side_zones
-        stats = (
-            stats
-            + side_stats
-            + TreeStats(
-                straight_checks=planner.n_straight_checks,
-                blocked_moves=planner.n_blocked,
-                ompl_calls=planner.n_ompl_calls,
-                infeasible_moves=planner.n_infeasible,
-            )
+        stats = stats + TreeStats(
+            straight_checks=planner.n_straight_checks,
+            blocked_moves=planner.n_blocked,
+            ompl_calls=planner.n_ompl_calls,
+            infeasible_moves=planner.n_infeasible,
         )
     return TreePlan(
         tree.id,

@@ -33,7 +33,7 @@ from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
 from orchard.collision.kernels import capsule_boxes, segments_clear
-from orchard.reach.approach import approach_ends
+from orchard.collision.reach import approach_ends
 from orchard.zones.setcover import greedy_cover, lp_bound_generated
 
 START_CELL_M = 0.24

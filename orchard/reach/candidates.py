@@ -2,14 +2,13 @@
 
 A candidate lies in the side's workspace: inside its box (the lift range in z), on
 the side's own half of the row line, and within ``beta/2`` of at least one of its
-apples. Three sources, in this order (the order is the set cover's tie-break):
+apples. Two sources, in this order (the order is the set cover's tie-break):
 
-1. the obstacle-free zoning's centres (``extra``), when they lie in the workspace;
-2. a lattice of spacing ``spacing_m`` over the box, aligned to the box's corner;
-3. points around hard apples (:func:`around_apples`): shells of Fibonacci directions
-   at a few fractions of ``beta/2`` around each apple that the first two sources
-   reach from fewer than ``REFINE_BELOW`` free positions (apples deep in the wood,
-   reachable only through small gaps).
+1. a lattice of spacing ``spacing_m`` over the box, aligned to the box's corner;
+2. points around hard apples (:func:`around_apples`): shells of Fibonacci directions
+   at a few fractions of ``beta/2`` around each apple that the lattice reaches from
+   fewer than ``REFINE_BELOW`` free positions (apples deep in the wood, reachable only
+   through small gaps).
 
 Freedom of the shoulder and clear approaches are the oracle's business, not this
 module's.
@@ -86,18 +85,14 @@ def near_apples(cands: np.ndarray, apples: np.ndarray, reach_m: float) -> np.nda
     return np.isfinite(d)
 
 
-def base_candidates(
-    side: Side, apples: np.ndarray, reach_m: float, spacing_m: float, extra: np.ndarray
-) -> np.ndarray:
-    """Sources 1 and 2: zoning centres and the lattice, in the workspace and near apples."""
-    lo, hi = workspace(side)
-    extra = np.asarray(extra, dtype=np.float64).reshape(-1, 3)
-    pts = np.vstack([extra[in_workspace(extra, lo, hi)], lattice(lo, hi, spacing_m)])
+def base_candidates(side: Side, apples: np.ndarray, reach_m: float, spacing_m: float) -> np.ndarray:
+    """Source 1: the lattice over the workspace, where it is near apples."""
+    pts = lattice(*workspace(side), spacing_m)
     return pts[near_apples(pts, apples, reach_m)]
 
 
 def refine_candidates(side: Side, hard: np.ndarray, reach_m: float) -> np.ndarray:
-    """Source 3: positions around the ``hard`` apples, in the workspace."""
+    """Source 2: positions around the ``hard`` apples, in the workspace."""
     lo, hi = workspace(side)
     pts = around_apples(hard, reach_m)
     return pts[in_workspace(pts, lo, hi)]

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from orchard.collision import FclScene, reachable_from
-from orchard.reach.zone_fix import WorkZone, home_zone
+from orchard.collision import FclScene
+from orchard.reach.zone_fix import WorkZone, assign_reach
 
 BLOCKED_BY_FCL = "arm approach blocked by wood (exact check) from every zone within reach"
 
@@ -38,38 +38,20 @@ def confirm_zones(
     stop_m: float,
 ) -> Confirmed:
     """Zones whose every position and approach FCL confirms (see the module docstring)."""
-    kept: list[WorkZone] = []
-    orphans: list[int] = []
-    rejected = 0
-    for zone in zones:
-        if not scene.point_free(zone.center):
-            orphans += [int(a) for a in zone.apples]
-            rejected += 1
-            continue
-        ok = reachable_from(
-            zone.center,
-            xyz[zone.apples],
-            radius_m[zone.apples],
-            scene,
-            arm_radius_m=arm_radius_m,
-            stem_allowance_m=stop_m,
-        )
-        rejected += int((~ok).sum())
-        orphans += [int(a) for a in zone.apples[~ok]]
-        if ok.any():
-            kept.append(WorkZone(zone.center, zone.apples[ok]))
-    lost: list[tuple[int, str]] = []
-    if orphans:
-        centers = np.array([z.center for z in kept]).reshape(-1, 3)
-        extra: list[list[int]] = [[] for _ in kept]
-        for a in sorted(orphans):
-            home = home_zone(a, xyz, radius_m, centers, reach_m + 1e-9, scene, arm_radius_m, stop_m)
-            if home < 0:
-                lost.append((a, BLOCKED_BY_FCL))
-            else:
-                extra[home].append(a)
-        kept = [
-            WorkZone(z.center, np.sort(np.concatenate([z.apples, extra[k]]).astype(np.int64)))
-            for k, z in enumerate(kept)
-        ]
-    return Confirmed(kept, lost, rejected)
+    free = [scene.point_free(z.center) for z in zones]
+    kept = [z for z, ok in zip(zones, free, strict=True) if ok]
+    homeless = sorted(int(a) for z, ok in zip(zones, free, strict=True) if not ok for a in z.apples)
+    confirmed, lost, reassigned = assign_reach(
+        xyz,
+        radius_m,
+        kept,
+        2.0 * reach_m,
+        scene,
+        arm_radius_m,
+        stop_m,
+        orphans=homeless,
+        reason=BLOCKED_BY_FCL,
+    )
+    # refused: positions in wood, and approaches FCL found blocked (reassigned or lost)
+    rejected = (len(zones) - len(kept)) + reassigned + len(lost) - len(homeless)
+    return Confirmed(confirmed, lost, rejected)

@@ -76,8 +76,6 @@ class TreeCover:
     unreachable: list[tuple[int, str]]  # (apple index of the tree, reason)
     candidate_lp_bound: float  # certified LP bound over these candidates
     n_candidates: int  # distinct candidate sets
-    greedy_k: int
-    optimal: bool  # no cover from these candidates has fewer zones
 
 
 def coverage(
@@ -112,7 +110,7 @@ def tree_coverage(
     near the row line may be picked from either aisle), refined around hard apples."""
     parts: list[tuple[int, np.ndarray, np.ndarray]] = []
     for s, side in enumerate(sides):
-        base = base_candidates(side, xyz, reach_m, spacing_m, np.zeros((0, 3)))
+        base = base_candidates(side, xyz, reach_m, spacing_m)
         parts.append((s, *coverage(oracle, base, xyz, radius_m, reach_m)))
     count = sum(c.sum(axis=0) for _, _, c in parts) if parts else np.zeros(len(xyz))
     hard = np.flatnonzero(np.asarray(count) < REFINE_BELOW)
@@ -164,24 +162,21 @@ def cover_tree(
     c: Coverage, xyz: np.ndarray, seed: int, node_limit: int = DEFAULT_NODE_LIMIT
 ) -> TreeCover:
     """Choose the tree's zones from its coverage (see the module docstring)."""
-    n = c.cov.shape[1]
-    reached = c.cov.any(axis=0) if len(c.cands) else np.zeros(n, dtype=bool)
+    reached = c.cov.any(axis=0)
     lost = [(int(j), NO_POSITION) for j in np.flatnonzero(~reached)]
     if not reached.any():
-        return TreeCover([], lost, 0.0, 0, 0, True)
+        return TreeCover([], lost, 0.0, 0)
     cols = np.flatnonzero(reached)
     rows = _unique_rows(c.cov[:, cols])
     rows = rows[_drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
     sub = c.cov[np.ix_(rows, cols)]
     mat = csr_matrix(sub.astype(np.float64))
     greedy = greedy_cover(mat)
-    sizes = sub.sum(axis=1)
-    start = np.r_[greedy, np.lexsort((np.arange(len(sizes)), -sizes))[:LP_START_ROWS]]
-    bound = (
-        lp_bound(mat, fast=True)
-        if mat.shape[0] <= FULL_LP_ROWS
-        else lp_bound_generated(mat, start, fast=True)
-    )
+    if mat.shape[0] <= FULL_LP_ROWS:
+        bound = lp_bound(mat, fast=True)
+    else:
+        largest = np.lexsort((np.arange(len(sub)), -sub.sum(axis=1)))[:LP_START_ROWS]
+        bound = lp_bound_generated(mat, np.r_[greedy, largest], fast=True)
     rounded = round_cover(mat, bound.x)
     incumbent = rounded if len(rounded) < len(greedy) else greedy
     floor = int(np.ceil(bound.value - 1e-7))
@@ -203,7 +198,7 @@ def cover_tree(
             zones.append(
                 (int(c.side_of[row]), WorkZone(c.cands[row].copy(), members.astype(np.int64)))
             )
-    return TreeCover(zones, lost, float(bound.value), len(rows), len(greedy), sol.optimal)
+    return TreeCover(zones, lost, float(bound.value), len(rows))
 
 
 def _assign(

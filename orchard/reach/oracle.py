@@ -8,10 +8,13 @@ capsules) and/or a triangle mesh (loaded trees).
   (:mod:`orchard.collision.kernels`), with a safety margin of :data:`MARGIN_M` so that
   the oracle never calls clear what FCL calls touching.
 * A mesh is screened conservatively: its surface is sampled densely
-  (:class:`SurfaceSamples`, every surface point within ``cover_m`` of a sample), and a
-  query is *clear* when the distance to the nearest sample minus ``cover_m`` proves a
-  gap (segments by sphere tracing), *blocked* when a sample lies within the radius,
-  and otherwise *uncertain*: FCL decides those one by one.
+  (:class:`SurfaceSamples`, every surface point within ``cover_m`` of a sample), and
+  lower and upper bounds on a point's distance to the surface come from a distance
+  field (:class:`DistanceField`) over the region the queries lie in, or from a k-d
+  tree of the samples elsewhere. A query is *clear* when the lower bounds prove a gap
+  (segments by sphere tracing), *blocked* when an upper bound proves a contact
+  (probes past where tracing stops), and otherwise *uncertain*: FCL decides those one
+  by one.
 
 ``True`` always means certainly free or clear; the plan then confirms every position
 and approach it uses with FCL (:mod:`orchard.reach.confirm`).
@@ -25,7 +28,7 @@ from scipy.spatial import cKDTree
 
 from orchard.collision import FclScene, MeshInside
 from orchard.collision.kernels import capsule_boxes, segments_clear
-from orchard.reach.approach import approach_ends
+from orchard.collision.reach import approach_ends
 
 MARGIN_M = 1e-5  # the oracle's capsule answers keep this much more gap than FCL needs
 SURFACE_COVER_M = 0.02  # mesh screen: every surface point within this of a sample
@@ -42,7 +45,13 @@ class SurfaceSamples:
     """Points on a triangle mesh such that every surface point lies within ``cover_m``
     of one of them (a barycentric grid on each face, fine enough for its longest edge)."""
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, cover_m: float) -> None:
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        cover_m: float,
+        region: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
         f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
         tri = v[f]
@@ -62,6 +71,10 @@ class SurfaceSamples:
         self.points = np.unique(np.vstack(parts), axis=0)
         self.cover_m = float(cover_m)
         self.tree = cKDTree(self.points)
+        # over ``region`` (where queries are expected) a distance field answers them
+        self.field = (
+            None if region is None else DistanceField(self.points, *region, pad_m=TRACE_CAP_M)
+        )
 
     def distance(self, xyz: np.ndarray, cap_m: float = np.inf) -> np.ndarray:
         """Distance to the nearest sample, capped at ``cap_m``: an upper bound on the
@@ -88,12 +101,6 @@ class SurfaceSamples:
             d = self.distance(x[~inside], cap_m)
             lower[~inside], upper[~inside] = d - self.cover_m, d
         return lower, upper
-
-    field: DistanceField | None = None
-
-    def build_field(self, lo: np.ndarray, hi: np.ndarray, pad_m: float) -> None:
-        """A distance field over the box ``lo..hi`` (queries are answered from it there)."""
-        self.field = DistanceField(self.points, lo, hi, pad_m)
 
 
 class DistanceField:
@@ -139,7 +146,7 @@ class DistanceField:
         e = self.edt[idx[:, 0], idx[:, 1], idx[:, 2]].astype(np.float64)
         lower = np.minimum(np.minimum(e - self.slack, self.pad_m), cap_m)
         upper = np.where(e + self.slack < self.pad_m, e + self.slack, np.inf)
-        return lower, np.minimum(upper, np.inf)
+        return lower, upper
 
 
 class ReachOracle:
@@ -172,7 +179,7 @@ class ReachOracle:
         self.stop_m = float(stop_m)
         has_mesh = mesh_faces is not None and len(mesh_faces) > 0
         self.surface = (
-            SurfaceSamples(mesh_vertices, mesh_faces, SURFACE_COVER_M)  # type: ignore[arg-type]
+            SurfaceSamples(mesh_vertices, mesh_faces, SURFACE_COVER_M, region)  # type: ignore[arg-type]
             if has_mesh
             else None
         )
@@ -181,8 +188,6 @@ class ReachOracle:
             if has_mesh and scene.mesh_inside_test
             else None
         )
-        if self.surface is not None and region is not None:
-            self.surface.build_field(region[0], region[1], TRACE_CAP_M)
         self.n_fcl = 0  # queries the screen left to FCL
 
     # -- capsules -------------------------------------------------------------------
@@ -286,46 +291,26 @@ class ReachOracle:
                 state[k] = 1 if self.scene.point_free(p[idx[k]]) else 0
             ok = state == 1
             if self.inside is not None:
-                ok &= np.array([not self.inside.contains(q) for q in p[idx]], dtype=bool)
+                for k in np.flatnonzero(ok):
+                    ok[k] = not self.inside.contains(p[idx[k]])
             out[idx] = ok
         return out
-
-    def approach_states(
-        self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
-    ) -> np.ndarray:
-        """``(p,)`` int8 per approach from ``shoulders[i]`` to ``apples[i]``: 1 certainly
-        clear, 0 blocked, -1 uncertain (the mesh screen could not tell; :meth:`decide`
-        settles those with FCL). Reach and the shoulder's own freedom are not checked."""
-        s = np.ascontiguousarray(np.asarray(shoulders, dtype=np.float64).reshape(-1, 3))
-        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
-        out = self._capsules_clear(s, e, np.full(len(s), self.arm_radius_m)).astype(np.int8)
-        if self.surface is not None:
-            idx = np.flatnonzero(out)
-            out[idx] = self._mesh_state(s[idx], e[idx], self.arm_radius_m)
-        return out
-
-    def decide(
-        self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
-    ) -> np.ndarray:
-        """``(p,)`` bools: FCL's exact answer for approaches the screen left uncertain."""
-        s = np.asarray(shoulders, dtype=np.float64).reshape(-1, 3)
-        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
-        self.n_fcl += len(s)
-        return np.array(
-            [self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m) for i in range(len(s))],
-            dtype=bool,
-        )
 
     def clear_approaches(
         self, shoulders: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray
     ) -> np.ndarray:
-        """``(p,)`` bools: the approach is clear (uncertain ones decided by FCL)."""
-        state = self.approach_states(shoulders, apples, apple_radius_m)
-        k = np.flatnonzero(state == -1)
-        if len(k):
-            state[k] = self.decide(
-                np.asarray(shoulders).reshape(-1, 3)[k],
-                np.asarray(apples).reshape(-1, 3)[k],
-                np.asarray(apple_radius_m).reshape(-1)[k],
-            )
-        return state == 1
+        """``(p,)`` bools: the arm's approach from ``shoulders[i]`` to ``apples[i]`` is
+        clear (reach and the shoulder's own freedom are not checked here). Approaches
+        the mesh screen leaves uncertain are decided by FCL."""
+        s = np.ascontiguousarray(np.asarray(shoulders, dtype=np.float64).reshape(-1, 3))
+        e = approach_ends(s, apples, apple_radius_m, self.stop_m)
+        out = self._capsules_clear(s, e, np.full(len(s), self.arm_radius_m))
+        if self.surface is not None:
+            idx = np.flatnonzero(out)
+            state = self._mesh_state(s[idx], e[idx], self.arm_radius_m)
+            for k in np.flatnonzero(state == -1):
+                self.n_fcl += 1
+                i = idx[k]
+                state[k] = self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m)
+            out[idx] = state == 1
+        return out

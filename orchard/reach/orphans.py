@@ -13,20 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.collision import FclScene, reachable_from
+from orchard.reach.candidates import fibonacci_sphere
 from orchard.reach.zone_fix import WorkZone
 
 N_DIRECTIONS = 48
 DISTANCE_FRACTIONS = (0.45, 0.7, 0.92)
 TRY_BEST = 4
-
-
-def fibonacci_sphere(n: int) -> np.ndarray:
-    """``n`` unit vectors spread evenly over the sphere (deterministic)."""
-    i = np.arange(n) + 0.5
-    z = 1.0 - 2.0 * i / n
-    r = np.sqrt(1.0 - z * z)
-    phi = np.pi * (1.0 + 5.0**0.5) * i
-    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
 
 
 def orphan_zones(

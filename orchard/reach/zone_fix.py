@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,11 +103,15 @@ def assign_reach(
     scene: FclScene,
     arm_radius_m: float,
     stem_allowance_m: float,
+    orphans: Sequence[int] = (),
+    reason: str = UNREACHED,
 ) -> tuple[list[WorkZone], list[tuple[int, str]], int]:
-    """Keep each apple in a zone whose arm can reach it; offer the others to other zones."""
+    """Keep each apple in a zone whose arm can reach it; offer the others, and any
+    ``orphans`` given, to other zones; apples no zone takes are lost with ``reason``.
+    Returns (zones, lost, apples reassigned)."""
     half = beta_m / 2.0 + 1e-9
     keep: list[list[int]] = [[] for _ in zones]
-    orphans: list[int] = []
+    orphans = [int(a) for a in orphans]
     for z, zone in enumerate(zones):
         ok = reachable_from(
             zone.center,
@@ -124,7 +129,7 @@ def assign_reach(
     for a in sorted(orphans):
         home = home_zone(a, xyz, radius_m, centers, half, scene, arm_radius_m, stem_allowance_m)
         if home < 0:
-            lost.append((a, UNREACHED))
+            lost.append((a, reason))
         else:
             keep[home].append(a)
             reassigned += 1

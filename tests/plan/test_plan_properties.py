@@ -68,6 +68,7 @@ def test_random_trees_give_plans_that_validate(
     picked = [a for z in plan.trees[0].zones for a in z.picks] if plan.trees else []
     lost = [a for a, _ in plan.trees[0].unreachable] if plan.trees else []
     assert sorted(picked + lost) == list(range(n_apples))
+    assert picked  # apples hanging in the open below their branches are reachable
     with tempfile.TemporaryDirectory() as tmp:
         folder = write_plan(plan, Path(tmp) / "plan")
         assert validate_plan(folder) == []

@@ -82,7 +82,10 @@ def test_mesh_oracle_never_calls_a_blocked_approach_clear(field: bool) -> None:
     s[:, :2] *= 0.5
     fast = oracle.clear_approaches(s, a, ar)
     exact = _one_by_one(s, a, ar, scene, ARM_M)
-    assert fast.any() and exact.sum() > fast.sum() * 0.8
+    assert fast.any() and (~exact).any()  # the sample holds both kinds
     assert not np.any(fast & ~exact)
+    # the screen only settles the sure cases and FCL decides the rest: the answers agree
+    # but for approaches within the oracle's margin of the wood
+    assert fast.sum() >= 0.98 * exact.sum()
     free = oracle.free_points(s)
     assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))

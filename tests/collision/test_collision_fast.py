@@ -1,0 +1,28 @@
+"""The compiled capsule checker against the numpy reference and FCL."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from orchard.collision import CapsuleChecker, FclScene
+from orchard.collision.fast import DEFAULT_MARGIN_M, KernelChecker
+
+
+def test_kernel_checker_agrees_with_the_reference_up_to_its_margin() -> None:
+    rng = np.random.default_rng(3)
+    p0 = rng.uniform([-1, -1, 0], [1, 1, 3], size=(40, 3))
+    p1 = p0 + rng.normal(scale=0.4, size=(40, 3))
+    r = rng.uniform(0.005, 0.08, size=40)
+    fast = KernelChecker(p0, p1, r, sphere_radius_m=0.1)
+    loose = CapsuleChecker(p0, p1, r, sphere_radius_m=0.1 + DEFAULT_MARGIN_M)
+    fcl = FclScene(p0, p1, r, sphere_radius_m=0.1)
+    a = rng.uniform([-1.5, -1.5, 0], [1.5, 1.5, 3], size=(300, 3))
+    b = a + rng.normal(scale=0.5, size=(300, 3))
+    seg = np.array([fast.segment_free(a[i], b[i]) for i in range(len(a))])
+    pts = np.array([fast.point_free(x) for x in a])
+    assert seg.any() and (~seg).any() and pts.any() and (~pts).any()
+    assert np.array_equal(seg, [loose.segment_free(a[i], b[i]) for i in range(len(a))])
+    assert np.array_equal(pts, [loose.point_free(x) for x in a])
+    assert np.array_equal(fast.segments_free(a, b), seg)
+    assert not np.any(seg & ~np.array([fcl.segment_free(a[i], b[i]) for i in range(len(a))]))
+    assert fast.n_point_checks == len(a) and fast.n_segment_checks == 2 * len(a)
