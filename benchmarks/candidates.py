@@ -33,11 +33,10 @@ from orchard.reach.candidates import GRID_SPACING_M
 from orchard.reach.cover import (
     DOMINANCE_M,
     Coverage,
-    _drop_near_dominated,
-    _unique_rows,
     cover_tree,
     tree_coverage,
 )
+from orchard.reach.setops import drop_near_dominated, unique_rows
 from orchard.reach.sides import tree_sides
 from orchard.world import load_world
 from orchard.zones import zone_lower_bound
@@ -53,8 +52,8 @@ def optimum(cov: Coverage) -> tuple[int | None, bool, int]:
     """The exact minimum cover over the candidates (HiGHS ILP, 60 s per tree, a yardstick
     only): (zones or None, proved optimal, sets after dominance)."""
     cols = np.flatnonzero(cov.cov.any(axis=0))
-    rows = _unique_rows(cov.cov[:, cols])
-    rows = rows[_drop_near_dominated(cov.cands[rows], cov.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    rows = unique_rows(cov.cov[:, cols])
+    rows = rows[drop_near_dominated(cov.cands[rows], cov.cov[np.ix_(rows, cols)], DOMINANCE_M)]
     mat, _ = drop_dominated(csr_matrix(cov.cov[np.ix_(rows, cols)].astype(float)), rows)
     res = milp(
         c=np.ones(mat.shape[0]),

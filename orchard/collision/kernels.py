@@ -139,3 +139,63 @@ def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.nda
     lo = np.minimum(p0, p1) - r[:, None]
     hi = np.maximum(p0, p1) + r[:, None]
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+
+
+@numba.njit(cache=True, nogil=True)
+def reach_matrix(
+    shoulders: np.ndarray,
+    apples: np.ndarray,
+    apple_radius_m: np.ndarray,
+    reach_m: float,
+    stop_m: float,
+    radius_m: float,
+    cap_p0: np.ndarray,
+    cap_p1: np.ndarray,
+    cap_r: np.ndarray,
+    cap_lo: np.ndarray,
+    cap_hi: np.ndarray,
+) -> np.ndarray:
+    """``(m, n)`` bools: apple ``j`` lies within ``reach_m`` of shoulder ``i`` and the arm's
+    sweep (a sphere of ``radius_m``) from the shoulder to the approach end (``stop_m`` plus
+    the apple's radius short of its centre, see
+    :func:`orchard.collision.reach.approach_ends`) keeps a gap of more than zero to every
+    capsule. Each shoulder is tested only against the capsules whose boxes meet its reach
+    box, so the cost grows with the wood near a shoulder, not with the tree's."""
+    m, n, k_all = shoulders.shape[0], apples.shape[0], cap_p0.shape[0]
+    out = np.zeros((m, n), dtype=np.bool_)
+    near = np.empty(k_all, dtype=np.int64)
+    reach2 = reach_m * reach_m
+    pad = reach_m + max(radius_m, 0.0)
+    lp0, lp1 = np.empty((k_all, 3)), np.empty((k_all, 3))
+    lr, llo, lhi = np.empty(k_all), np.empty((k_all, 3)), np.empty((k_all, 3))
+    for i in range(m):
+        sx, sy, sz = shoulders[i, 0], shoulders[i, 1], shoulders[i, 2]
+        q = 0
+        for k in range(k_all):
+            if cap_lo[k, 0] > sx + pad or cap_hi[k, 0] < sx - pad:
+                continue
+            if cap_lo[k, 1] > sy + pad or cap_hi[k, 1] < sy - pad:
+                continue
+            if cap_lo[k, 2] > sz + pad or cap_hi[k, 2] < sz - pad:
+                continue
+            near[q] = k
+            q += 1
+        for t in range(q):
+            k = near[t]
+            for d in range(3):
+                lp0[t, d], lp1[t, d] = cap_p0[k, d], cap_p1[k, d]
+                llo[t, d], lhi[t, d] = cap_lo[k, d], cap_hi[k, d]
+            lr[t] = cap_r[k]
+        for j in range(n):
+            dx, dy, dz = apples[j, 0] - sx, apples[j, 1] - sy, apples[j, 2] - sz
+            dist2 = dx * dx + dy * dy + dz * dz
+            if dist2 > reach2:
+                continue
+            dist = np.sqrt(dist2)
+            keep = dist - stop_m - apple_radius_m[j]
+            frac = keep / dist if keep > 0.0 and dist > 0.0 else 0.0
+            out[i, j] = segment_clear(
+                sx, sy, sz, sx + dx * frac, sy + dy * frac, sz + dz * frac,
+                radius_m, lp0[:q], lp1[:q], lr[:q], llo[:q], lhi[:q],
+            )  # fmt: skip
+    return out

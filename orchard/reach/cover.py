@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.spatial import cKDTree
 
 from orchard.reach.candidates import (
     GRID_SPACING_M,
@@ -35,6 +34,7 @@ from orchard.reach.candidates import (
 )
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.search import shrink_cover
+from orchard.reach.setops import drop_near_dominated, unique_rows
 from orchard.reach.sides import Side
 from orchard.reach.zone_fix import WorkZone
 from orchard.zones.setcover import (
@@ -84,16 +84,9 @@ def coverage(
     """Free candidates that reach at least one apple, and ``cov`` over ``apples``."""
     cands = np.asarray(cands, dtype=np.float64).reshape(-1, 3)
     cands = cands[oracle.free_points(cands)] if len(cands) else cands
-    cov = np.zeros((len(cands), len(apples)), dtype=bool)
     if len(cands) == 0 or len(apples) == 0:
-        return cands, cov
-    near = cKDTree(cands).sparse_distance_matrix(
-        cKDTree(apples), reach_m * (1 + 1e-12), output_type="ndarray"
-    )
-    order = np.lexsort((near["j"], near["i"]))
-    rows, cols = near["i"][order].astype(np.int64), near["j"][order].astype(np.int64)
-    ok = oracle.clear_approaches(cands[rows], apples[cols], radius_m[cols])
-    cov[rows[ok], cols[ok]] = True
+        return cands, np.zeros((len(cands), len(apples)), dtype=bool)
+    cov = oracle.reach_matrix(cands, apples, radius_m, reach_m)
     keep = cov.any(axis=1)
     return cands[keep], cov[keep]
 
@@ -127,30 +120,6 @@ def tree_coverage(
     )
 
 
-def _unique_rows(cov: np.ndarray) -> np.ndarray:
-    """Indices of the first occurrence of each distinct row, ascending."""
-    packed = np.packbits(cov, axis=1)
-    _, first = np.unique(packed, axis=0, return_index=True)
-    return np.sort(first)
-
-
-def _drop_near_dominated(cands: np.ndarray, sub: np.ndarray, radius_m: float) -> np.ndarray:
-    """Indices of the rows of ``sub`` (distinct sets) not strictly contained in the set of
-    a candidate within ``radius_m`` (neighbours cover nearly the same apples; a contained
-    set is never needed by a minimum cover, nor by the LP), ascending."""
-    if len(sub) < 2:
-        return np.arange(len(sub))
-    packed = np.packbits(sub, axis=1)
-    pairs = cKDTree(cands).query_pairs(radius_m, output_type="ndarray")
-    i, j = pairs[:, 0], pairs[:, 1]
-    i_in_j = ~np.any(packed[i] & ~packed[j], axis=1)
-    j_in_i = ~np.any(packed[j] & ~packed[i], axis=1)
-    dominated = np.zeros(len(sub), dtype=bool)
-    dominated[i[i_in_j]] = True
-    dominated[j[j_in_i]] = True
-    return np.flatnonzero(~dominated)
-
-
 def _restricted(mat: csr_matrix, bound: LPBound, incumbent: np.ndarray) -> np.ndarray:
     """The rows the local search may use: the incumbent, the LP's support and the
     ``SEARCH_ROWS`` of smallest reduced cost."""
@@ -167,8 +136,8 @@ def cover_tree(
     if not reached.any():
         return TreeCover([], lost, 0.0, 0)
     cols = np.flatnonzero(reached)
-    rows = _unique_rows(c.cov[:, cols])
-    rows = rows[_drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    rows = unique_rows(c.cov[:, cols])
+    rows = rows[drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
     sub = c.cov[np.ix_(rows, cols)]
     mat = csr_matrix(sub.astype(np.float64))
     greedy = greedy_cover(mat)

@@ -27,7 +27,7 @@ from scipy.ndimage import distance_transform_edt
 from scipy.spatial import cKDTree
 
 from orchard.collision import FclScene, MeshInside
-from orchard.collision.kernels import capsule_boxes, segments_clear
+from orchard.collision.kernels import capsule_boxes, reach_matrix, segments_clear
 from orchard.collision.reach import approach_ends
 
 MARGIN_M = 1e-5  # the oracle's capsule answers keep this much more gap than FCL needs
@@ -313,4 +313,31 @@ class ReachOracle:
                 i = idx[k]
                 state[k] = self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m)
             out[idx] = state == 1
+        return out
+
+    def reach_matrix(
+        self,
+        shoulders: np.ndarray,
+        apples: np.ndarray,
+        apple_radius_m: np.ndarray,
+        reach_m: float,
+    ) -> np.ndarray:
+        """``(m, n)`` bools: apple ``j`` is within ``reach_m`` of ``shoulders[i]`` and the
+        arm's approach to it is clear (the same answers as :meth:`clear_approaches` on
+        every pair within reach; the shoulder's own freedom is not checked here)."""
+        s = np.ascontiguousarray(np.asarray(shoulders, dtype=np.float64).reshape(-1, 3))
+        a = np.ascontiguousarray(np.asarray(apples, dtype=np.float64).reshape(-1, 3))
+        r = np.ascontiguousarray(np.asarray(apple_radius_m, dtype=np.float64).reshape(-1))
+        out = reach_matrix(
+            s, a, r, reach_m * (1 + 1e-12), self.stop_m, self.arm_radius_m + MARGIN_M,
+            self.p0, self.p1, self.r, self.lo, self.hi,
+        )  # fmt: skip
+        if self.surface is not None:
+            rows, cols = np.nonzero(out)
+            e = approach_ends(s[rows], a[cols], r[cols], self.stop_m)
+            state = self._mesh_state(s[rows], e, self.arm_radius_m)
+            for k in np.flatnonzero(state == -1):
+                self.n_fcl += 1
+                state[k] = self.scene.segment_free_radius(s[rows[k]], e[k], self.arm_radius_m)
+            out[rows, cols] = state == 1
         return out

@@ -89,3 +89,49 @@ def test_mesh_oracle_never_calls_a_blocked_approach_clear(field: bool) -> None:
     assert fast.sum() >= 0.98 * exact.sum()
     free = oracle.free_points(s)
     assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))
+
+
+def _matrix_reference(oracle: ReachOracle, s: np.ndarray, a: np.ndarray, ar: np.ndarray,
+                      reach_m: float) -> np.ndarray:  # fmt: skip
+    """``reach_matrix`` asked pair by pair through ``clear_approaches``."""
+    ii, jj = np.meshgrid(np.arange(len(s)), np.arange(len(a)), indexing="ij")
+    ii, jj = ii.ravel(), jj.ravel()
+    ok = oracle.clear_approaches(s[ii], a[jj], ar[jj])
+    near = np.linalg.norm(s[ii] - a[jj], axis=1) <= reach_m
+    return (ok & near).reshape(len(s), len(a))
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_reach_matrix_is_clear_approaches_within_reach(seed: int) -> None:
+    """The per-shoulder kernel (capsules culled per shoulder) gives the pairwise answers."""
+    rng = np.random.default_rng(seed)
+    p0, p1, r = _capsules(rng, 80)
+    scene = FclScene(p0, p1, r, sphere_radius_m=0.12)
+    oracle = ReachOracle(p0, p1, r, None, None, scene, arm_radius_m=ARM_M, stop_m=STOP_M)
+    s = rng.uniform([-1.5, -1.5, 0.3], [1.5, 1.5, 3.2], size=(70, 3))
+    a = rng.uniform([-1.2, -1.2, 0.5], [1.2, 1.2, 3.0], size=(90, 3))
+    ar = rng.uniform(0.03, 0.045, size=90)
+    got = oracle.reach_matrix(s, a, ar, 0.85)
+    want = _matrix_reference(oracle, s, a, ar, 0.85)
+    near = np.linalg.norm(s[:, None] - a[None], axis=2) <= 0.85
+    assert want.any() and (near & ~want).any()  # clear and blocked pairs within reach
+    assert np.array_equal(got, want)
+
+
+def test_reach_matrix_on_mesh_wood_never_calls_a_blocked_approach_clear() -> None:
+    rng = np.random.default_rng(6)
+    mesh = trimesh.creation.capsule(height=1.5, radius=0.06).apply_translation([0.0, 0.0, 1.5])
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    none = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+    scene = FclScene(*none, v, f, sphere_radius_m=0.1)
+    oracle = ReachOracle(*none, v, f, scene, arm_radius_m=ARM_M, stop_m=STOP_M)
+    s = rng.uniform([-0.8, -0.8, 0.5], [0.8, 0.8, 2.5], size=(40, 3))
+    a = rng.uniform([-0.5, -0.5, 0.8], [0.5, 0.5, 2.2], size=(50, 3))
+    ar = np.full(50, 0.0375)
+    got = oracle.reach_matrix(s, a, ar, 0.85)
+    ii, jj = np.nonzero(np.linalg.norm(s[:, None] - a[None], axis=2) <= 0.85)
+    exact = np.zeros_like(got)
+    exact[ii, jj] = _one_by_one(s[ii], a[jj], ar[jj], scene, ARM_M)
+    assert exact.any() and (~exact[ii, jj]).any()  # both kinds within reach
+    assert not np.any(got & ~exact)
+    assert got.sum() >= 0.98 * exact.sum()
