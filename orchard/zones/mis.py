@@ -7,8 +7,11 @@ vertex index and the local search draws from a seeded generator.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from scipy.sparse import csr_matrix, identity
+
+BITSET_MAX = 4_000  # graphs up to this many vertices are reduced on bit sets (n^2/8 bytes)
 
 
 def reduce_dominated(adj: csr_matrix) -> np.ndarray:
@@ -19,6 +22,13 @@ def reduce_dominated(adj: csr_matrix) -> np.ndarray:
     nothing changes. The independence number of the kept subgraph equals the
     original one.
     """
+    if 1 < adj.shape[0] <= BITSET_MAX:
+        return reduce_dominated_bitset(adj)
+    return reduce_dominated_sparse(adj)
+
+
+def reduce_dominated_sparse(adj: csr_matrix) -> np.ndarray:
+    """:func:`reduce_dominated` by sparse matrix products (any size)."""
     alive = np.arange(adj.shape[0])
     while len(alive) > 1:
         sub = adj[alive][:, alive].tocsr()
@@ -33,6 +43,80 @@ def reduce_dominated(adj: csr_matrix) -> np.ndarray:
         keep = np.ones(len(alive), dtype=bool)
         keep[kill] = False
         alive = alive[keep]
+    return alive
+
+
+def reduce_dominated_bitset(adj: csr_matrix) -> np.ndarray:
+    """:func:`reduce_dominated` on bit sets of closed neighbourhoods (the same rounds and
+    the same answer as :func:`reduce_dominated_sparse`; fastest on the nearly complete
+    graphs of one tree's apples)."""
+    n = adj.shape[0]
+    words = (n + 63) // 64
+    rows, cols = adj.nonzero()
+    closed = np.zeros((n, words), dtype=np.uint64)
+    every = np.arange(n)
+    for r, c in ((rows, cols), (every, every)):
+        np.bitwise_or.at(
+            closed, (r, c // 64), np.left_shift(np.uint64(1), (c % 64).astype(np.uint64))
+        )
+    return np.flatnonzero(_reduce_bits(closed))
+
+
+@numba.njit(cache=True, nogil=True)
+def _popcount(x: np.uint64) -> int:
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return int((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
+@numba.njit(cache=True, nogil=True)
+def _reduce_bits(closed: np.ndarray) -> np.ndarray:
+    """Alive mask after the domination rounds (``closed``: bit rows of N[v], in place)."""
+    n, w = closed.shape
+    alive = np.ones(n, dtype=np.bool_)
+    size = np.zeros(n, dtype=np.int64)
+    kill = np.zeros(n, dtype=np.bool_)
+    while True:
+        for v in range(n):
+            if alive[v]:
+                c = 0
+                for k in range(w):
+                    c += _popcount(closed[v, k])
+                size[v] = c
+        any_kill = False
+        for u in range(n):
+            if not alive[u]:
+                continue
+            for v in range(n):
+                if v == u or not alive[v] or kill[v]:
+                    continue
+                if not (closed[u, v // 64] >> np.uint64(v % 64)) & np.uint64(1):
+                    continue  # not adjacent
+                if not (size[v] > size[u] or v > u):
+                    continue
+                inside = True
+                for k in range(w):
+                    if closed[u, k] & ~closed[v, k]:
+                        inside = False
+                        break
+                if inside:
+                    kill[v] = True
+                    any_kill = True
+        if not any_kill:
+            break
+        n_alive = 0
+        for v in range(n):
+            if kill[v]:
+                alive[v] = False
+                kill[v] = False
+                bit = ~(np.uint64(1) << np.uint64(v % 64))
+                for x in range(n):
+                    closed[x, v // 64] &= bit
+            if alive[v]:
+                n_alive += 1
+        if n_alive <= 1:
+            break
     return alive
 
 

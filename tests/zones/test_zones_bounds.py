@@ -53,3 +53,24 @@ def test_mis_helpers_on_path() -> None:
     assert len(s) == 5
     dense = sub.toarray() > 0
     assert not dense[np.ix_(s, s)].any()
+
+
+def test_bitset_domination_reduction_agrees_with_the_sparse_one() -> None:
+    """Two implementations of one reduction give the same vertices (random geometric
+    graphs from sparse to nearly complete, sizes across several 64-bit words)."""
+    from orchard.zones.bounds import _adjacency
+    from orchard.zones.mis import reduce_dominated_bitset, reduce_dominated_sparse
+
+    rng = np.random.default_rng(11)
+    shrunk = 0
+    for _ in range(25):
+        pts = rng.random((int(rng.integers(2, 220)), 3)) * rng.uniform(0.5, 8.0)
+        adj = _adjacency(pts, 1.0)
+        want = reduce_dominated_sparse(adj)
+        assert reduce_dominated_bitset(adj).tolist() == want.tolist()
+        shrunk += len(want) < len(pts)
+    assert shrunk > 10  # most cases reduce something
+    assert (
+        reduce_dominated_bitset(_path_adj(9)).tolist()
+        == reduce_dominated_sparse(_path_adj(9)).tolist()
+    )
