@@ -8,15 +8,14 @@ checks a longer sweep). The validator measures the distance from that segment to
 mesh surface with python-fcl (one reused query object against one BVH of the whole
 mesh); the arm's clearance is that distance minus ``arm_radius_m``.
 
-Tolerance. ``orchard/world/export.py`` writes branches as low-poly meshes that
-*circumscribe* the true capsules: the mesh lies outside the capsule surface by up to
-``(TEMPLATE_MAX_NORM - 1) * r`` for a branch of radius ``r`` (the template's farthest
-vertex, 1.159 r for 8 sectors and 2 rings per hemisphere). The planner checks the true
-capsules, so an approach it accepted may come that much inside the mesh. The
-validator accepts a clearance down to ``-ARM_TOLERANCE_M``: that excess for a branch of
-``TESSELLATED_RADIUS_MAX_M`` (a bound on the radius of any tessellated branch or
-trunk; the thickest in the catalog worlds is 0.067 m). Closer is a finding; an arm
-whose path crosses the wood surface (clearance ``-arm_radius_m``) always is.
+Clearance. The plan records each robot's ``arm_clearance_m``: the margin every
+planned approach keeps from the wood beyond the arm's radius. The obstacle file's
+branch meshes are inscribed in the capsules the planner checked
+(``orchard/world/export.py``), so a planned approach clears the file's wood by at least
+that margin; an approach closer than ``arm_clearance_m`` (less a numerical tolerance of
+the distance query, ``ARM_TOLERANCE_M``) is an ``arm`` finding, and one whose path
+crosses the wood surface (clearance ``-arm_radius_m``) always is. A plan without
+``arm_clearance_m`` (written before the field existed) is held to no contact.
 """
 
 from __future__ import annotations
@@ -28,49 +27,28 @@ import numpy as np
 
 from orchard.validate.findings import Finding
 from orchard.validate.sweep import MeshSweeper
-from orchard.world.export import RINGS, SECTORS, capsule_mesh_arrays
 
-TESSELLATED_RADIUS_MAX_M = 0.08
-
-
-def _template_max_norm() -> float:
-    """How far (in radii) export's capsule mesh reaches beyond the capsule's axis segment."""
-    verts, _ = capsule_mesh_arrays(
-        np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]), np.ones(1), SECTORS, RINGS
-    )
-    t = np.clip(verts[:, 2], 0.0, 1.0)
-    return float(np.linalg.norm(verts - np.outer(t, [0.0, 0.0, 1.0]), axis=1).max())
-
-
-TEMPLATE_MAX_NORM = _template_max_norm()
-ARM_TOLERANCE_M = round((TEMPLATE_MAX_NORM - 1.0) * TESSELLATED_RADIUS_MAX_M, 6)
+ARM_TOLERANCE_M = 1e-6  # numerical tolerance of the distance queries
 
 
 @dataclass(frozen=True)
 class ArmSummary:
     """What the arm sweep saw: approaches swept, the smallest clearance (``inf`` when
-    none), how many came closer than 0 but within the tolerance, and the tolerance."""
+    none) and the smallest clearance any robot promised (its ``arm_clearance_m``)."""
 
     approaches: int
     min_clearance_m: float
-    within_tolerance: int
-    tolerance_m: float
+    required_clearance_m: float
 
     def __str__(self) -> str:
         if self.approaches == 0:
             return "arm: no approaches to sweep"
         if self.min_clearance_m == float("inf"):
             return f"arm: {self.approaches} approaches swept, no wood"
-        text = (
+        return (
             f"arm: {self.approaches} approaches swept, smallest clearance "
-            f"{self.min_clearance_m:.4f} m"
+            f"{self.min_clearance_m:.4f} m (required {self.required_clearance_m:.4f} m)"
         )
-        if self.within_tolerance:
-            text += (
-                f" ({self.within_tolerance} inside the mesh by at most the "
-                f"{self.tolerance_m} m tessellation tolerance)"
-            )
-        return text
 
 
 def approach_segment(
@@ -92,10 +70,12 @@ def check_arm(
     findings: list[Finding] = []
     apples = {a["id"]: a for a in plan["apples"]}
     centers = {z["id"]: np.asarray(z["center"], dtype=np.float64) for z in plan["zones"]}
-    n, within, smallest = 0, 0, float("inf")
+    n, smallest, required_min = 0, float("inf"), float("inf")
     for robot in plan["robots"]:
         arm_r = float(robot["arm_radius_m"])
         stem = float(robot["stem_allowance_m"])
+        required = float(robot.get("arm_clearance_m", 0.0))
+        required_min = min(required_min, required)
         for step in robot["route"]:
             center = centers.get(step["zone"])
             if center is None:
@@ -110,15 +90,17 @@ def check_arm(
                 clearance = distance - arm_r
                 n += 1
                 smallest = min(smallest, clearance)
-                if clearance >= 0.0:
-                    continue
-                if clearance >= -tolerance_m:
-                    within += 1
+                if clearance >= required - tolerance_m:
                     continue
                 where = f"approach from {step['zone']} ({robot['id']})"
                 if distance <= 0.0:
                     problem = f"{where} goes through wood"
-                else:
+                elif clearance < 0.0:
                     problem = f"{where} reaches {-clearance:.4f} m into wood"
-                findings.append(Finding("arm", apple_id, f"{problem} (tolerance {tolerance_m} m)"))
-    return findings, ArmSummary(n, smallest, within, tolerance_m)
+                else:
+                    problem = (
+                        f"{where} passes {clearance:.4f} m from wood, closer than the "
+                        f"robot's arm clearance {required} m"
+                    )
+                findings.append(Finding("arm", apple_id, problem))
+    return findings, ArmSummary(n, smallest, 0.0 if n == 0 else required_min)

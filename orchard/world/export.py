@@ -1,14 +1,18 @@
 """Triangle meshes of trees and worlds (for collision checks, viewers and plan files).
 
-Capsules become closed low-poly capsule meshes that CIRCUMSCRIBE the true
-capsule: a revolved polygon whose meridian profile is tangent to the
-capsule's circle and whose cross-sections are regular ``SECTORS``-gons around
-circles (vertex radius scaled by ``1 / cos(pi / SECTORS)``). The mesh is
-convex and contains the whole true capsule, so a mesh collision check is
-conservative. Each capsule stays its own closed shell: shells of touching
-capsules overlap (no boolean union), so ray-parity inside tests on the
-combined mesh are unreliable where shells overlap; test the primitives or
-each shell instead.
+Capsules become closed low-poly capsule meshes INSCRIBED in the true capsule: every
+vertex lies on the capsule's surface (``SECTORS`` vertices around each of ``RINGS``
+latitude rings per hemisphere, the last ring on the equator, and the two poles), so
+the mesh, the convex hull of those vertices, lies inside the convex capsule. The
+planner checks the true capsules, so whatever it found clear of them by a margin is
+clear of the exported mesh by at least that margin: the validator's sweeps against
+the obstacle file need no tessellation tolerance (docs/validation.md). Between vertices the
+mesh falls short of the capsule's surface by up to ``1 - cos(pi / SECTORS)`` of its
+radius along the cylinder and ``1 - cos(pi / SECTORS) cos(pi / (4 RINGS))`` in the end
+caps (7.6 % and 14.6 % for 8 sectors and 2 rings). Each capsule stays its own closed shell:
+shells of touching capsules overlap (no boolean union), so ray-parity inside tests on
+the combined mesh are unreliable where shells overlap; test the primitives or each
+shell instead.
 """
 
 from __future__ import annotations
@@ -26,20 +30,20 @@ RINGS = 2  # latitude rings per hemisphere; faces per capsule = 4 * RINGS * SECT
 
 
 def _capsule_template(sectors: int, rings: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Unit capsule template: local vertices, +1/-1 end flag per vertex, faces."""
+    """Unit capsule template: local vertices (all on the unit capsule's surface), +1/-1
+    end flag per vertex, faces."""
     delta = np.pi / (2 * rings)
-    theta = (np.arange(rings) + 0.5) * delta  # polar angles of the upper rings
-    rho = np.sin(theta) / np.cos(delta / 2)
-    z = np.cos(theta) / np.cos(delta / 2)
+    theta = (np.arange(rings) + 1.0) * delta  # polar angles of the upper rings, to the equator
+    rho = np.sin(theta)
+    z = np.cos(theta)
     rho = np.concatenate([rho, rho[::-1]])
     z = np.concatenate([z, -z[::-1]])
     side = np.concatenate([np.ones(rings), -np.ones(rings)])
     phi = 2 * np.pi * np.arange(sectors) / sectors
-    scale = 1.0 / np.cos(np.pi / sectors)
     ring_xyz = np.stack(
         [
-            np.outer(rho, np.cos(phi)) * scale,
-            np.outer(rho, np.sin(phi)) * scale,
+            np.outer(rho, np.cos(phi)),
+            np.outer(rho, np.sin(phi)),
             np.repeat(z[:, None], sectors, axis=1),
         ],
         axis=-1,
@@ -62,7 +66,7 @@ def _capsule_template(sectors: int, rings: int) -> tuple[np.ndarray, np.ndarray,
 def capsule_mesh_arrays(
     p0: np.ndarray, p1: np.ndarray, radius: np.ndarray, sectors: int = SECTORS, rings: int = RINGS
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and faces of circumscribing meshes of many capsules (one closed shell each)."""
+    """Vertices and faces of inscribed meshes of many capsules (one closed shell each)."""
     p0 = np.asarray(p0, dtype=np.float64).reshape(-1, 3)
     p1 = np.asarray(p1, dtype=np.float64).reshape(-1, 3)
     radius = np.asarray(radius, dtype=np.float64).reshape(-1)
@@ -103,7 +107,7 @@ def _wood_parts(tree: Tree) -> list[tuple[np.ndarray, np.ndarray]]:
 
 
 def wood_mesh(tree: Tree) -> trimesh.Trimesh:
-    """All wood of one tree: circumscribing capsule meshes plus its loaded mesh."""
+    """All wood of one tree: inscribed capsule meshes plus its loaded mesh."""
     return _mesh(_wood_parts(tree))
 
 

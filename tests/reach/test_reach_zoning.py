@@ -160,3 +160,47 @@ def test_apples_inside_the_wood_are_unreachable_and_need_no_zones() -> None:
     assert sorted(a for a, _ in tp.unreachable) == [0, 1, 2]
     assert all("no free shoulder position" in why for _, why in tp.unreachable)
     assert tp.zones_lower_bound == 0  # nothing is picked, so no zone is needed
+
+
+def _approach_clearances(tp, task, robot) -> dict[int, tuple[np.ndarray, float]]:
+    """Per picked apple: its zone's centre and how far the approach, swept as ``robot``
+    checks it, passes from the wood beyond the arm's radius (numpy reference)."""
+    from orchard.collision import CapsuleChecker
+    from orchard.collision.reach import approach_ends
+    from orchard.reach.approach import arm_sweep
+
+    _, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, task.params.stem_allowance_m)
+    wood = CapsuleChecker(task.wood.p0, task.wood.p1, task.wood.radius_m, sphere_radius_m=0.0)
+    tree = task.tree
+    out = {}
+    for z in tp.zones:
+        for j in z.picks:
+            end = approach_ends(z.center[None], tree.apple_xyz[j][None],
+                                tree.apple_radius_m[j : j + 1], stop_m)[0]  # fmt: skip
+            out[j] = (z.center, wood.clearance(z.center, end) - robot.arm_radius_m)
+    return out
+
+
+def test_an_approach_within_the_arm_clearance_is_planned_differently() -> None:
+    """The same tree planned by an arm without clearance and by one with 10 mm: every
+    approach the first plan makes within 10 mm of a branch is gone from the second (the
+    apple is picked from another zone centre, or is unreachable with a reason), and
+    every approach of the second keeps the 10 mm."""
+    import dataclasses
+
+    tight = dataclasses.replace(ROBOT, arm_clearance_m=0.0)
+    careful = dataclasses.replace(ROBOT, arm_clearance_m=0.01)
+    world = load_world("tall-spindle-tree")
+    plans = {}
+    for name, robot in (("tight", tight), ("careful", careful)):
+        (task,) = tree_tasks(world, robot, PlanParams())
+        tp = run_task(task)
+        plans[name] = (tp, _approach_clearances(tp, task, careful))
+    tight_app, (tp_c, careful_app) = plans["tight"][1], plans["careful"]
+    grazing = [j for j, (_, c) in tight_app.items() if c < 0.01]
+    assert len(grazing) >= 3  # the tree has approaches that graze a branch
+    lost = dict(tp_c.unreachable)
+    for j in grazing:
+        assert j in lost or not np.allclose(careful_app[j][0], tight_app[j][0]), j
+        assert j not in lost or lost[j]  # unreachable apples carry their reason
+    assert min(c for _, c in careful_app.values()) >= 0.01 - 1e-6

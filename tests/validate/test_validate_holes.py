@@ -21,7 +21,7 @@ from validate_world import GoodPlan
 from orchard.catalog import catalog_dir
 from orchard.fleet.robot import Robot
 from orchard.validate import Finding, check_plan, validate_plan, validate_plan_data
-from orchard.validate.arm import ARM_TOLERANCE_M, check_arm
+from orchard.validate.arm import check_arm
 from orchard.validate.sweep import MeshSweeper
 
 Plan = dict[str, Any]
@@ -297,12 +297,15 @@ def test_good_plan_reports_its_arm_clearance(good: GoodPlan) -> None:
     assert report.arm is not None
     n_picks = sum(len(s["picks"]) for r in good.data["robots"] for s in r["route"])
     assert report.arm.approaches == n_picks
-    assert report.arm.min_clearance_m > 0.0 and report.arm.within_tolerance == 0
+    assert report.arm.min_clearance_m >= report.arm.required_clearance_m > 0.0
     assert str(report.arm).startswith(f"arm: {n_picks} approaches swept, smallest clearance")
 
 
-def _one_approach(wall_y: float, *, arm_r: float = 0.045) -> Plan:
+def _one_approach(wall_y: float, *, arm_r: float = 0.045, clearance_m: float | None = None) -> Plan:
     """A shoulder at the origin picking an apple 0.8 m along +x; a slab beside the path."""
+    robot: dict[str, object] = {}
+    if clearance_m is not None:
+        robot["arm_clearance_m"] = clearance_m
     return {
         "apples": [{"id": "a", "xyz": [0.8, 0.0, 0.0], "radius_m": 0.04}],
         "zones": [{"id": "z", "center": [0.0, 0.0, 0.0]}],
@@ -312,6 +315,7 @@ def _one_approach(wall_y: float, *, arm_r: float = 0.045) -> Plan:
                 "arm_radius_m": arm_r,
                 "stem_allowance_m": 0.095,
                 "route": [{"zone": "z", "picks": ["a"]}],
+                **robot,
             }
         ],
     }
@@ -325,21 +329,28 @@ def slab(y_near: float) -> trimesh.Trimesh:
 
 
 @pytest.mark.parametrize(
-    "y_near, expect",
+    "y_near, clearance_m, expect",
     [
-        (0.046, "clear"),  # 1 mm clear of the arm
-        (0.045 - ARM_TOLERANCE_M / 2, "within"),  # inside the mesh by half the tolerance
-        (0.045 - 1.5 * ARM_TOLERANCE_M, "finding"),  # deeper than the tolerance
-        (-0.05, "finding"),  # the path goes through the slab
+        (0.057, 0.01, "clear"),  # 12 mm clear of the arm: more than its 10 mm clearance
+        (0.050, 0.01, "closer than the robot's arm clearance"),  # 5 mm: not enough
+        (0.050, None, "clear"),  # an older plan without the field: no contact is enough
+        (0.043, 0.01, "into wood"),  # 2 mm inside the slab
+        (-0.05, 0.01, "through wood"),  # the path goes through the slab
     ],
 )
-def test_arm_tolerance_is_the_documented_number(y_near: float, expect: str) -> None:
-    found, summary = check_arm(_one_approach(y_near), MeshSweeper(slab(y_near)))
+def test_an_approach_within_the_arm_clearance_is_rejected(
+    y_near: float, clearance_m: float | None, expect: str
+) -> None:
+    plan = _one_approach(y_near, clearance_m=clearance_m)
+    found, summary = check_arm(plan, MeshSweeper(slab(y_near)))
     assert summary.approaches == 1
     # a path through the wood has distance 0 to it: clearance minus the arm radius
     assert summary.min_clearance_m == pytest.approx(max(y_near, 0.0) - 0.045, abs=1e-6)
-    assert summary.within_tolerance == (expect == "within")
-    assert [f.kind for f in found] == (["arm"] if expect == "finding" else [])
+    assert summary.required_clearance_m == (clearance_m or 0.0)
+    if expect == "clear":
+        assert found == []
+    else:
+        assert [f.kind for f in found] == ["arm"] and expect in found[0].message
 
 
 def test_arm_sweep_stops_the_recorded_allowance_short() -> None:

@@ -25,34 +25,38 @@ CAPSULES = [
 ]
 
 
-def capsule_surface_points(p0: np.ndarray, p1: np.ndarray, r: float, n: int = 2000) -> np.ndarray:
-    """Random points exactly on the true capsule surface."""
-    rng = np.random.default_rng(0)
-    t = rng.uniform(0, 1, n)
-    v = rng.normal(size=(n, 3))
-    v /= np.linalg.norm(v, axis=1)[:, None]
-    axis = p0 + t[:, None] * (p1 - p0)
-    return np.vstack([axis + r * v, p0 + r * v, p1 + r * v])
+def _distance_to_axis(x: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
+    d = p1 - p0
+    L2 = float(d @ d)
+    t = np.clip((x - p0) @ d / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(x))
+    return np.linalg.norm(x - (p0 + t[:, None] * d), axis=1)
 
 
 @pytest.mark.parametrize(("p0", "p1", "r"), CAPSULES)
-def test_each_capsule_mesh_is_watertight_and_contains_the_capsule(p0, p1, r) -> None:
+def test_each_capsule_mesh_is_watertight_and_inscribed_in_the_capsule(p0, p1, r) -> None:
+    """The exported wood lies inside the planning geometry: every vertex on the capsule's
+    surface, and random points inside the mesh inside the capsule."""
     p0, p1 = np.asarray(p0), np.asarray(p1)
     v, f = capsule_mesh_arrays(p0[None], p1[None], np.array([r]))
     mesh = trimesh.Trimesh(v, f, process=False)
     assert len(f) == 4 * RINGS * SECTORS
     mesh.merge_vertices()
+    # a zero-length capsule (a sphere) has a band of zero-area faces between its two
+    # equator rings, which coincide
+    mesh.update_faces(mesh.nondegenerate_faces())
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     assert mesh.is_convex
+    assert np.allclose(_distance_to_axis(v, p0, p1), r, rtol=0, atol=1e-12)
     axis = p0 + np.linspace(0, 1, 11)[:, None] * (p1 - p0)
     assert mesh.contains(axis).all()
-    # convex mesh: every true surface point lies on the inner side of every face plane
-    surface = capsule_surface_points(p0, p1, r)
-    normals, origins = mesh.face_normals, mesh.triangles[:, 0]
-    side = np.einsum("pfk,fk->pf", surface[:, None, :] - origins[None], normals)
-    assert side.max() <= 1e-12
+    rng = np.random.default_rng(1)
+    lo, hi = mesh.bounds
+    pts = rng.uniform(lo, hi, size=(20000, 3))
+    inside = mesh.contains(pts)
+    assert inside.sum() > 100
+    assert np.all(_distance_to_axis(pts[inside], p0, p1) <= r * (1 + 1e-9))
     true_volume = np.pi * r**2 * np.linalg.norm(p1 - p0) + 4 / 3 * np.pi * r**3
-    assert true_volume < mesh.volume < 1.35 * true_volume
+    assert 0.75 * true_volume < mesh.volume < true_volume
 
 
 def test_tree_meshes_have_one_shell_per_capsule_and_per_apple() -> None:
