@@ -23,7 +23,8 @@ from scipy.spatial import cKDTree
 
 from orchard.reach.sides import Side
 
-GRID_SPACING_M = 0.15
+GRID_SPACING_M = 0.3
+REFINE_LEVELS_M: tuple[float, ...] = (0.15, 0.075)
 REFINE_BELOW = 6
 REFINE_DIRECTIONS = 40
 REFINE_FRACTIONS = (0.35, 0.65, 0.92)
@@ -89,6 +90,25 @@ def base_candidates(side: Side, apples: np.ndarray, reach_m: float, spacing_m: f
     """Source 1: the lattice over the workspace, where it is near apples."""
     pts = lattice(*workspace(side), spacing_m)
     return pts[near_apples(pts, apples, reach_m)]
+
+
+def neighbours(points: np.ndarray, spacing_m: float) -> np.ndarray:
+    """The 26 lattice neighbours at ``spacing_m`` of each point (the points themselves
+    excluded), duplicates removed, in a fixed order."""
+    steps = np.array(
+        [
+            (i, j, k)
+            for i in (-1, 0, 1)
+            for j in (-1, 0, 1)
+            for k in (-1, 0, 1)
+            if (i, j, k) != (0, 0, 0)
+        ],
+        dtype=np.float64,
+    )
+    pts = (np.asarray(points, dtype=np.float64).reshape(-1, 1, 3) + spacing_m * steps).reshape(
+        -1, 3
+    )
+    return np.unique(np.round(pts, 9), axis=0)
 
 
 def refine_candidates(side: Side, hard: np.ndarray, reach_m: float) -> np.ndarray:

@@ -29,8 +29,12 @@ from scipy.sparse import csr_matrix
 from orchard.reach.candidates import (
     GRID_SPACING_M,
     REFINE_BELOW,
+    REFINE_LEVELS_M,
     base_candidates,
+    in_workspace,
+    neighbours,
     refine_candidates,
+    workspace,
 )
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.search import shrink_cover
@@ -91,16 +95,16 @@ def coverage(
     return cands[keep], cov[keep]
 
 
-def tree_coverage(
+def _lattice_coverage(
     oracle: ReachOracle,
     sides: list[Side],
     xyz: np.ndarray,
     radius_m: np.ndarray,
     reach_m: float,
-    spacing_m: float = GRID_SPACING_M,
-) -> Coverage:
-    """Coverage of the tree's apples by candidates of every side's workspace (an apple
-    near the row line may be picked from either aisle), refined around hard apples."""
+    spacing_m: float,
+) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """Per side: (side index, free lattice candidates, their coverage), then the same
+    for points around apples the lattice reaches from fewer than ``REFINE_BELOW``."""
     parts: list[tuple[int, np.ndarray, np.ndarray]] = []
     for s, side in enumerate(sides):
         base = base_candidates(side, xyz, reach_m, spacing_m)
@@ -111,13 +115,61 @@ def tree_coverage(
         for s, side in enumerate(sides):
             more = refine_candidates(side, xyz[hard], reach_m)
             parts.append((s, *coverage(oracle, more, xyz, radius_m, reach_m)))
+    return parts
+
+
+def _joined(parts: list[tuple[int, np.ndarray, np.ndarray]], n: int) -> Coverage:
     if not parts:
-        return Coverage(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros((0, len(xyz)), bool))
+        return Coverage(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros((0, n), bool))
     return Coverage(
         np.vstack([p for _, p, _ in parts]),
         np.concatenate([np.full(len(p), s, dtype=np.int64) for s, p, _ in parts]),
         np.vstack([c for _, _, c in parts]),
     )
+
+
+def _lp_support(c: Coverage) -> np.ndarray:
+    """Candidates (indices into ``c``) the LP over ``c``'s distinct sets uses."""
+    cols = np.flatnonzero(c.cov.any(axis=0))
+    if len(cols) == 0:
+        return np.zeros(0, dtype=np.int64)
+    rows = unique_rows(c.cov[:, cols])
+    rows = rows[drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    bound = lp_bound(csr_matrix(c.cov[np.ix_(rows, cols)].astype(np.float64)), fast=True)
+    return rows[bound.x > 1e-9]
+
+
+def tree_coverage(
+    oracle: ReachOracle,
+    sides: list[Side],
+    xyz: np.ndarray,
+    radius_m: np.ndarray,
+    reach_m: float,
+    spacing_m: float = GRID_SPACING_M,
+    levels_m: tuple[float, ...] = REFINE_LEVELS_M,
+) -> Coverage:
+    """Coverage of the tree's apples by candidates of every side's workspace (an apple
+    near the row line may be picked from either aisle): a lattice of ``spacing_m``
+    refined around hard apples, then, for each spacing of ``levels_m``, the lattice
+    neighbours at that spacing of the positions the LP over the candidates so far uses
+    (the candidates are refined where the cover is decided)."""
+    c = _joined(_lattice_coverage(oracle, sides, xyz, radius_m, reach_m, spacing_m), len(xyz))
+    for h in levels_m:
+        support = _lp_support(c)
+        parts = [(-1, c.cands, c.cov)]
+        side_of = [c.side_of]
+        for s, side in enumerate(sides):
+            pts = neighbours(c.cands[support[c.side_of[support] == s]], h)
+            pts = pts[in_workspace(pts, *workspace(side))]
+            cands, cov = coverage(oracle, pts, xyz, radius_m, reach_m)
+            parts.append((s, cands, cov))
+            side_of.append(np.full(len(cands), s, dtype=np.int64))
+        c = Coverage(
+            np.vstack([p for _, p, _ in parts]),
+            np.concatenate(side_of),
+            np.vstack([v for _, _, v in parts]),
+        )
+    return c
 
 
 def _restricted(mat: csr_matrix, bound: LPBound, incumbent: np.ndarray) -> np.ndarray:
