@@ -1,10 +1,13 @@
-"""Zones against candidate density: the lattice spacing of the reach-aware cover.
+"""Zones against candidate density: the lattice spacing of the reach-aware cover, and
+the refinement around the LP's support.
 
-For each spacing, every tree of the catalog's single trees and ``demo`` is zoned
-with the default pipeline's pieces (``tree_coverage`` then ``cover_tree``, robot
+For each candidate set, every tree of the catalog's single trees and ``demo`` is
+zoned with the default pipeline's pieces (``tree_coverage`` then ``cover_tree``, robot
 ``ur5-lift``, beta 1.7 m): zones, the candidate LP bound, distinct candidate sets,
-and CPU seconds of the zoning (coverage + cover). The default spacing is
-``orchard.reach.candidates.GRID_SPACING_M``.
+and CPU seconds of the zoning (coverage + cover). Candidate sets: plain lattices of
+several spacings (no refinement levels), and lattices refined around the LP's support
+(``orchard.reach.candidates.REFINE_LEVELS_M``; the default is
+``GRID_SPACING_M`` refined at ``REFINE_LEVELS_M``).
 
 Then, at the default spacing, each tree's cover against the exact minimum cover over
 the same candidates (HiGHS ILP, time-limited: a yardstick, never part of a plan).
@@ -29,7 +32,7 @@ from orchard.plan.tasks import tree_tasks
 from orchard.plan.tree_stage import _oracle, _scene, tree_seed
 from orchard.reach import reach_bound, workspace
 from orchard.reach.approach import arm_sweep
-from orchard.reach.candidates import GRID_SPACING_M
+from orchard.reach.candidates import GRID_SPACING_M, REFINE_LEVELS_M
 from orchard.reach.cover import (
     DOMINANCE_M,
     Coverage,
@@ -43,7 +46,11 @@ from orchard.zones import zone_lower_bound
 from orchard.zones.coverage import drop_dominated
 
 WORLDS = ("paper-tree", "tall-spindle-tree", "fruiting-wall-tree", "wide-tree", "demo")
-SPACINGS_M = (0.08, 0.10, 0.12, 0.15, 0.20)
+CONFIGS: tuple[tuple[float, tuple[float, ...]], ...] = (
+    (0.08, ()), (0.10, ()), (0.12, ()), (0.15, ()), (0.20, ()), (0.30, ()),
+    (0.30, (0.15,)), (0.30, (0.15, 0.075)), (0.30, (0.15, 0.075, 0.0375)),
+    (0.20, (0.1, 0.05)),
+)  # fmt: skip
 ILP_TIME_LIMIT_S = 60.0
 CERTIFY_CELL_M = 0.06
 
@@ -73,7 +80,7 @@ def main() -> int:
     named = [(w, t) for w in WORLDS for t in tree_tasks(load_world(w), robot, params)]
     tasks = [t for _, t in named]
     rows: list[dict[str, Any]] = []
-    for h in SPACINGS_M:
+    for h, levels in CONFIGS:
         zones = cands = 0
         lp = cpu = 0.0
         for task in tasks:
@@ -82,15 +89,15 @@ def main() -> int:
             sides = tree_sides(task.tree, task.layout, robot, params.move_margin_m)
             t0 = time.process_time()
             cov = tree_coverage(oracle, sides, task.tree.apple_xyz, task.tree.apple_radius_m,
-                                task.beta_m / 2.0, spacing_m=h)  # fmt: skip
+                                task.beta_m / 2.0, spacing_m=h, levels_m=levels)  # fmt: skip
             tc = cover_tree(cov, task.tree.apple_xyz, tree_seed(params.seed, task.tree.id))
             cpu += time.process_time() - t0
             zones += len(tc.zones)
             lp += tc.candidate_lp_bound
             cands += tc.n_candidates
-        rows.append({"spacing_m": h, "zones": zones, "candidate_lp_bound": lp,
-                     "candidate_sets": cands, "cpu_s": cpu})  # fmt: skip
-        say(f"spacing {h}: {zones} zones, LP {lp:.1f}, {cands} sets, {cpu:.1f} s")
+        rows.append({"spacing_m": h, "levels_m": list(levels), "zones": zones,
+                     "candidate_lp_bound": lp, "candidate_sets": cands, "cpu_s": cpu})  # fmt: skip
+        say(f"spacing {h} {levels}: {zones} zones, LP {lp:.1f}, {cands} sets, {cpu:.1f} s")
     say(f"exact optimum over the default candidates ({GRID_SPACING_M} m), per tree ...")
     exact: list[dict[str, Any]] = []
     for world, task in named:
@@ -122,6 +129,7 @@ def main() -> int:
         "command": "python benchmarks/candidates.py",
         "trees": len(tasks),
         "default_spacing_m": GRID_SPACING_M,
+        "default_levels_m": list(REFINE_LEVELS_M),
         "rows": rows,
         "exact": exact,
         "machine_start": start,
@@ -132,21 +140,25 @@ def main() -> int:
         "# Zones against candidate density (reach-aware cover)",
         "",
         f"Command: `{data['command']}`. {len(tasks)} trees (catalog single trees and demo), "
-        f"robot `ur5-lift`, beta 1.7 m; zoning only (coverage + cover). Default spacing "
-        f"{GRID_SPACING_M} m.",
+        f"robot `ur5-lift`, beta 1.7 m; zoning only (coverage + cover). Default: a "
+        f"{GRID_SPACING_M} m lattice refined around the LP's support at "
+        f"{', '.join(f'{x} m' for x in REFINE_LEVELS_M)}.",
         "",
-        "| lattice spacing | zones | sum of candidate LP bounds | distinct candidate sets "
-        "| zoning CPU |",
-        "|---|---|---|---|---|",
+        "| lattice spacing | refined at | zones | sum of candidate LP bounds "
+        "| distinct candidate sets | zoning CPU |",
+        "|---|---|---|---|---|---|",
     ]
     for r in rows:
+        refined = ", ".join(f"{x} m" for x in r["levels_m"]) or "-"
+        default = r["spacing_m"] == GRID_SPACING_M and tuple(r["levels_m"]) == REFINE_LEVELS_M
         lines.append(
-            f"| {r['spacing_m']:.2f} m | {r['zones']} | {r['candidate_lp_bound']:.1f} | "
-            f"{r['candidate_sets']} | {r['cpu_s']:.1f} s |"
+            f"| {r['spacing_m']:.2f} m | {refined}{' (default)' if default else ''} | "
+            f"{r['zones']} | {r['candidate_lp_bound']:.1f} | {r['candidate_sets']} | "
+            f"{r['cpu_s']:.1f} s |"
         )
     lines += [
         "",
-        f"The cover against the exact optimum over the default candidates ({GRID_SPACING_M} m): "
+        "The cover against the exact optimum over the default candidates: "
         f"HiGHS ILP on all candidate sets, {ILP_TIME_LIMIT_S:.0f} s per tree (a yardstick, "
         "not part of the planner).",
         "",

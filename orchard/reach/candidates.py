@@ -2,13 +2,18 @@
 
 A candidate lies in the side's workspace: inside its box (the lift range in z), on
 the side's own half of the row line, and within ``beta/2`` of at least one of its
-apples. Two sources, in this order (the order is the set cover's tie-break):
+apples. Three sources, in this order (the order is the set cover's tie-break):
 
-1. a lattice of spacing ``spacing_m`` over the box, aligned to the box's corner;
+1. a lattice of spacing ``spacing_m`` (``GRID_SPACING_M``) over the box, aligned to
+   the box's corner;
 2. points around hard apples (:func:`around_apples`): shells of Fibonacci directions
    at a few fractions of ``beta/2`` around each apple that the lattice reaches from
    fewer than ``REFINE_BELOW`` free positions (apples deep in the wood, reachable only
-   through small gaps).
+   through small gaps);
+3. for each spacing of ``REFINE_LEVELS_M`` in turn, the 26 lattice neighbours at that
+   spacing (:func:`neighbours`) of the positions the set cover's LP over the candidates
+   so far uses: the candidates are refined where the cover is decided (the LP is
+   solved in :mod:`orchard.reach.cover`).
 
 Freedom of the shoulder and clear approaches are the oracle's business, not this
 module's.

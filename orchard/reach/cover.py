@@ -95,41 +95,31 @@ def coverage(
     return cands[keep], cov[keep]
 
 
-def _lattice_coverage(
+def _side_coverage(
     oracle: ReachOracle,
-    sides: list[Side],
+    s: int,
+    pts: np.ndarray,
     xyz: np.ndarray,
     radius_m: np.ndarray,
     reach_m: float,
-    spacing_m: float,
-) -> list[tuple[int, np.ndarray, np.ndarray]]:
-    """Per side: (side index, free lattice candidates, their coverage), then the same
-    for points around apples the lattice reaches from fewer than ``REFINE_BELOW``."""
-    parts: list[tuple[int, np.ndarray, np.ndarray]] = []
-    for s, side in enumerate(sides):
-        base = base_candidates(side, xyz, reach_m, spacing_m)
-        parts.append((s, *coverage(oracle, base, xyz, radius_m, reach_m)))
-    count = sum(c.sum(axis=0) for _, _, c in parts) if parts else np.zeros(len(xyz))
-    hard = np.flatnonzero(np.asarray(count) < REFINE_BELOW)
-    if len(hard):
-        for s, side in enumerate(sides):
-            more = refine_candidates(side, xyz[hard], reach_m)
-            parts.append((s, *coverage(oracle, more, xyz, radius_m, reach_m)))
-    return parts
+) -> Coverage:
+    """Coverage by the free ones of ``pts``, all in side ``s``'s workspace."""
+    cands, cov = coverage(oracle, pts, xyz, radius_m, reach_m)
+    return Coverage(cands, np.full(len(cands), s, dtype=np.int64), cov)
 
 
-def _joined(parts: list[tuple[int, np.ndarray, np.ndarray]], n: int) -> Coverage:
+def _joined(parts: list[Coverage], n: int) -> Coverage:
     if not parts:
         return Coverage(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros((0, n), bool))
     return Coverage(
-        np.vstack([p for _, p, _ in parts]),
-        np.concatenate([np.full(len(p), s, dtype=np.int64) for s, p, _ in parts]),
-        np.vstack([c for _, _, c in parts]),
+        np.vstack([p.cands for p in parts]),
+        np.concatenate([p.side_of for p in parts]),
+        np.vstack([p.cov for p in parts]),
     )
 
 
 def _lp_support(c: Coverage) -> np.ndarray:
-    """Candidates (indices into ``c``) the LP over ``c``'s distinct sets uses."""
+    """Candidates (indices into ``c``) the LP over ``c``'s distinct, undominated sets uses."""
     cols = np.flatnonzero(c.cov.any(axis=0))
     if len(cols) == 0:
         return np.zeros(0, dtype=np.int64)
@@ -149,26 +139,34 @@ def tree_coverage(
     levels_m: tuple[float, ...] = REFINE_LEVELS_M,
 ) -> Coverage:
     """Coverage of the tree's apples by candidates of every side's workspace (an apple
-    near the row line may be picked from either aisle): a lattice of ``spacing_m``
-    refined around hard apples, then, for each spacing of ``levels_m``, the lattice
-    neighbours at that spacing of the positions the LP over the candidates so far uses
-    (the candidates are refined where the cover is decided)."""
-    c = _joined(_lattice_coverage(oracle, sides, xyz, radius_m, reach_m, spacing_m), len(xyz))
+    near the row line may be picked from either aisle): a lattice of ``spacing_m``,
+    points around the apples it reaches from fewer than ``REFINE_BELOW`` positions,
+    then, for each spacing of ``levels_m``, the 26 lattice neighbours at that spacing of
+    the positions the LP over the candidates so far uses (candidates are refined where
+    the cover is decided)."""
+    n = len(xyz)
+    parts = [
+        _side_coverage(oracle, s, base_candidates(side, xyz, reach_m, spacing_m), xyz,
+                       radius_m, reach_m)
+        for s, side in enumerate(sides)
+    ]  # fmt: skip
+    count = sum((p.cov.sum(axis=0) for p in parts), np.zeros(n, dtype=np.int64))
+    hard = np.flatnonzero(count < REFINE_BELOW)
+    if len(hard):
+        parts += [
+            _side_coverage(oracle, s, refine_candidates(side, xyz[hard], reach_m), xyz,
+                           radius_m, reach_m)
+            for s, side in enumerate(sides)
+        ]  # fmt: skip
+    c = _joined(parts, n)
     for h in levels_m:
         support = _lp_support(c)
-        parts = [(-1, c.cands, c.cov)]
-        side_of = [c.side_of]
+        parts = [c]
         for s, side in enumerate(sides):
             pts = neighbours(c.cands[support[c.side_of[support] == s]], h)
-            pts = pts[in_workspace(pts, *workspace(side))]
-            cands, cov = coverage(oracle, pts, xyz, radius_m, reach_m)
-            parts.append((s, cands, cov))
-            side_of.append(np.full(len(cands), s, dtype=np.int64))
-        c = Coverage(
-            np.vstack([p for _, p, _ in parts]),
-            np.concatenate(side_of),
-            np.vstack([v for _, _, v in parts]),
-        )
+            parts.append(_side_coverage(oracle, s, pts[in_workspace(pts, *workspace(side))],
+                                        xyz, radius_m, reach_m))  # fmt: skip
+        c = _joined(parts, n)
     return c
 
 
