@@ -135,15 +135,20 @@ def tree_row(world: World, tp: TreePlan, ks: dict[str, int], seconds: float) -> 
     }
 
 
-def without_arm_clearance(robot: Robot) -> dict[str, dict[str, int]]:
-    """Zones and unreachable apples per tree when the arm keeps no clearance (the arm model
-    of the planner before ``[arm] clearance_m``): what the clearance costs."""
+def pick_centres(tp: TreePlan) -> dict[int, tuple[float, ...]]:
+    """Per picked apple: the centre of the zone that picks it."""
+    return {j: tuple(np.round(z.center, 9)) for z in tp.zones for j in z.picks}
+
+
+def without_arm_clearance(robot: Robot) -> dict[str, TreePlan]:
+    """Each tree planned by the arm keeping no clearance (the arm model of the planner
+    before ``[arm] clearance_m``): what the clearance costs."""
     bare = replace(robot, arm_clearance_m=0.0)
-    out: dict[str, dict[str, int]] = {}
+    out: dict[str, TreePlan] = {}
     for name in WORLDS:
         for task in tree_tasks(load_world(name), bare, PlanParams(fleet=1)):
             tp = run_task(task)
-            out[f"{name}/{tp.tree}"] = {"zones": len(tp.zones), "unreachable": len(tp.unreachable)}
+            out[f"{name}/{tp.tree}"] = tp
     return out
 
 
@@ -209,8 +214,10 @@ def markdown(data: dict[str, Any]) -> str:
         f"What the arm's clearance ({data['arm_clearance_m']} m, `[arm] clearance_m`) costs: "
         "the same trees planned with no clearance (the arm model before it) need "
         f"{t['zones_no_arm_clearance']} zones and leave {t['unreachable_no_arm_clearance']} "
-        f"apples unreachable, against {t['zones']} and {t['unreachable']} with it. Per tree "
-        "(zones without / with): "
+        f"apples unreachable, against {t['zones']} and {t['unreachable']} with it; with it, "
+        f"{t['apples_moved_by_clearance']} apples are picked from another zone centre than "
+        f"without it and {t['apples_lost_to_clearance']} apples picked without it are "
+        "unreachable. Per tree (zones without / with): "
         + ", ".join(
             f"{r['world']} {r['tree']} {r['zones_no_arm_clearance']} / {r['zones']}"
             for r in data["trees"]
@@ -250,7 +257,8 @@ def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "straight_checks", "blocked_moves",
         "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
         "unreachable", "zones_no_arm_clearance", "unreachable_no_arm_clearance",
-        "plan_seconds", "straight_m", "real_m", "zone_to_zone_straight_m", "zone_to_zone_real_m",
+        "apples_moved_by_clearance", "apples_lost_to_clearance", "plan_seconds",
+        "straight_m", "real_m", "zone_to_zone_straight_m", "zone_to_zone_real_m",
     )  # fmt: skip
     t: dict[str, Any] = {k: sum(r[k] for r in rows) for k in keys}
     t["trees"] = len(rows)
@@ -269,6 +277,7 @@ def main() -> int:
     params = PlanParams(fleet=1)
     rows: list[dict[str, Any]] = []
     worlds: list[dict[str, Any]] = []
+    planned: dict[str, TreePlan] = {}
     for name in WORLDS:
         world = load_world(name)
         say(f"{name}: {len(world.trees)} trees, {world.n_apples} apples")
@@ -282,6 +291,7 @@ def main() -> int:
         rows += [
             tree_row(world, tp, ks[tp.tree], s) for tp, s in zip(plan.trees, seconds, strict=True)
         ]
+        planned.update({f"{name}/{tp.tree}": tp for tp in plan.trees})
         findings = validate(plan)
         m = plan.metrics
         worlds.append(
@@ -302,9 +312,15 @@ def main() -> int:
     say("the same trees with no arm clearance ...")
     bare = without_arm_clearance(robot)
     for r in rows:
-        b = bare[f"{r['world']}/{r['tree']}"]
-        r["zones_no_arm_clearance"] = b["zones"]
-        r["unreachable_no_arm_clearance"] = b["unreachable"]
+        key = f"{r['world']}/{r['tree']}"
+        b, careful = bare[key], planned[key]
+        r["zones_no_arm_clearance"] = len(b.zones)
+        r["unreachable_no_arm_clearance"] = len(b.unreachable)
+        before, after = pick_centres(b), pick_centres(careful)
+        r["apples_moved_by_clearance"] = sum(
+            1 for j, c in before.items() if j in after and after[j] != c
+        )
+        r["apples_lost_to_clearance"] = sum(1 for j in before if j not in after)
     end = machine()
     data = {
         "benchmark": "collision",
