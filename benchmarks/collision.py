@@ -36,6 +36,8 @@ from typing import Any
 import numpy as np
 from _common import TimedEngine, load_note, machine, say, write_results
 
+from orchard.collision import CapsuleChecker
+from orchard.collision.reach import approach_ends
 from orchard.engine import LocalEngine
 from orchard.fleet import Robot, load_robot
 from orchard.output import write_plan
@@ -44,6 +46,7 @@ from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan, TreePlan
 from orchard.plan.tasks import layout_of, run_task, tree_tasks
 from orchard.plan.tree_stage import tree_seed
+from orchard.reach.approach import arm_sweep
 from orchard.reach.sides import tree_sides
 from orchard.validate import validate_plan
 from orchard.world import load_world
@@ -140,15 +143,31 @@ def pick_centres(tp: TreePlan) -> dict[int, tuple[float, ...]]:
     return {j: tuple(np.round(z.center, 9)) for z in tp.zones for j in z.picks}
 
 
-def without_arm_clearance(robot: Robot) -> dict[str, TreePlan]:
+def grazing(tp: TreePlan, task: Any, robot: Robot) -> set[int]:
+    """Apples whose approach in ``tp``, swept as ``robot`` checks it, passes closer to the
+    wood than ``robot``'s arm clearance (numpy reference distances to the capsules)."""
+    _, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, task.params.stem_allowance_m)
+    wood = CapsuleChecker(task.wood.p0, task.wood.p1, task.wood.radius_m, sphere_radius_m=0.0)
+    tree, out = task.tree, set()
+    for z in tp.zones:
+        for j in z.picks:
+            end = approach_ends(z.center[None], tree.apple_xyz[j][None],
+                                tree.apple_radius_m[j : j + 1], stop_m)[0]  # fmt: skip
+            if wood.clearance(z.center, end) - robot.arm_radius_m < robot.arm_clearance_m:
+                out.add(int(j))
+    return out
+
+
+def without_arm_clearance(robot: Robot) -> dict[str, tuple[TreePlan, set[int]]]:
     """Each tree planned by the arm keeping no clearance (the arm model of the planner
-    before ``[arm] clearance_m``): what the clearance costs."""
+    before ``[arm] clearance_m``), with the apples whose approach in that plan comes
+    within ``robot``'s clearance of the wood: what the clearance costs."""
     bare = replace(robot, arm_clearance_m=0.0)
-    out: dict[str, TreePlan] = {}
+    out: dict[str, tuple[TreePlan, set[int]]] = {}
     for name in WORLDS:
         for task in tree_tasks(load_world(name), bare, PlanParams(fleet=1)):
             tp = run_task(task)
-            out[f"{name}/{tp.tree}"] = tp
+            out[f"{name}/{tp.tree}"] = (tp, grazing(tp, task, robot))
     return out
 
 
@@ -214,9 +233,10 @@ def markdown(data: dict[str, Any]) -> str:
         f"What the arm's clearance ({data['arm_clearance_m']} m, `[arm] clearance_m`) costs: "
         "the same trees planned with no clearance (the arm model before it) need "
         f"{t['zones_no_arm_clearance']} zones and leave {t['unreachable_no_arm_clearance']} "
-        f"apples unreachable, against {t['zones']} and {t['unreachable']} with it; with it, "
-        f"{t['apples_moved_by_clearance']} apples are picked from another zone centre than "
-        f"without it and {t['apples_lost_to_clearance']} apples picked without it are "
+        f"apples unreachable, against {t['zones']} and {t['unreachable']} with it. Without "
+        f"it, {t['apples_grazing_without_clearance']} approaches pass closer to a branch "
+        f"than the clearance; with it, {t['apples_moved_by_clearance']} of those apples are "
+        f"picked from another zone centre and {t['apples_lost_to_clearance']} are "
         "unreachable. Per tree (zones without / with): "
         + ", ".join(
             f"{r['world']} {r['tree']} {r['zones_no_arm_clearance']} / {r['zones']}"
@@ -257,7 +277,8 @@ def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "straight_checks", "blocked_moves",
         "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
         "unreachable", "zones_no_arm_clearance", "unreachable_no_arm_clearance",
-        "apples_moved_by_clearance", "apples_lost_to_clearance", "plan_seconds",
+        "apples_grazing_without_clearance", "apples_moved_by_clearance",
+        "apples_lost_to_clearance", "plan_seconds",
         "straight_m", "real_m", "zone_to_zone_straight_m", "zone_to_zone_real_m",
     )  # fmt: skip
     t: dict[str, Any] = {k: sum(r[k] for r in rows) for k in keys}
@@ -313,14 +334,15 @@ def main() -> int:
     bare = without_arm_clearance(robot)
     for r in rows:
         key = f"{r['world']}/{r['tree']}"
-        b, careful = bare[key], planned[key]
+        (b, close), careful = bare[key], planned[key]
         r["zones_no_arm_clearance"] = len(b.zones)
         r["unreachable_no_arm_clearance"] = len(b.unreachable)
         before, after = pick_centres(b), pick_centres(careful)
+        r["apples_grazing_without_clearance"] = len(close)
         r["apples_moved_by_clearance"] = sum(
-            1 for j, c in before.items() if j in after and after[j] != c
+            1 for j in close if j in after and after[j] != before[j]
         )
-        r["apples_lost_to_clearance"] = sum(1 for j in before if j not in after)
+        r["apples_lost_to_clearance"] = sum(1 for j in close if j not in after)
     end = machine()
     data = {
         "benchmark": "collision",
