@@ -93,6 +93,9 @@ def _parser() -> argparse.ArgumentParser:
     validate = sub.add_parser("validate", help="re-check a written plan independently")
     validate.add_argument("plan_dir", metavar="PLAN_DIR")
     validate.add_argument(
+        "--parent", metavar="DIR", help="a continuation's parent plan folder (default: beside it)"
+    )
+    validate.add_argument(
         "--robot",
         metavar="FILE",
         help="robot TOML (or catalog name) the plan's robot figures must match "
@@ -104,9 +107,77 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--tree", required=True, help="tree id, e.g. t0")
     show.add_argument("--out", metavar="PNG", help="picture file (default: PLAN_DIR/tree_ID.png)")
 
+    _field_parsers(sub)
     sub.add_parser("worlds", help="list the world catalog")
     sub.add_parser("robots", help="list the robot catalog")
     return parser
+
+
+def _field_parsers(sub: argparse._SubParsersAction) -> None:
+    simulate = sub.add_parser("simulate", help="execute a written plan stochastically: events")
+    simulate.add_argument("plan_dir", metavar="PLAN_DIR")
+    simulate.add_argument("--out", metavar="EVENTS.jsonl", required=True, help="new events file")
+    simulate.add_argument("--pick-failure", type=float, default=0.0, metavar="P")
+    simulate.add_argument("--retries", type=int, default=0, metavar="N", help="tries after a fail")
+    simulate.add_argument("--found", type=float, default=0.0, metavar="P", help="per apple")
+    simulate.add_argument("--missing", type=float, default=0.0, metavar="P", help="per apple")
+    simulate.add_argument(
+        "--down", action="append", default=[], metavar="ROBOT@T[+D]", help="e.g. r2@2h+30min"
+    )
+    simulate.add_argument("--time-noise", type=float, default=0.0, metavar="P")
+    simulate.add_argument("--until", metavar="T", help="no events after T (e.g. 2h)")
+    simulate.add_argument("--seed", type=int, default=0)
+    replan = sub.add_parser("replan", help="a continuation plan from field events at time T")
+    replan.add_argument("plan_dir", metavar="PLAN_DIR")
+    replan.add_argument("--events", metavar="EVENTS.jsonl", required=True)
+    replan.add_argument("--at", metavar="T", required=True, help="time, e.g. 7200, 2h, 90min")
+    replan.add_argument("--out", metavar="NEW_DIR", required=True)
+    replan.add_argument("--world", help="world of the plan (default: its name in the catalog)")
+    replan.add_argument("--robot", help="robot of the plan (default: its model in the catalog)")
+    replan.add_argument("--workers", type=int, default=1, help="processes for re-zoned trees")
+    replan.add_argument("--no-pictures", action="store_true")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from orchard.field.run import run_simulate
+    from orchard.field.simulate import FieldModel, parse_breakdowns, parse_duration_s
+
+    model = FieldModel(
+        pick_failure=args.pick_failure,
+        retries=args.retries,
+        found=args.found,
+        missing=args.missing,
+        time_noise=args.time_noise,
+        down=parse_breakdowns(args.down),
+        until_s=None if args.until is None else parse_duration_s(args.until, "--until"),
+        seed=args.seed,
+    )
+    events = run_simulate(args.plan_dir, args.out, model)
+    print(f"wrote {len(events)} events to {args.out}")
+    return 0
+
+
+def _cmd_replan(args: argparse.Namespace) -> int:
+    from orchard.field.run import run_replan
+    from orchard.field.simulate import parse_duration_s
+
+    result = run_replan(
+        args.plan_dir,
+        args.events,
+        parse_duration_s(args.at, "--at"),
+        args.out,
+        world=args.world,
+        robot=args.robot,
+        workers=args.workers,
+        pictures=not args.no_pictures,
+    )
+    c = result.continuation
+    print(
+        f"{len(c.data['done'])} apples done, {len(c.rezoned)} trees zoned again, "
+        f"{len(c.kept)} kept; makespan {c.data['metrics']['makespan_s']:.1f} s"
+    )
+    print(f"wrote {args.out}")
+    return 0
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -141,7 +212,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _cmd_validate(args: argparse.Namespace) -> int:
     from orchard.validate import check_plan_folder
 
-    report = check_plan_folder(args.plan_dir, robot_file=args.robot)
+    report = check_plan_folder(args.plan_dir, robot_file=args.robot, parent_dir=args.parent)
     for finding in report.findings:
         print(finding)
     if report.findings:
@@ -180,6 +251,8 @@ _COMMAND_MODULES = {
     "plan": "orchard.run",
     "validate": "orchard.validate",
     "show": "orchard.report.pictures",
+    "simulate": "orchard.field.run",
+    "replan": "orchard.field.run",
     "worlds": "orchard.world",
     "robots": "orchard.fleet",
 }
@@ -213,6 +286,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_validate(args)
         if args.command == "show":
             return _cmd_show(args)
+        if args.command in ("simulate", "replan"):
+            return _cmd_simulate(args) if args.command == "simulate" else _cmd_replan(args)
         return _cmd_catalog(args.command)
     except OrchardError as exc:
         print(f"orchard: error: {exc}", file=sys.stderr)

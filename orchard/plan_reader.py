@@ -171,6 +171,7 @@ _ROBOT: list[Spec] = [
     ("safety_distance_m", _NONNEG, "opt"),
     ("route", ("list", _STEP), "core"),
     ("finish_s", _NUM, "full"),
+    ("lead_in", ("points",), "opt"),
 ]
 _UNREACHABLE: list[Spec] = [("apple", _STR, "full"), ("reason", _STR, "full")]
 METRICS = (
@@ -183,6 +184,19 @@ METRICS = (
     "makespan_lower_bound_s",
 )
 _METRICS: list[Spec] = [(k, _NONNEG, "full") for k in METRICS]
+_PARENT: list[Spec] = [
+    ("plan_sha256", _STR, "core"),
+    ("at_s", _NONNEG, "core"),
+    ("events_sha256", _STR, "core"),
+    ("folder", _STR, "opt"),
+    ("inherited_done", _INT, "opt"),
+]
+_DONE: list[Spec] = [
+    ("apple", _STR, "core"),
+    ("robot", _STR, "core"),
+    ("t_s", _NONNEG, "core"),
+    ("event", _STR, "core"),
+]
 _PLAN: list[Spec] = [
     ("format", _STR, "full"),
     ("world", ("obj", _WORLD), "core"),
@@ -193,6 +207,8 @@ _PLAN: list[Spec] = [
     ("robots", ("list", _ROBOT), "core"),
     ("unreachable", ("list", _UNREACHABLE), "full"),
     ("metrics", ("obj", _METRICS), "full"),
+    ("parent", ("obj", _PARENT), "opt"),  # a continuation plan (orchard replan)
+    ("done", ("list", _DONE), "opt"),
 ]
 
 

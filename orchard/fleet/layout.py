@@ -24,10 +24,14 @@ _SPACING_TOL_M = 1e-6
 
 @dataclass(frozen=True)
 class AislePoint:
-    """A base position: on aisle ``aisle`` at ``x_m`` (between the headland lines)."""
+    """A base position: on aisle ``aisle`` at ``x_m`` (between the headland lines).
+
+    As a robot's depot, ``ready_s`` is when the robot may leave it (default 0: at
+    once); a continuation plan starts robots where they are, some of them later."""
 
     aisle: int
     x_m: float
+    ready_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -137,6 +141,14 @@ class AisleLayout:
                 f"{what} {int(bad[0])}: x_m must lie between the headland lines "
                 f"{self.west_x_m!r}..{self.east_x_m!r}, got {float(x[bad[0]])!r}"
             )
+
+
+def ready_times(points: Sequence[AislePoint]) -> np.ndarray:
+    """``ready_s`` of depots as an array (float64)."""
+    ready = np.array([p.ready_s for p in points], dtype=np.float64)
+    if not (np.isfinite(ready).all() and (ready >= 0).all()):
+        raise InputError(f"depot ready_s must be finite and >= 0, got {ready.tolist()}")
+    return ready
 
 
 def point_arrays(points: Sequence[AislePoint]) -> tuple[np.ndarray, np.ndarray]:

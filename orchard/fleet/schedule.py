@@ -25,7 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from orchard.errors import InputError
-from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
+from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays, ready_times
 from orchard.fleet.timeline import Step, Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays, WorkUnit
@@ -140,6 +140,7 @@ def schedule_arrays(
     out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = [
         (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
     ]
+    ready = ready_times(depots)
     for r in priority:
         route = np.asarray(routes[r], dtype=np.int64)
         if not len(route):
@@ -147,7 +148,11 @@ def schedule_arrays(
         a = np.r_[depots[r].aisle, units.aisle[route]]
         x = np.r_[depots[r].x_m, units.x_m[route]]
         drive_m = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])
-        arrive, leave = _route_times(route, drive_m / drive_speed_m_s, units.service_s, near, stand)
+        # A late start is a longer first drive: depots are not checked for conflicts.
+        drive_s = drive_m / drive_speed_m_s
+        drive_s[0] += ready[r]
+        arrive, leave = _route_times(route, drive_s, units.service_s, near, stand)
+        leave[0] += ready[r]
         stand[route, 0] = arrive
         stand[route, 1] = np.r_[leave[1:], arrive[-1] + units.service_s[route[-1]]]
         out[r] = (drive_m, leave, arrive)
@@ -163,13 +168,14 @@ def unconstrained_finish(
 ) -> np.ndarray:
     """Per robot finish time with no safety waits."""
     finish = np.zeros(len(routes))
+    ready = ready_times(depots)
     for r, route in enumerate(routes):
         if len(route):
             idx = np.asarray(route, dtype=np.int64)
             a = np.r_[depots[r].aisle, units.aisle[idx]]
             x = np.r_[depots[r].x_m, units.x_m[idx]]
             drive = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]).sum()
-            finish[r] = drive / drive_speed_m_s + units.service_s[idx].sum()
+            finish[r] = ready[r] + drive / drive_speed_m_s + units.service_s[idx].sum()
     return finish
 
 

@@ -42,7 +42,7 @@ from scipy.optimize import linear_sum_assignment
 from orchard.errors import InputError
 from orchard.fleet.bounds import makespan_lower_bound
 from orchard.fleet.chunks import ChunkCosts
-from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
+from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays, ready_times
 from orchard.fleet.schedule import (
     check_speed,
     conflict_neighbours,
@@ -159,6 +159,7 @@ def _setups(
             a, x = units.aisle[order], units.x_m[order]
             step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
             start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
+            start_s = start_s + ready_times(depots)[:, None]
             costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
             meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
             for pi0 in [meet, *random_orders]:

@@ -10,7 +10,7 @@ largest tree's total, since the two sides of a tree are never worked at once.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -33,6 +33,28 @@ from orchard.reach.sides import carry_height_m
 from orchard.world.tree import World
 
 
+@dataclass(frozen=True, eq=False)
+class RobotStart:
+    """Where and when a robot starts (a continuation plan, ``orchard replan``).
+
+    ``lead_in`` is the shoulder's way from where it stands (``lead_in[0]``) to the
+    point its base drives from (``lead_in[-1]``: a point of an aisle at carry height,
+    or a free tree's access point); the robot may move from ``ready_s`` on.
+    """
+
+    id: str
+    lead_in: np.ndarray  # (p, 3), p >= 1
+    ready_s: float
+
+    def lead_s(self, robot: Robot) -> float:
+        path = np.asarray(self.lead_in, dtype=np.float64)
+        return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) / robot.shoulder_speed_m_s
+
+
+def _default_starts(depots: Sequence[np.ndarray]) -> list[RobotStart]:
+    return [RobotStart(f"r{r}", np.asarray(d)[None, :], 0.0) for r, d in enumerate(depots)]
+
+
 def _unit_zones(trees: Sequence[TreePlan]) -> list[tuple[str, SidePlan, tuple[ZonePlan, ...]]]:
     out = []
     for tp in trees:
@@ -45,10 +67,13 @@ def _exit_s(side: SidePlan, robot: Robot) -> float:
     return side.moves[-1].length_m / robot.shoulder_speed_m_s
 
 
+def _aisle_of(layout: AisleLayout, xyz: np.ndarray) -> int:
+    return int(round((float(xyz[1]) - layout.row0_y_m) / layout.row_spacing_m + 0.5))
+
+
 def _aisle_drive(layout: AisleLayout, z_m: float) -> DrivePath:
     def point(xyz: np.ndarray) -> AislePoint:
-        aisle = int(round((float(xyz[1]) - layout.row0_y_m) / layout.row_spacing_m + 0.5))
-        return AislePoint(aisle, float(xyz[0]))
+        return AislePoint(_aisle_of(layout, xyz), float(xyz[0]))
 
     def drive(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         xy, _ = drive_path(layout, point(a), point(b))
@@ -58,7 +83,11 @@ def _aisle_drive(layout: AisleLayout, z_m: float) -> DrivePath:
 
 
 def _row_routes(
-    world: World, robot: Robot, params: PlanParams, units: list
+    world: World,
+    robot: Robot,
+    params: PlanParams,
+    units: list,
+    starts: Sequence[RobotStart] | None,
 ) -> tuple[tuple[RobotRoute, ...], float]:
     layout = AisleLayout.from_world(world)
     z = carry_height_m(robot)
@@ -74,7 +103,19 @@ def _row_routes(
         )
         for tree, side, zones in units
     ]
-    depots = headland_depots(layout, params.fleet)
+    if starts is None:
+        home = headland_depots(layout, params.fleet)
+        starts = _default_starts(
+            [np.array([d.x_m, float(layout.aisle_y(d.aisle)), z]) for d in home]
+        )
+    depots = [
+        AislePoint(
+            _aisle_of(layout, s.lead_in[-1]),
+            float(s.lead_in[-1][0]),
+            ready_s=s.ready_s + s.lead_s(robot),
+        )
+        for s in starts
+    ]
     fleet = split_work(
         work,
         depots,
@@ -85,11 +126,21 @@ def _row_routes(
     )
     drive = _aisle_drive(layout, z)
     routes = []
-    for r, timeline in enumerate(fleet.timelines):
-        depot = np.array([depots[r].x_m, float(layout.aisle_y(depots[r].aisle)), z])
+    for start, timeline in zip(starts, fleet.timelines, strict=True):
         chosen = [(units[s.unit][1], units[s.unit][2]) for s in timeline.steps]
         arrive = [s.work_start_s for s in timeline.steps]
-        routes.append(expand_route(f"r{r}", depot, chosen, arrive, drive, robot))
+        routes.append(
+            expand_route(
+                start.id,
+                start.lead_in[0],
+                chosen,
+                arrive,
+                drive,
+                robot,
+                lead_in=start.lead_in,
+                clock_s=start.ready_s,
+            )
+        )
     reduced = [
         replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))
         for w, (_, side, _) in zip(work, units, strict=True)
@@ -105,9 +156,14 @@ def _row_routes(
 
 
 def _free_routes(
-    world: World, robot: Robot, params: PlanParams, units: list
+    world: World,
+    robot: Robot,
+    params: PlanParams,
+    units: list,
+    starts: Sequence[RobotStart] | None,
 ) -> tuple[tuple[RobotRoute, ...], float]:
-    """A free-standing tree: robot r0 works it from its access point; others stay idle."""
+    """A free-standing tree: one robot works it from its access point (``r0``, or with
+    ``starts`` the one that can be there first); the others stay idle."""
     if len(units) > 1:
         raise InputError(
             f"world {world.name!r} has {len(world.trees)} trees but no rows; "
@@ -118,25 +174,57 @@ def _free_routes(
     def drive(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.vstack([a, b])
 
+    access = units[0][1].access_xyz.copy() if units else np.zeros(3)
+    if starts is None:
+        starts = _default_starts([access] * params.fleet)
+
+    def arrival(s: RobotStart) -> float:
+        return (
+            s.ready_s
+            + s.lead_s(robot)
+            + float(np.linalg.norm(access - s.lead_in[-1])) / (robot.drive_speed_m_s)
+        )
+
+    worker = min(range(len(starts)), key=lambda r: (arrival(starts[r]), r)) if units else -1
     routes = []
     bound = 0.0
-    for r in range(params.fleet):
-        if r == 0 and units:
-            side, zones = units[0][1], units[0][2]
-            depot = side.access_xyz.copy()
-            routes.append(expand_route("r0", depot, [(side, zones)], [0.0], drive, robot))
-            bound = side.service_s - _exit_s(side, robot)
-        else:
-            depot = units[0][1].access_xyz.copy() if units else np.zeros(3)
-            routes.append(RobotRoute(f"r{r}", depot, (), 0.0))
+    for r, start in enumerate(starts):
+        chosen = [(units[0][1], units[0][2])] if r == worker else []
+        arrive = [arrival(start)] if r == worker else []
+        routes.append(
+            expand_route(
+                start.id,
+                start.lead_in[0],
+                chosen,
+                arrive,
+                drive,
+                robot,
+                lead_in=start.lead_in,
+                clock_s=start.ready_s,
+            )
+        )
+        if r == worker:
+            bound = units[0][1].service_s - _exit_s(units[0][1], robot)
     return tuple(routes), bound
 
 
 def fleet_routes(
-    world: World, robot: Robot, params: PlanParams, trees: Sequence[TreePlan]
+    world: World,
+    robot: Robot,
+    params: PlanParams,
+    trees: Sequence[TreePlan],
+    *,
+    starts: Sequence[RobotStart] | None = None,
 ) -> tuple[tuple[RobotRoute, ...], float]:
-    """Routes for ``params.fleet`` robots and a lower bound on their makespan."""
+    """Routes for ``params.fleet`` robots and a lower bound on their makespan.
+
+    ``starts`` (a continuation): one entry per robot that can work, in route order,
+    instead of ``params.fleet`` robots at their depots from time 0; the bound then
+    counts the work from each robot's start on (add the start time for a bound on
+    the finish)."""
     units = _unit_zones(trees)
+    if starts is not None and not starts:
+        raise InputError("no robot can work: every robot is down")
     if world.rows:
-        return _row_routes(world, robot, params, units)
-    return _free_routes(world, robot, params, units)
+        return _row_routes(world, robot, params, units, starts)
+    return _free_routes(world, robot, params, units, starts)

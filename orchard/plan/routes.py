@@ -42,24 +42,33 @@ def expand_route(
     access_s: Sequence[float],
     drive: DrivePath,
     robot: Robot,
+    *,
+    lead_in: np.ndarray | None = None,
+    clock_s: float = 0.0,
 ) -> RobotRoute:
     """Zone steps of one robot. ``access_s[i]`` is when the base reaches unit ``i``'s access
-    point (the fleet schedule, waits included); every step's times follow from it."""
+    point (the fleet schedule, waits included); every step's times follow from it.
+
+    ``lead_in`` (a continuation): the shoulder's way from ``depot`` (where it is) to the
+    point its base drives from, made before the first drive; no step starts before
+    ``clock_s``."""
     steps: list[RouteStep] = []
     shoulder_here = np.asarray(depot, dtype=np.float64)
-    base_here = shoulder_here
+    lead = shoulder_here[None, :] if lead_in is None else np.asarray(lead_in, dtype=np.float64)
+    lead_m = _length(lead)
+    base_here = lead[-1]
     previous: SidePlan | None = None
-    clock = 0.0
+    clock = float(clock_s)
     for (unit, unit_zones), arrive_s in zip(units, access_s, strict=True):
         tree = unit.unit.split(":")[0]
-        exit_move = previous.moves[-1].path if previous else shoulder_here[None, :]
+        exit_move = previous.moves[-1].path if previous else lead
         drive_path = drive(base_here, unit.access_xyz)
         drive_m = _length(drive_path)
         for k, zone in enumerate(unit_zones):
             move = unit.moves[k]
             if k == 0:
                 path = _join(exit_move, drive_path, move.path)
-                shoulder_m = (previous.moves[-1].length_m if previous else 0.0) + move.length_m
+                shoulder_m = (previous.moves[-1].length_m if previous else lead_m) + move.length_m
                 leg_drive_m = drive_m
                 move_s = shoulder_m / robot.shoulder_speed_m_s + drive_m / robot.drive_speed_m_s
                 start = max(clock, arrive_s - (move_s - move.length_m / robot.shoulder_speed_m_s))

@@ -13,8 +13,10 @@ from typing import Any
 
 import trimesh
 
+from orchard.errors import InputError
 from orchard.plan_reader import read_plan, read_plan_obstacles, structure_problems
 from orchard.validate.arm import ArmSummary, check_arm
+from orchard.validate.continuation import check_continuation, is_continuation
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.moves import check_moves, check_rows
@@ -91,14 +93,34 @@ def validate_plan_data(
     return check_plan(plan, obstacles, robot_file=robot_file).findings
 
 
-def check_plan_folder(plan_dir: str | Path, *, robot_file: str | Path | None = None) -> Report:
-    """Re-check ``plan_dir/plan.json`` against the obstacle file it names. A folder
-    without a readable plan or obstacle file raises :class:`~orchard.errors.InputError`."""
+def check_plan_folder(
+    plan_dir: str | Path,
+    *,
+    robot_file: str | Path | None = None,
+    parent_dir: str | Path | None = None,
+) -> Report:
+    """Re-check ``plan_dir/plan.json`` against the obstacle file it names, and a
+    continuation's own rules (against ``parent_dir``, or its parent folder beside it).
+    A folder without a readable plan or obstacle file raises
+    :class:`~orchard.errors.InputError`."""
     plan = read_plan(plan_dir)
+    if parent_dir is not None and not (Path(parent_dir) / "plan.json").is_file():
+        raise InputError("--parent: no plan here (plan.json is missing)", parent_dir)
     problems = structure_problems(plan, full=True)
     if problems:  # do not read a mesh the plan may not even name
         return Report([Finding(p.kind, p.where, p.message) for p in problems])
-    return _check_rules(plan, read_plan_obstacles(plan_dir, plan), robot_file)
+    report = _check_rules(plan, read_plan_obstacles(plan_dir, plan), robot_file)
+    if is_continuation(plan):
+        more = check_continuation(
+            plan, Path(plan_dir), None if parent_dir is None else Path(parent_dir)
+        )
+        return Report(report.findings + more, report.arm)
+    if parent_dir is not None:
+        return Report(
+            [*report.findings, Finding("parent", "plan", "--parent given, but no continuation")],
+            report.arm,
+        )
+    return report
 
 
 def validate_plan(plan_dir: str | Path, *, robot_file: str | Path | None = None) -> list[Finding]:

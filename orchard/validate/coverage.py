@@ -20,6 +20,8 @@ def check_coverage(plan: dict[str, Any]) -> list[Finding]:
     for robot in plan["robots"]:
         for step in robot["route"]:
             seen.update(step["picks"])
+    for entry in plan.get("done", []):  # a continuation: apples picked or missing already
+        seen[entry["apple"]] += 1
     for entry in plan["unreachable"]:
         seen[entry["apple"]] += 1
         if not str(entry.get("reason", "")).strip():
@@ -27,7 +29,9 @@ def check_coverage(plan: dict[str, Any]) -> list[Finding]:
     for apple in apple_ids:
         count = seen.get(apple, 0)
         if count == 0:
-            findings.append(Finding("coverage", apple, "never picked and not listed unreachable"))
+            findings.append(
+                Finding("coverage", apple, "never picked, not done and not listed unreachable")
+            )
         elif count > 1:
             findings.append(Finding("coverage", apple, f"appears {count} times"))
     for apple in sorted(set(seen) - known):

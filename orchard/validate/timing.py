@@ -24,11 +24,12 @@ def check_timing(plan: dict[str, Any]) -> list[Finding]:
     xyz = {a["id"]: np.asarray(a["xyz"], dtype=float) for a in plan["apples"]}
     centers = {z["id"]: np.asarray(z["center"], dtype=float) for z in plan["zones"]}
     finishes = []
+    start_s = float(plan["parent"]["at_s"]) if "parent" in plan else 0.0  # a continuation
     for robot in plan["robots"]:
         v_max = max(float(robot["shoulder_speed_m_s"]), float(robot["drive_speed_m_s"]))
         arm_speed = float(robot["arm_speed_m_s"])
         pick_s = float(robot["pick_s"])
-        previous_end = 0.0
+        previous_end = start_s
         for i, step in enumerate(robot["route"]):
             where = f"{robot['id']} step {i} ({step['zone']})"
             start, end = float(step["start_s"]), float(step["end_s"])
