@@ -160,3 +160,23 @@ def test_bad_inputs() -> None:
         split_work([WorkUnit("x", "t", 7, 1.0, 1.0)], depots, layout, 1.0, safety_distance_m=2.0)
     with pytest.raises(InputError, match="service_s must be >= 0"):
         WorkUnit("x", "t", 0, 1.0, -1.0)
+
+
+def test_a_robot_that_starts_late_hand_solved() -> None:
+    """Robot 1 may leave its depot only at 20 s: its unit starts 20 s later; with a long
+    delay both units go to robot 0 (3 + 50 + 18 m to unit b + 30 = 101 s)."""
+    layout = AisleLayout(1, 0.0, 4.0, 0.0, 10.0, 4.0)
+    units = [WorkUnit("a", "t0", 0, 1.0, 50.0), WorkUnit("b", "t9", 1, 9.0, 30.0)]
+    depots = (AislePoint(0, -2.0), AislePoint(1, 12.0, ready_s=20.0))
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0)
+    assert plan.routes == ((0,), (1,))
+    np.testing.assert_allclose(plan.finish_s, [3.0 + 50.0, 20.0 + 3.0 + 30.0])
+    step = plan.timelines[1].steps[0]
+    assert step.drive_start_s == pytest.approx(20.0)
+    assert step.work_start_s == pytest.approx(23.0)
+    later = (AislePoint(0, -2.0), AislePoint(1, 12.0, ready_s=1000.0))
+    plan = split_work(units, later, layout, 1.0, safety_distance_m=2.0)
+    assert plan.routes == ((0, 1), ())
+    np.testing.assert_allclose(plan.finish_s, [101.0, 0.0])
+    with pytest.raises(InputError, match="ready_s"):
+        split_work(units, (AislePoint(0, -2.0, ready_s=-1.0),), layout, 1.0, safety_distance_m=2.0)
