@@ -135,6 +135,9 @@ def _field_parsers(sub: argparse._SubParsersAction) -> None:
     replan.add_argument("--world", help="world of the plan (default: its name in the catalog)")
     replan.add_argument("--robot", help="robot of the plan (default: its model in the catalog)")
     replan.add_argument("--workers", type=int, default=1, help="processes for re-zoned trees")
+    replan.add_argument(
+        "--full-rezone", action="store_true", help="every changed tree through the tree stage"
+    )
     replan.add_argument("--no-pictures", action="store_true")
 
 
@@ -170,11 +173,13 @@ def _cmd_replan(args: argparse.Namespace) -> int:
         robot=args.robot,
         workers=args.workers,
         pictures=not args.no_pictures,
+        quick=not args.full_rezone,
     )
     c = result.continuation
     print(
-        f"{len(c.data['done'])} apples done, {len(c.rezoned)} trees zoned again, "
-        f"{len(c.kept)} kept; makespan {c.data['metrics']['makespan_s']:.1f} s"
+        f"{len(c.data['done'])} apples done; trees: {len(c.patched)} kept their zones for the "
+        f"apples left, {len(c.rezoned)} zoned again, {len(c.kept)} unchanged; "
+        f"makespan {c.data['metrics']['makespan_s']:.1f} s"
     )
     print(f"wrote {args.out}")
     return 0

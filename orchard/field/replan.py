@@ -27,6 +27,7 @@ from orchard.engine.local import Engine
 from orchard.errors import InputError
 from orchard.field.events import Event, PlanIds, events_lines, parse_events
 from orchard.field.kept import kept_tree, zone_places
+from orchard.field.patch import patched_tree
 from orchard.field.state import FieldState, field_state
 from orchard.fleet import load_robot
 from orchard.fleet.robot import Robot
@@ -36,6 +37,7 @@ from orchard.plan.metrics import plan_metrics
 from orchard.plan.pipeline import plan_trees
 from orchard.plan.planfile import _r, plan_to_dict
 from orchard.plan.results import Plan, RobotRoute, TreePlan
+from orchard.plan.tasks import tree_tasks
 from orchard.plan_reader import PLAN_FILE, read_plan, require_structure
 from orchard.world import load_world
 from orchard.world.tree import Tree, World
@@ -54,6 +56,7 @@ class Continuation:
     state: FieldState
     rezoned: tuple[str, ...]  # trees zoned again
     kept: tuple[str, ...]  # trees that kept their zones
+    patched: tuple[str, ...] = ()  # trees whose leftovers kept their zones
 
 
 def sha256_file(path: str | Path) -> str:
@@ -141,6 +144,56 @@ def _rename(data: dict[str, Any], ids: Mapping[str, Sequence[str]]) -> None:
         u["apple"] = real(u["apple"])
 
 
+def _patched(
+    plan: Mapping[str, Any],
+    state: FieldState,
+    world: World,
+    robot: Robot,
+    params: PlanParams,
+    ids: Mapping[str, list[str]],
+    remaining: Mapping[str, list[tuple[str, np.ndarray, float]]],
+    where: Mapping[str, tuple[int, int]],
+) -> dict[str, TreePlan]:
+    """Changed trees re-zoned quickly (:mod:`orchard.field.patch`), where that works."""
+    before = {str(d["apple"]) for d in plan.get("done", [])}
+    found = {str(e.apple) for e in state.found}
+    listed: dict[str, list[str]] = {}
+    for a in plan["apples"]:
+        if a["id"] not in before:
+            listed.setdefault(str(a["tree"]), []).append(str(a["id"]))
+    changed = [t for t in world.trees if t.id in state.changed_trees and ids[t.id]]
+    # The wood around the trees with found apples (to check the arm's way to them).
+    need = {t.id for t in changed if any(a in found for a in ids[t.id])}
+    probe = replace(
+        world, trees=tuple(t if t.id in need else _with_apples(t, []) for t in world.trees)
+    )
+    wood = {task.tree.id: task.wood for task in tree_tasks(probe, robot, params)}
+    out: dict[str, TreePlan] = {}
+    beta_m = float(plan["beta_m"])
+    for tree in changed:
+        old_ids = listed.get(tree.id, [])
+        old = kept_tree(plan, tree.id, old_ids, robot, where)
+        if old is None:
+            continue
+        new = [a for a in ids[tree.id] if a in found]
+        apples = remaining[tree.id]
+        got = patched_tree(
+            old,
+            old_ids,
+            ids[tree.id],
+            np.array([p for _, p, _ in apples]).reshape(-1, 3),
+            np.array([r for _, _, r in apples]),
+            new,
+            wood.get(tree.id),
+            robot,
+            params,
+            beta_m,
+        )
+        if got is not None:
+            out[tree.id] = got
+    return out
+
+
 def continuation(
     plan_dir: str | Path,
     events_path: str | Path,
@@ -149,11 +202,15 @@ def continuation(
     world: str | World | None = None,
     robot_file: str | None = None,
     engine: Engine | None = None,
+    quick: bool = True,
 ) -> Continuation:
     """The continuation of the plan in ``plan_dir`` from ``at_s`` (see the module docstring).
 
     ``world``: the plan's world (a catalog name, a TOML file or a :class:`World`);
-    default: the catalog world the plan names. ``robot_file`` likewise for the robot."""
+    default: the catalog world the plan names. ``robot_file`` likewise for the robot.
+    ``quick``: a changed tree keeps its zones for the apples still on it and found
+    apples join them (:mod:`orchard.field.patch`), and goes to the tree stage only when
+    a found apple has no zone; False: every changed tree goes to the tree stage."""
     if not (np.isfinite(at_s) and 0 <= at_s <= 1e9):
         raise InputError(f"--at must be a time in seconds in 0..1e9, got {at_s!r}")
     plan = read_plan(plan_dir)
@@ -185,6 +242,10 @@ def continuation(
             got = kept_tree(plan, tree.id, ids[tree.id], robot, where)
             if got is not None:
                 kept[tree.id] = got
+    patched = (
+        _patched(plan, state, the_world, robot, params, ids, remaining, where) if quick else {}
+    )
+    kept.update(patched)
     rezone = [t.id for t in the_world.trees if ids[t.id] and t.id not in kept]
     todo = set(rezone)
     planning = replace(
@@ -254,7 +315,8 @@ def continuation(
         events_bytes(lines).decode("utf-8"),
         state,
         tuple(rezone),
-        tuple(sorted(kept)),
+        tuple(sorted(set(kept) - set(patched))),
+        tuple(sorted(patched)),
     )
 
 

@@ -73,6 +73,7 @@ def run_replan(
     robot: str | None = None,
     workers: int | None = 1,
     pictures: bool = True,
+    quick: bool = True,
 ) -> ReplanResult:
     """The continuation of ``plan_dir`` from ``at_s``, written to ``out_dir``."""
     out = check_out_dir(out_dir)
@@ -85,7 +86,13 @@ def run_replan(
     if workers is not None and (isinstance(workers, bool) or workers < 1):
         raise InputError(f"--workers must be a positive integer, got {workers!r}")
     result = continuation(
-        plan_dir, events, at_s, world=world, robot_file=robot, engine=LocalEngine(workers)
+        plan_dir,
+        events,
+        at_s,
+        world=world,
+        robot_file=robot,
+        engine=LocalEngine(workers),
+        quick=quick,
     )
     written = write_continuation(
         result.data, result.events_text, plan_dir, out_dir, pictures=pictures

@@ -58,6 +58,7 @@ class FieldState:
     found: tuple[Event, ...]
     changed_trees: frozenset[str]
     robots: tuple[RobotAt, ...]
+    touched: frozenset[str] = frozenset()  # apples with an event up to T
 
 
 def _points(path: Any) -> np.ndarray:
@@ -133,6 +134,7 @@ def field_state(plan: Mapping[str, Any], events: Sequence[Event], at_s: float) -
     ]
     found = []
     changed: set[str] = set()
+    touched: set[str] = set()
     tree_of = {str(a["id"]): str(a["tree"]) for a in plan["apples"]}
     for e in events:
         if e.t_s > at_s:
@@ -142,7 +144,10 @@ def field_state(plan: Mapping[str, Any], events: Sequence[Event], at_s: float) -
             tree_of[str(e.apple)] = str(e.tree)
         if e.apple is not None:
             changed.add(tree_of[e.apple])
+            touched.add(e.apple)
         if e.event in DONE_KINDS:
             done.append(Done(str(e.apple), e.robot, e.t_s, e.event))
     robots = tuple(_robot_at(r, events, at_s) for r in plan["robots"])
-    return FieldState(at_s, tuple(done), tuple(found), frozenset(changed), robots)
+    return FieldState(
+        at_s, tuple(done), tuple(found), frozenset(changed), robots, frozenset(touched)
+    )

@@ -47,7 +47,9 @@ def test_hand_checked_continuation(two: Written, tmp_path: Path) -> None:
     assert _picks(two.data, "r0") == ["t0-a1", "t0-a3", "t0-a2", "t0-a0"]
     assert _picks(two.data, "r1") == ["t1-a1", "t1-a3", "t1-a2", "t1-a0"]
     events = events_file(tmp_path / "e.jsonl", _events())
-    c = continuation(two.folder, events, 25.0, world=two.world).data
+    result = continuation(two.folder, events, 25.0, world=two.world)
+    assert (result.patched, result.kept, result.rezoned) == (("t0",), ("t1",), ())
+    c = result.data
     # Done by 25 s: the two picks. r1 is down for good: no route, kept down.
     assert c["done"] == [
         {"apple": "t0-a1", "robot": "r0", "t_s": 10.0, "event": "picked"},
@@ -61,7 +63,12 @@ def test_hand_checked_continuation(two: Written, tmp_path: Path) -> None:
         ["t0-a0", "t0-a3", "t0-n0", "t1-a0", "t1-a1", "t1-a2", "t1-a3"]
     )
     assert c["unreachable"] == []
-    # t1 had no event: it keeps its zone and pick order; t0 was zoned again.
+    # t0 changed: its zone keeps its centre, loses the picked apples, gains the found one.
+    assert [z["apples"] for z in c["zones"] if z["tree"] == "t0"] == [["t0-a0", "t0-a3", "t0-n0"]]
+    assert [z["center"] for z in c["zones"] if z["tree"] == "t0"] == [
+        z["center"] for z in two.data["zones"] if z["tree"] == "t0"
+    ]
+    # t1 had no event: it keeps its zone and pick order.
     t1 = [z for z in c["zones"] if z["tree"] == "t1"]
     assert t1 == [z for z in two.data["zones"] if z["tree"] == "t1"]
     r0 = next(r for r in c["robots"] if r["id"] == "r0")
@@ -182,3 +189,14 @@ def test_validator_catches_broken_continuations(two: Written, tmp_path: Path) ->
     (folder / "events.jsonl").write_text("", encoding="utf-8")
     kinds = {f.kind for f in check_plan_folder(folder).findings}
     assert {"events", "done"} <= kinds
+
+
+def test_full_rezoning_plans_the_changed_tree_again(two: Written, tmp_path: Path) -> None:
+    events = events_file(tmp_path / "e.jsonl", _events())
+    result = continuation(two.folder, events, 25.0, world=two.world, quick=False)
+    assert (result.patched, result.kept, result.rezoned) == ((), ("t1",), ("t0",))
+    picks = sorted(_picks(result.data, "r0"))
+    assert picks == sorted(["t0-a0", "t0-a3", "t0-n0", "t1-a0", "t1-a1", "t1-a2", "t1-a3"])
+    folder = tmp_path / "full"
+    run_replan(two.folder, events, 25.0, folder, world=two.world, pictures=False, quick=False)
+    assert check_plan_folder(folder, parent_dir=two.folder).findings == []
