@@ -136,7 +136,11 @@ def _field_parsers(sub: argparse._SubParsersAction) -> None:
     replan.add_argument("--robot", help="robot of the plan (default: its model in the catalog)")
     replan.add_argument("--workers", type=int, default=1, help="processes for re-zoned trees")
     replan.add_argument(
-        "--full-rezone", action="store_true", help="every changed tree through the tree stage"
+        "--rezone",
+        choices=("quick", "changed", "all"),
+        default="quick",
+        help="quick: changed trees keep their zones for the apples left (default); "
+        "changed: they go through the tree stage; all: every tree does",
     )
     replan.add_argument("--no-pictures", action="store_true")
 
@@ -173,7 +177,7 @@ def _cmd_replan(args: argparse.Namespace) -> int:
         robot=args.robot,
         workers=args.workers,
         pictures=not args.no_pictures,
-        quick=not args.full_rezone,
+        rezone=args.rezone,
     )
     c = result.continuation
     print(

@@ -44,6 +44,7 @@ from orchard.world.tree import Tree, World
 
 APPLE_TOL_M = 1e-6
 EVENTS_FILE = "events.jsonl"
+REZONE = ("quick", "changed", "all")
 FIGURES = ("reach_m", "shoulder_speed_m_s", "drive_speed_m_s", "arm_speed_m_s", "pick_s")
 
 
@@ -202,15 +203,19 @@ def continuation(
     world: str | World | None = None,
     robot_file: str | None = None,
     engine: Engine | None = None,
-    quick: bool = True,
+    rezone: str = "quick",
 ) -> Continuation:
     """The continuation of the plan in ``plan_dir`` from ``at_s`` (see the module docstring).
 
     ``world``: the plan's world (a catalog name, a TOML file or a :class:`World`);
     default: the catalog world the plan names. ``robot_file`` likewise for the robot.
-    ``quick``: a changed tree keeps its zones for the apples still on it and found
-    apples join them (:mod:`orchard.field.patch`), and goes to the tree stage only when
-    a found apple has no zone; False: every changed tree goes to the tree stage."""
+    ``rezone``: ``"quick"``: a changed tree keeps its zones for the apples still on it
+    and found apples join them (:mod:`orchard.field.patch`); it goes to the tree stage
+    only when a found apple has no zone. ``"changed"``: every changed tree goes to the
+    tree stage. ``"all"``: every tree with apples left does (planning the rest from
+    scratch, robots where they stand)."""
+    if rezone not in REZONE:
+        raise InputError(f"rezone must be one of {', '.join(REZONE)}, got {rezone!r}")
     if not (np.isfinite(at_s) and 0 <= at_s <= 1e9):
         raise InputError(f"--at must be a time in seconds in 0..1e9, got {at_s!r}")
     plan = read_plan(plan_dir)
@@ -238,16 +243,18 @@ def continuation(
     where = zone_places(plan)
     kept: dict[str, TreePlan] = {}
     for tree in the_world.trees:
-        if tree.id not in state.changed_trees and ids[tree.id]:
+        if rezone != "all" and tree.id not in state.changed_trees and ids[tree.id]:
             got = kept_tree(plan, tree.id, ids[tree.id], robot, where)
             if got is not None:
                 kept[tree.id] = got
     patched = (
-        _patched(plan, state, the_world, robot, params, ids, remaining, where) if quick else {}
+        _patched(plan, state, the_world, robot, params, ids, remaining, where)
+        if rezone == "quick"
+        else {}
     )
     kept.update(patched)
-    rezone = [t.id for t in the_world.trees if ids[t.id] and t.id not in kept]
-    todo = set(rezone)
+    staged = [t.id for t in the_world.trees if ids[t.id] and t.id not in kept]
+    todo = set(staged)
     planning = replace(
         the_world,
         trees=tuple(
@@ -314,7 +321,7 @@ def continuation(
         data,
         events_bytes(lines).decode("utf-8"),
         state,
-        tuple(rezone),
+        tuple(staged),
         tuple(sorted(set(kept) - set(patched))),
         tuple(sorted(patched)),
     )

@@ -73,7 +73,7 @@ def run_replan(
     robot: str | None = None,
     workers: int | None = 1,
     pictures: bool = True,
-    quick: bool = True,
+    rezone: str = "quick",
 ) -> ReplanResult:
     """The continuation of ``plan_dir`` from ``at_s``, written to ``out_dir``."""
     out = check_out_dir(out_dir)
@@ -92,7 +92,7 @@ def run_replan(
         world=world,
         robot_file=robot,
         engine=LocalEngine(workers),
-        quick=quick,
+        rezone=rezone,
     )
     written = write_continuation(
         result.data, result.events_text, plan_dir, out_dir, pictures=pictures

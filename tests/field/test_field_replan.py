@@ -193,10 +193,18 @@ def test_validator_catches_broken_continuations(two: Written, tmp_path: Path) ->
 
 def test_full_rezoning_plans_the_changed_tree_again(two: Written, tmp_path: Path) -> None:
     events = events_file(tmp_path / "e.jsonl", _events())
-    result = continuation(two.folder, events, 25.0, world=two.world, quick=False)
+    result = continuation(two.folder, events, 25.0, world=two.world, rezone="changed")
     assert (result.patched, result.kept, result.rezoned) == ((), ("t1",), ("t0",))
     picks = sorted(_picks(result.data, "r0"))
     assert picks == sorted(["t0-a0", "t0-a3", "t0-n0", "t1-a0", "t1-a1", "t1-a2", "t1-a3"])
     folder = tmp_path / "full"
-    run_replan(two.folder, events, 25.0, folder, world=two.world, pictures=False, quick=False)
+    run_replan(two.folder, events, 25.0, folder, world=two.world, pictures=False, rezone="changed")
     assert check_plan_folder(folder, parent_dir=two.folder).findings == []
+
+
+def test_replanning_everything_from_scratch(two: Written, tmp_path: Path) -> None:
+    events = events_file(tmp_path / "e.jsonl", _events())
+    result = continuation(two.folder, events, 25.0, world=two.world, rezone="all")
+    assert (result.patched, result.kept, result.rezoned) == ((), (), ("t0", "t1"))
+    with pytest.raises(InputError, match="rezone must be one of"):
+        continuation(two.folder, events, 25.0, world=two.world, rezone="some")
