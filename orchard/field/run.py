@@ -95,6 +95,6 @@ def run_replan(
         rezone=rezone,
     )
     written = write_continuation(
-        result.data, result.events_text, plan_dir, out_dir, pictures=pictures
+        result.data, result.events_text, plan_dir, out_dir, pictures=pictures, parent=plan
     )
     return ReplanResult(result, written)

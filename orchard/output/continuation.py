@@ -9,13 +9,15 @@ into a new, empty or orchard-written folder (:mod:`orchard.output.folder`).
 from __future__ import annotations
 
 import shutil
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from orchard.output.folder import write_output
 from orchard.plan.planfile import dumps_plan
 from orchard.plan_reader import obstacles_path
-from orchard.report.pictures import load_plan_obstacles, write_pictures
+from orchard.report.gantt import draw_gantt
+from orchard.report.pictures import GANTT, load_plan_obstacles, write_pictures
 
 EVENTS_FILE = "events.jsonl"
 
@@ -46,8 +48,10 @@ def write_continuation(
     out_dir: str | Path,
     *,
     pictures: bool = True,
+    parent: Mapping[str, Any] | None = None,
 ) -> Path:
-    """Write ``out_dir`` (new, empty or orchard's) atomically; see the module docstring."""
+    """Write ``out_dir`` (new, empty or orchard's) atomically; see the module docstring.
+    With the ``parent`` plan's data, the Gantt chart shows its schedule up to T in grey."""
     text = dumps_plan(data)
     mesh = obstacles_path(parent_dir, data)
 
@@ -56,6 +60,8 @@ def write_continuation(
         if pictures:
             drawn = write_pictures(data, load_plan_obstacles(folder, data), folder)
             names = [p.name for p in drawn]
+            if parent is not None:
+                draw_gantt(data, folder / GANTT, past=parent)
         (folder / "summary.md").write_text(_summary(data, names), encoding="utf-8")
 
     files = {

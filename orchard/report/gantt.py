@@ -44,11 +44,31 @@ def _bars(index: PlanIndex, k: int, unit_s: float) -> dict[str, list[tuple[float
     return bars
 
 
+PAST_RGBA = (0.78, 0.78, 0.78, 1.0)
+
+
+def _past_bars(past: Mapping[str, Any], at_s: float, unit_s: float) -> dict[str, list]:
+    """Per robot id: (start, width) bars of the parent's steps, cut at ``at_s``."""
+    out: dict[str, list[tuple[float, float]]] = {}
+    for robot in index_plan(past).robots:
+        for s in robot.steps:
+            a, b = s.start_s, min(s.end_s, at_s)
+            if b > a:
+                out.setdefault(robot.id, []).append((a / unit_s, (b - a) / unit_s))
+    return out
+
+
 def draw_gantt(
-    plan: Mapping[str, Any], path: str | Path, *, index: PlanIndex | None = None
+    plan: Mapping[str, Any],
+    path: str | Path,
+    *,
+    index: PlanIndex | None = None,
+    past: Mapping[str, Any] | None = None,
 ) -> Path:
-    """Draw every robot's schedule over time; write a PNG to ``path``."""
+    """Draw every robot's schedule over time; write a PNG to ``path``. ``past``: for a
+    continuation plan, its parent plan, drawn in grey up to the continuation's start."""
     index = index if index is not None else index_plan(plan)
+    at_s = float(plan["parent"]["at_s"]) if past is not None and "parent" in plan else None
     n = len(index.robots)
     colours = robot_colours(max(n, 1))
     span_s = max(index.makespan_s, max((r.finish_s for r in index.robots), default=0.0), 1.0)
@@ -56,11 +76,22 @@ def draw_gantt(
     fig = new_figure(11.0, 1.1 + LANE_IN * max(n, 5))
     h = fig.get_figheight()
     ax = fig.add_axes((0.07, 0.6 / h, 0.74, 1 - 1.05 / h))
+    before = _past_bars(past, at_s, unit_s) if past is not None and at_s is not None else {}
     for k, robot in enumerate(index.robots):
         lane = n - 1 - k
         bars = _bars(index, k, unit_s)
+        if before.get(robot.id):
+            ax.broken_barh(
+                before[robot.id],
+                (lane - 0.36, 0.72),
+                facecolors=[PAST_RGBA],
+                edgecolor="none",
+                linewidth=0,
+                antialiased=False,
+            )
+        lane_start = at_s / unit_s if at_s is not None else 0.0
         ax.broken_barh(
-            [(0.0, robot.finish_s / unit_s)],
+            [(lane_start, max(robot.finish_s / unit_s - lane_start, 0.0))],
             (lane - 0.36, 0.72),
             facecolors="white",
             edgecolor=(0.6, 0.6, 0.6),
@@ -87,6 +118,8 @@ def draw_gantt(
             bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5},
         )
     ax.axvline(index.makespan_s / unit_s, color="black", lw=1.3)
+    if at_s is not None:
+        ax.axvline(at_s / unit_s, color=(0.85, 0.2, 0.1), lw=1.3, ls=":")
     if index.makespan_lower_bound_s > 0:
         ax.axvline(index.makespan_lower_bound_s / unit_s, color=(0.1, 0.4, 0.9), lw=1.3, ls="--")
     ax.set_yticks(np.arange(n), [r.id for r in reversed(index.robots)], fontsize=FONT - 1)
@@ -112,6 +145,13 @@ def draw_gantt(
         Patch(facecolor="white", edgecolor=(0.6, 0.6, 0.6), label="gap: waiting"),
         Line2D([], [], color="black", lw=1.3, label=f"makespan {format_s(index.makespan_s)}"),
     ]
+    if at_s is not None:
+        handles += [
+            Patch(facecolor=PAST_RGBA, label="done before the replan"),
+            Line2D(
+                [], [], color=(0.85, 0.2, 0.1), lw=1.3, ls=":", label=f"replan at {format_s(at_s)}"
+            ),
+        ]
     if index.makespan_lower_bound_s > 0:
         handles.append(
             Line2D(

@@ -6,6 +6,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from field_plans import Written, events_file
 
@@ -208,3 +209,18 @@ def test_replanning_everything_from_scratch(two: Written, tmp_path: Path) -> Non
     assert (result.patched, result.kept, result.rezoned) == ((), (), ("t0", "t1"))
     with pytest.raises(InputError, match="rezone must be one of"):
         continuation(two.folder, events, 25.0, world=two.world, rezone="some")
+
+
+def test_gantt_of_a_continuation_greys_the_past(two: Written, tmp_path: Path) -> None:
+    from PIL import Image
+
+    from orchard.report.gantt import draw_gantt
+
+    events = events_file(tmp_path / "e.jsonl", _events())
+    data = continuation(two.folder, events, 25.0, world=two.world).data
+    png = draw_gantt(data, tmp_path / "g.png", past=two.data)
+    pixels = np.asarray(Image.open(png).convert("RGB"))
+    grey = int((pixels == np.array([199, 199, 199])).all(axis=2).sum())  # PAST_RGBA
+    plain = draw_gantt(data, tmp_path / "plain.png")
+    plain_px = np.asarray(Image.open(plain).convert("RGB"))
+    assert grey > int((plain_px == [199, 199, 199]).all(axis=2).sum()) + 1000
