@@ -45,6 +45,7 @@ from orchard.world.tree import Tree, World
 APPLE_TOL_M = 1e-6
 EVENTS_FILE = "events.jsonl"
 REZONE = ("quick", "changed", "all")
+DEFAULT_RADIUS_M = 0.04  # a found apple on a tree with no apple radius to copy
 FIGURES = ("reach_m", "shoulder_speed_m_s", "drive_speed_m_s", "arm_speed_m_s", "pick_s")
 
 
@@ -106,10 +107,13 @@ def _remaining(
     """Per tree: (apple id, xyz, radius) of every apple still on it, plan order then found."""
     gone = {d.apple for d in state.done}
     out: dict[str, list[tuple[str, np.ndarray, float]]] = {t.id: [] for t in world.trees}
-    median = {t.id: float(np.median(t.apple_radius_m)) if t.n_apples else 0.04 for t in world.trees}
+    median = {
+        t.id: float(np.median(t.apple_radius_m)) if t.n_apples else DEFAULT_RADIUS_M
+        for t in world.trees
+    }
     for a in plan["apples"]:
         if a["id"] not in gone:
-            radius = float(a.get("radius_m", median.get(a["tree"], 0.04)))
+            radius = float(a.get("radius_m", median.get(a["tree"], DEFAULT_RADIUS_M)))
             out.setdefault(str(a["tree"]), []).append(
                 (str(a["id"]), np.asarray(a["xyz"], dtype=np.float64), radius)
             )
@@ -117,7 +121,7 @@ def _remaining(
         if e.apple not in gone:
             assert e.xyz is not None and e.tree is not None and e.apple is not None
             out.setdefault(e.tree, []).append(
-                (e.apple, np.asarray(e.xyz, dtype=np.float64), median.get(e.tree, 0.04))
+                (e.apple, np.asarray(e.xyz, dtype=np.float64), median.get(e.tree, DEFAULT_RADIUS_M))
             )
     return out
 
@@ -290,14 +294,13 @@ def continuation(
         Plan(planning, robot, params, float(plan["beta_m"]), tuple(trees), all_routes, metrics)
     )
     _rename(data, ids)
+    radius_of = {a: r for apples in remaining.values() for a, _, r in apples}
     data["apples"] = [dict(a) for a in plan["apples"]] + [
         {
             "id": e.apple,
             "tree": e.tree,
             "xyz": [_r(v) for v in (e.xyz or ())],
-            "radius_m": _r(next(r for a, _, r in remaining.get(str(e.tree), []) if a == e.apple))
-            if any(a == e.apple for a, _, _ in remaining.get(str(e.tree), []))
-            else 0.04,
+            "radius_m": _r(radius_of.get(str(e.apple), DEFAULT_RADIUS_M)),
         }
         for e in state.found
     ]
