@@ -10,8 +10,9 @@ events are read here with a reader of their own.
   checked against the parent when its folder is there, otherwise no later than the
   first event), then exactly the ``picked`` and ``missing`` events up to ``at_s``;
 - nothing done is picked again; no route step starts before ``at_s``;
-- no robot works while down: no step overlaps a ``down`` .. ``up`` interval
-  (no ``up``: the rest of the day);
+- no robot works while down: no step overlaps a ``down`` .. ``up`` interval that
+  began by ``at_s`` (no ``up``: the rest of the day; a ``down`` after ``at_s`` was
+  not known when the plan was made);
 - the parent's ``plan.json`` has the sha256 the plan records, and every apple of the
   parent is an apple of the continuation, at the same place.
 """
@@ -137,6 +138,9 @@ def _check_routes(plan: dict[str, Any], events: list[dict[str, Any]]) -> list[Fi
                 if apple in done:
                     findings.append(Finding("done", apple, f"done, but picked again at {where}"))
             for d0, d1 in down.get(str(robot["id"]), []):
+                # Known at T: a robot down by then (until its up, read even after T).
+                if d0 > at + TIME_TOL_S:
+                    continue
                 if start < d1 - TIME_TOL_S and end > d0 + TIME_TOL_S and d1 > at:
                     back = "no up" if d1 == math.inf else f"up at {d1:g} s"
                     findings.append(

@@ -224,3 +224,14 @@ def test_gantt_of_a_continuation_greys_the_past(two: Written, tmp_path: Path) ->
     plain = draw_gantt(data, tmp_path / "plain.png")
     plain_px = np.asarray(Image.open(plain).convert("RGB"))
     assert grey > int((plain_px == [199, 199, 199]).all(axis=2).sum()) + 1000
+
+
+def test_a_breakdown_after_t_was_not_known(two: Written, tmp_path: Path) -> None:
+    rows = [*_events(), {"t_s": 40.0, "robot": "r0", "event": "down"}]
+    events = events_file(tmp_path / "e.jsonl", rows)
+    folder = tmp_path / "c"
+    run_replan(two.folder, events, 25.0, folder, world=two.world, pictures=False)
+    data = json.loads((folder / "plan.json").read_text(encoding="utf-8"))
+    r0 = next(r for r in data["robots"] if r["id"] == "r0")
+    assert r0["finish_s"] > 40.0 and "down" not in r0  # r0 works on past 40 s
+    assert check_plan_folder(folder, parent_dir=two.folder).findings == []
