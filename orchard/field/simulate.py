@@ -31,15 +31,18 @@ from orchard.field.events import MAX_TIME_S, Event, _r
 
 FOUND_OFFSET_M = (0.05, 0.15)
 _UNITS = {"s": 1.0, "sec": 1.0, "min": 60.0, "m": 60.0, "h": 3600.0}
-_DURATION = re.compile(r"\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)\s*(s|sec|min|m|h)?\s*")
+_PART = r"([0-9]+(?:\.[0-9]*)?|\.[0-9]+)\s*(s|sec|min|m|h)?"
+_DURATION = re.compile(rf"\s*(?:{_PART}\s*)+")
 
 
 def parse_duration_s(text: str, what: str) -> float:
-    """``"2h"``, ``"30min"``, ``"90s"``, ``"1.5h"`` or plain seconds, as seconds."""
-    match = _DURATION.fullmatch(text)
-    if not match:
-        raise InputError(f"{what}: {text!r} is not a time like 2h, 30min or 90s")
-    value = float(match.group(1)) * _UNITS[match.group(2) or "s"]
+    """``"2h"``, ``"30min"``, ``"90s"``, ``"1h30min"``, ``"1.5h"`` or plain seconds, as seconds."""
+    if not _DURATION.fullmatch(text):
+        raise InputError(f"{what}: {text!r} is not a time like 2h, 1h30min, 30min or 90s")
+    parts = re.findall(_PART, text)
+    if len(parts) > 1 and any(not unit for _, unit in parts):
+        raise InputError(f"{what}: {text!r}: give every part of a time its unit")
+    value = sum(float(n) * _UNITS[unit or "s"] for n, unit in parts)
     if not (math.isfinite(value) and value <= MAX_TIME_S):
         raise InputError(f"{what}: {text!r} is too large")
     return value

@@ -64,6 +64,10 @@ def test_options_are_checked(two: Written, tmp_path: Path) -> None:
     assert parse_duration_s("2h", "x") == 7200.0
     assert parse_duration_s("30min", "x") == 1800.0
     assert parse_duration_s("90", "x") == 90.0
+    assert parse_duration_s("3h10min", "x") == 11400.0
+    for bad in ("soon", "3h10", "", "-5"):
+        with pytest.raises(InputError, match="x: "):
+            parse_duration_s(bad, "x")
     assert Breakdown.parse("r2@2h+30min") == Breakdown("r2", 7200.0, 1800.0)
     for bad in ("r2", "@2h", "r2@soon", "r2@2h+"):
         with pytest.raises(InputError, match="--down"):
