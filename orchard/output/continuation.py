@@ -16,8 +16,6 @@ from typing import Any
 from orchard.output.folder import write_output
 from orchard.plan.planfile import dumps_plan
 from orchard.plan_reader import obstacles_path
-from orchard.report.gantt import draw_gantt
-from orchard.report.pictures import GANTT, load_plan_obstacles, write_pictures
 
 EVENTS_FILE = "events.jsonl"
 
@@ -57,7 +55,10 @@ def write_continuation(
 
     def draw_and_summarise(folder: Path) -> None:
         names: list[str] = []
-        if pictures:
+        if pictures:  # matplotlib is imported only when pictures are drawn
+            from orchard.report.gantt import draw_gantt
+            from orchard.report.pictures import GANTT, load_plan_obstacles, write_pictures
+
             drawn = write_pictures(data, load_plan_obstacles(folder, data), folder)
             names = [p.name for p in drawn]
             if parent is not None:

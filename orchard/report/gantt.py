@@ -147,7 +147,7 @@ def draw_gantt(
     ]
     if at_s is not None:
         handles += [
-            Patch(facecolor=PAST_RGBA, label="done before the replan"),
+            Patch(facecolor=PAST_RGBA, label="parent plan before the replan"),
             Line2D(
                 [], [], color=(0.85, 0.2, 0.1), lw=1.3, ls=":", label=f"replan at {format_s(at_s)}"
             ),

@@ -235,3 +235,15 @@ def test_a_breakdown_after_t_was_not_known(two: Written, tmp_path: Path) -> None
     r0 = next(r for r in data["robots"] if r["id"] == "r0")
     assert r0["finish_s"] > 40.0 and "down" not in r0  # r0 works on past 40 s
     assert check_plan_folder(folder, parent_dir=two.folder).findings == []
+
+
+def test_a_found_apple_no_zone_reaches_sends_its_tree_to_the_tree_stage(
+    two: Written, tmp_path: Path
+) -> None:
+    rows = _events()
+    rows[-1] = {**rows[-1], "xyz": [0.7, -0.6, 0.4]}  # 1.5 m from t0-z0's centre
+    events = events_file(tmp_path / "e.jsonl", rows)
+    result = continuation(two.folder, events, 25.0, world=two.world)
+    assert (result.patched, result.kept, result.rezoned) == ((), ("t1",), ("t0",))
+    listed = _picks(result.data, "r0") + [u["apple"] for u in result.data["unreachable"]]
+    assert sorted(a for a in listed if a.startswith("t0")) == ["t0-a0", "t0-a3", "t0-n0"]
