@@ -132,6 +132,16 @@ def _with_apples(tree: Tree, apples: Sequence[tuple[str, np.ndarray, float]]) ->
     return replace(tree, apple_xyz=xyz, apple_radius_m=radius)
 
 
+NOBODY = "no robot can work: every robot is down for good"
+
+
+def _nobody(tp: TreePlan) -> TreePlan:
+    """``tp`` with every apple it would pick unreachable (no robot left)."""
+    lost = [(a, NOBODY) for z in tp.zones for a in z.picks]
+    gone = tuple(sorted([*tp.unreachable, *lost]))
+    return replace(tp, zones=(), sides=(), unreachable=gone, zones_lower_bound=0)
+
+
 def _rename(data: dict[str, Any], ids: Mapping[str, Sequence[str]]) -> None:
     """Apple names of the planner (``t3-a5``: index 5 of the tree's remaining apples)
     back to the field's ids."""
@@ -272,7 +282,12 @@ def continuation(
     starts = [
         RobotStart(r.id, r.lead_in, float(r.ready_s)) for r in state.robots if r.ready_s is not None
     ]
-    routes, bound = fleet_routes(planning, robot, params, trees, starts=starts)
+    routes: tuple[RobotRoute, ...] = ()
+    bound = 0.0
+    if not starts:  # every robot down for good: nothing more is picked today
+        trees = [_nobody(tp) for tp in trees]
+    else:
+        routes, bound = fleet_routes(planning, robot, params, trees, starts=starts)
     by_id = {r.id: r for r in routes}
     all_routes = tuple(
         by_id.get(r.id) or RobotRoute(r.id, r.lead_in[0].copy(), (), at_s) for r in state.robots
@@ -280,7 +295,7 @@ def continuation(
     all_routes = tuple(
         replace(r, finish_s=max(r.finish_s, at_s)) if not r.steps else r for r in all_routes
     )
-    metrics = plan_metrics(trees, all_routes, at_s + bound if trees else at_s)
+    metrics = plan_metrics(trees, all_routes, at_s + bound if routes else at_s)
     ready = {r.id: (r.ready_s if r.ready_s is not None else at_s) for r in state.robots}
     wait_s = sum(
         r.steps[0].start_s

@@ -247,3 +247,19 @@ def test_a_found_apple_no_zone_reaches_sends_its_tree_to_the_tree_stage(
     assert (result.patched, result.kept, result.rezoned) == ((), ("t1",), ("t0",))
     listed = _picks(result.data, "r0") + [u["apple"] for u in result.data["unreachable"]]
     assert sorted(a for a in listed if a.startswith("t0")) == ["t0-a0", "t0-a3", "t0-n0"]
+
+
+def test_every_robot_down_for_good(two: Written, tmp_path: Path) -> None:
+    rows = [*_events()[:4], {"t_s": 22.0, "robot": "r0", "event": "down"}]
+    events = events_file(tmp_path / "e.jsonl", rows)
+    folder = tmp_path / "c"
+    run_replan(two.folder, events, 25.0, folder, world=two.world, pictures=False)
+    data = json.loads((folder / "plan.json").read_text(encoding="utf-8"))
+    assert all(r["route"] == [] and r["finish_s"] == 25.0 for r in data["robots"])
+    assert sorted(u["apple"] for u in data["unreachable"]) == sorted(
+        ["t0-a0", "t0-a3", "t1-a0", "t1-a1", "t1-a2", "t1-a3"]
+    )
+    assert {u["reason"] for u in data["unreachable"]} == {
+        "no robot can work: every robot is down for good"
+    }
+    assert check_plan_folder(folder, parent_dir=two.folder).findings == []
