@@ -104,9 +104,38 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--tree", required=True, help="tree id, e.g. t0")
     show.add_argument("--out", metavar="PNG", help="picture file (default: PLAN_DIR/tree_ID.png)")
 
+    _add_export_parsers(sub)
     sub.add_parser("worlds", help="list the world catalog")
     sub.add_parser("robots", help="list the robot catalog")
     return parser
+
+
+def _add_export_parsers(sub: argparse._SubParsersAction[_Parser]) -> None:
+    view = sub.add_parser("view", help="watch a written plan in Rerun (orchard[view])")
+    view.add_argument("plan_dir", metavar="PLAN_DIR")
+    view.add_argument("--save", metavar="FILE.rrd", help="write a recording instead of opening")
+    export = sub.add_parser("export", help="a plan as a ROS 2 bag and/or per-robot CSVs")
+    export.add_argument("plan_dir", metavar="PLAN_DIR")
+    export.add_argument("--ros2", metavar="FILE.mcap", help="ROS 2 bag in MCAP (orchard[ros])")
+    export.add_argument("--tasks", metavar="DIR", help="one task CSV per robot")
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from orchard.export import rerun_view
+
+    if args.save is None:
+        rerun_view.view(args.plan_dir)
+        return 0
+    print(f"wrote {rerun_view.export_rerun(args.plan_dir, args.save)}")
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from orchard.export import export_plan
+
+    for path in export_plan(args.plan_dir, ros2=args.ros2, tasks=args.tasks):
+        print(f"wrote {path}")
+    return 0
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -180,6 +209,8 @@ _COMMAND_MODULES = {
     "plan": "orchard.run",
     "validate": "orchard.validate",
     "show": "orchard.report.pictures",
+    "view": "orchard.export.rerun_view",
+    "export": "orchard.export",
     "worlds": "orchard.world",
     "robots": "orchard.fleet",
 }
@@ -213,6 +244,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_validate(args)
         if args.command == "show":
             return _cmd_show(args)
+        if args.command in ("view", "export"):
+            return _cmd_view(args) if args.command == "view" else _cmd_export(args)
         return _cmd_catalog(args.command)
     except OrchardError as exc:
         print(f"orchard: error: {exc}", file=sys.stderr)
