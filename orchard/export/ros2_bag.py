@@ -21,7 +21,8 @@ imported only here.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import heapq
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -137,7 +138,7 @@ def _static(tl: PlanTimeline, wood: DisplayMesh) -> list[Message]:
     return out
 
 
-def _apples(tl: PlanTimeline) -> list[Message]:
+def _apples(tl: PlanTimeline) -> Iterator[Message]:
     """The apples still on the trees, one SPHERE_LIST per zone, re-sent after every pick."""
     done = {d.apple for d in tl.done}
     gone = done | set(tl.unreachable)
@@ -180,31 +181,29 @@ def _apples(tl: PlanTimeline) -> list[Message]:
             first.append(
                 _marker(0, f"done_{event}", 0, SPHERE_LIST, past, scale=APPLE_M, color=rgba)
             )
-    out: list[Message] = [(0, 2, "/orchard/apples", MARKERS_T, {"markers": first})]
+    yield (0, 2, "/orchard/apples", MARKERS_T, {"markers": first})
     for t_s, zone, apple in events:
         left[zone].remove(apple)
-        out.append(
-            (_ns(t_s), 2, "/orchard/apples", MARKERS_T, {"markers": [zone_marker(t_s, zone)]})
-        )
-    return out
+        yield (_ns(t_s), 2, "/orchard/apples", MARKERS_T, {"markers": [zone_marker(t_s, zone)]})
 
 
-def _robot(tl: PlanTimeline, k: int, r: RobotTimeline) -> list[Message]:
-    topic = f"/orchard/{r.id}"
-    order = 10 + 4 * k
+def _path(k: int, r: RobotTimeline) -> Iterator[Message]:
     route_t = np.concatenate([[0.0], *(s.vertex_s for s in r.steps)])
     route_p = np.vstack([r.depot[None, :], *(s.path for s in r.steps)])
     poses = [_pose(t, p) for t, p in zip(route_t, route_p, strict=True)]
-    out: list[Message] = [
-        (0, order, f"{topic}/path", PATH_T, {"header": _header(0), "poses": poses})
-    ]
-    times = sample_times(r, tl.makespan_s, SAMPLE_S)
-    for name, knots, n in (("shoulder", r.shoulder, 1), ("base", r.base, 2)):
-        xyz = at(knots, times)
-        out += [
-            (_ns(t), order + n, f"{topic}/{name}", POSE_T, _pose(t, p))
-            for t, p in zip(times, xyz, strict=True)
-        ]
+    yield (0, 10 + 4 * k, f"/orchard/{r.id}/path", PATH_T, {"header": _header(0), "poses": poses})
+
+
+def _poses(tl: PlanTimeline, k: int, r: RobotTimeline, name: str) -> Iterator[Message]:
+    """Shoulder or base poses: at every knot, and every ``SAMPLE_S`` while the robot moves
+    (both stand still while the arm works)."""
+    knots, order = (r.shoulder, 11) if name == "shoulder" else (r.base, 12)
+    times = sample_times(r, tl.makespan_s, SAMPLE_S, while_working=False)
+    for t, p in zip(times, at(knots, times), strict=True):
+        yield (_ns(t), order + 4 * k, f"/orchard/{r.id}/{name}", POSE_T, _pose(t, p))
+
+
+def _pick_sequences(k: int, r: RobotTimeline) -> Iterator[Message]:
     color = style.robot_color(k)
     for s in r.steps:
         seq = [s.center, *(p.xyz for p in s.picks), s.center]
@@ -212,17 +211,17 @@ def _robot(tl: PlanTimeline, k: int, r: RobotTimeline) -> list[Message]:
         m = _marker(
             s.start_s, "pick_sequence", s.index, LINE_STRIP, seq, scale=0.01, color=color, text=ids
         )
-        out.append((_ns(s.start_s), order + 3, f"{topic}/picks", MARKERS_T, {"markers": [m]}))
-    return out
+        yield (_ns(s.start_s), 13 + 4 * k, f"/orchard/{r.id}/picks", MARKERS_T, {"markers": [m]})
 
 
-def bag_messages(tl: PlanTimeline, wood: DisplayMesh) -> list[Message]:
-    """Every message of the bag, in log-time order (ties in a fixed topic order)."""
-    msgs = _static(tl, wood) + _apples(tl)
+def bag_messages(tl: PlanTimeline, wood: DisplayMesh) -> Iterator[Message]:
+    """Every message of the bag, made as they are written, in log-time order (ties in a
+    fixed topic order)."""
+    streams: list[Iterable[Message]] = [_static(tl, wood), _apples(tl)]
     for k, r in enumerate(tl.robots):
-        msgs += _robot(tl, k, r)
-    msgs.sort(key=lambda m: (m[0], m[1]))
-    return msgs
+        streams += [_path(k, r), _poses(tl, k, r, "shoulder"), _poses(tl, k, r, "base")]
+        streams.append(_pick_sequences(k, r))
+    return heapq.merge(*streams, key=lambda m: (m[0], m[1]))
 
 
 def is_orchard_bag(path: Path) -> bool:

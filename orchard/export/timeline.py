@@ -140,13 +140,19 @@ def at(knots: Knots, t_s: np.ndarray | float) -> np.ndarray:
     return np.column_stack([np.interp(t, knots.t_s, knots.xyz[:, k]) for k in range(3)])
 
 
-def sample_times(robot: RobotTimeline, end_s: float, every_s: float) -> np.ndarray:
-    """Every knot time of the robot plus a regular grid of ``every_s`` while it moves or
-    works (not while it waits or after it finishes), up to ``end_s``; sorted, unique."""
-    grids = [np.array([0.0, end_s]), robot.shoulder.t_s, robot.base.t_s, robot.tip.t_s]
+def sample_times(
+    robot: RobotTimeline, end_s: float, every_s: float, *, while_working: bool = True
+) -> np.ndarray:
+    """Every knot time of the robot plus a regular grid of ``every_s`` while it moves (and,
+    with ``while_working``, while its arm works), never while it waits or after it has
+    finished, up to ``end_s``; sorted, unique."""
+    grids = [np.array([0.0, end_s]), robot.shoulder.t_s, robot.base.t_s]
+    if while_working:
+        grids.append(robot.tip.t_s)
     for step in robot.steps:
-        n = int(np.ceil((step.end_s - step.start_s) / every_s))
-        grids.append(np.linspace(step.start_s, step.end_s, max(n, 1) + 1))
+        stop = step.end_s if while_working else step.move_end_s
+        n = int(np.ceil((stop - step.start_s) / every_s))
+        grids.append(np.linspace(step.start_s, stop, max(n, 1) + 1))
     t = np.unique(np.concatenate(grids))
     return t[(t >= 0.0) & (t <= end_s)]
 
