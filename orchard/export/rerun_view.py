@@ -36,6 +36,7 @@ from orchard.export.timeline import PlanTimeline, RobotTimeline, at, read_timeli
 APPLICATION_ID = "orchard"
 TIMELINE = "plan"
 SAMPLE_S = 1.0
+PLAYBACK_SPEED = 60.0  # the viewer plays a minute of the plan per second
 MAX_WOOD_FACES = 400_000
 
 
@@ -222,7 +223,9 @@ def blueprint(rr: Any) -> Any:
             ),
             column_shares=[3, 1],
         ),
-        collapse_panels=False,
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline=TIMELINE, playback_speed=PLAYBACK_SPEED, play_state="playing"),
     )
 
 
