@@ -115,3 +115,26 @@ def test_refuses_a_file_it_did_not_write(hand_dir: Path, tmp_path: Path) -> None
     ours = export_rerun(hand_dir, tmp_path / "ours.rrd")
     assert export_rerun(hand_dir, ours) == ours
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ours.rrd", "theirs.rrd"]
+
+
+def test_view_streams_to_a_spawned_viewer(
+    hand_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Without --save the recording goes to a spawned viewer (here: a file instead)."""
+    import rerun as rr
+
+    from orchard.export.rerun_view import view
+
+    spawned = []
+
+    def spawn(self: Any, **kwargs: Any) -> None:
+        spawned.append(kwargs)
+        self.save(tmp_path / "viewer.rrd", default_blueprint=kwargs["default_blueprint"])
+
+    monkeypatch.setattr(rr.RecordingStream, "spawn", spawn)
+    view(hand_dir)
+    assert len(spawned) == 1 and spawned[0]["default_blueprint"] is not None
+    rows = _rows(tmp_path / "viewer.rrd")
+    assert rows["/world/robots/r0/shoulder"]["plan"][-1] == 27.0
+    (blueprint,) = rc.RrdReader(tmp_path / "viewer.rrd").blueprints()
+    assert blueprint.application_id == "orchard"
