@@ -22,6 +22,7 @@ bytes.
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ from orchard.export.display_mesh import DisplayMesh, read_display_mesh
 from orchard.export.extras import require
 from orchard.export.target import check_target, write_file
 from orchard.export.timeline import PlanTimeline, RobotTimeline, at, read_timeline, sample_times
+from orchard.plan_reader import PLAN_FILE
 
 APPLICATION_ID = "orchard"
 TIMELINE = "plan"
@@ -239,10 +241,15 @@ def record(tl: PlanTimeline, wood: DisplayMesh, rec: Any) -> None:
     rec.flush()
 
 
+def recording_id(tl: PlanTimeline) -> str:
+    """``orchard-<world>-<first 12 hex digits of plan.json's sha256>``: the same plan, the
+    same recording (a viewer merges recordings of one id); another plan, another one."""
+    digest = hashlib.sha256((tl.folder / PLAN_FILE).read_bytes()).hexdigest()[:12]
+    return f"orchard-{tl.name}-{digest}"
+
+
 def _stream(rr: Any, tl: PlanTimeline) -> Any:
-    return rr.RecordingStream(
-        APPLICATION_ID, recording_id=f"orchard-{tl.name}", send_properties=False
-    )
+    return rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(tl), send_properties=False)
 
 
 def is_orchard_recording(path: Path) -> bool:
@@ -250,7 +257,7 @@ def is_orchard_recording(path: Path) -> bool:
     chunk = require("rerun.chunk", "view")
     try:
         entries = chunk.RrdReader(path).recordings()
-    except Exception:  # noqa: BLE001 - anything unreadable is not ours
+    except Exception:  # anything unreadable is not ours
         return False
     return bool(entries) and all(e.application_id == APPLICATION_ID for e in entries)
 

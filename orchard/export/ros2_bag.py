@@ -234,7 +234,7 @@ def is_orchard_bag(path: Path) -> bool:
                 m.name == "orchard" and m.metadata.get("format") == TAG
                 for m in reader.iter_metadata()
             )
-    except Exception:  # noqa: BLE001 - anything unreadable is not ours
+    except Exception:  # anything unreadable is not ours
         return False
 
 

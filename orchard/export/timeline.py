@@ -18,7 +18,7 @@ A continuation plan (``parent`` and ``done``, from ``orchard replan``) keeps its
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -341,7 +341,7 @@ def _with_picks(
         reach = t
         t += arm[1] * scale
         picks.append(Pick(apple, np.asarray(xyz[k]), reach, t))
-    return Step(**{**step.__dict__, "picks": tuple(picks)})
+    return replace(step, picks=tuple(picks))
 
 
 def _knots(depot: np.ndarray, steps: Sequence[Step]) -> tuple[Knots, Knots, Knots]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -53,6 +54,7 @@ def test_recording_matches_plan(block_rrd: Path, block: dict[str, Any]) -> None:
     rows = _rows(block_rrd)
     (recording,) = rc.RrdReader(block_rrd).recordings()
     assert recording.application_id == "orchard"
+    assert re.fullmatch(r"orchard-sticks-[0-9a-f]{12}", recording.recording_id)
     makespan = block["metrics"]["makespan_s"]
     robots = {p.split("/")[3] for p in rows if p.startswith("/world/robots/")}
     assert robots == {r["id"] for r in block["robots"]}
