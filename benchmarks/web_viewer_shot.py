@@ -14,8 +14,11 @@ from __future__ import annotations
 
 import argparse
 import base64
+import contextlib
 import json
+import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -75,10 +78,21 @@ def screenshot(
         raise SystemExit("chromium is not installed (Debian: apt-get install chromium)")
     web, grpc, debug = _free_port(), _free_port(), _free_port()
     viewer = subprocess.Popen(
-        [rerun, "--bind", "127.0.0.1", "--serve-web", "--web-viewer-port", str(web),
-         "--port", str(grpc), str(rrd)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )  # fmt: skip
+        [
+            rerun,
+            "--bind",
+            "127.0.0.1",
+            "--serve-web",
+            "--web-viewer-port",
+            str(web),
+            "--port",
+            str(grpc),
+            str(rrd),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )  # fmt: skip  (own session: `rerun` is a wrapper that starts the viewer as a child)
     profile = tempfile.mkdtemp(prefix="orchard-chromium-")
     browser = None
     try:
@@ -89,7 +103,7 @@ def screenshot(
              f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
              f"--remote-debugging-port={debug}", f"--remote-allow-origins=http://127.0.0.1:{debug}",
              "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
         )  # fmt: skip
         _wait_http(f"http://127.0.0.1:{debug}/json/version", 30)
         with urllib.request.urlopen(f"http://127.0.0.1:{debug}/json/list", timeout=5) as r:
@@ -120,8 +134,9 @@ def screenshot(
         return {"renderer": gl.get("result", {}).get("value"), "bytes": len(png)}
     finally:
         for proc in (browser, viewer):
-            if proc is not None:
-                proc.terminate()
+            if proc is not None:  # the whole session it started, children included
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGTERM)
                 proc.wait(timeout=20)
         shutil.rmtree(profile, ignore_errors=True)
 
