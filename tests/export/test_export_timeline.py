@@ -81,7 +81,13 @@ def test_continuation_past(continuation_dir: Path) -> None:
         (lambda p: p["robots"][0]["route"][1].update(start_s=1.0), "times go backwards"),
         (lambda p: p["robots"][0]["route"][0].pop("picks"), "has no 'picks'"),
         (lambda p: p["robots"][0].update(pick_s=float("nan")), "finite"),
-        (lambda p: p.update(done=[{"apple": "t0-a0"}]), "parent.at_s"),
+        (
+            lambda p: p.update(
+                done=[{"apple": "t0-a0", "robot": "r0", "t_s": 0.0, "event": "picked"}]
+            ),
+            "parent.at_s",
+        ),
+        (lambda p: p.update(done=[{"apple": "t0-a0"}]), "has no 'robot'"),
     ],
 )
 def test_bad_plans(tmp_path: Path, change, message: str) -> None:
