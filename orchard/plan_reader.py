@@ -169,6 +169,7 @@ _ROBOT: list[Spec] = [
     ("arm_speed_m_s", _POS, "full"),
     ("pick_s", _NONNEG, "full"),
     ("safety_distance_m", _NONNEG, "opt"),
+    ("setup_s", _NONNEG, "opt"),
     ("route", ("list", _STEP), "core"),
     ("finish_s", _NUM, "full"),
 ]

@@ -9,7 +9,8 @@ from typing import Any
 from orchard.engine.local import Engine, LocalEngine
 from orchard.errors import InputError
 from orchard.fleet import load_robot
-from orchard.fleet.layout import AisleLayout
+from orchard.fleet.layout import AisleLayout, fleet_capacity
+from orchard.fleet.robot import Robot
 from orchard.output import write_plan
 from orchard.output.folder import check_out_dir, claim_out_dir
 from orchard.params import PlanParams
@@ -90,15 +91,18 @@ def check_request(request: PlanRequest) -> None:
         raise InputError(f"--scheduler {request.scheduler!r} needs --engine dask")
 
 
-def check_fleet(world: World, fleet: int) -> None:
-    """A row world has two headland ends per aisle to start robots from."""
+def check_fleet(world: World, fleet: int, robot: Robot | None = None) -> None:
+    """A row world has room for as many robots as stand along its aisles at the
+    safety distance (:func:`orchard.fleet.layout.fleet_capacity`)."""
     if not world.rows:
         return
-    n_ends = 2 * AisleLayout.from_world(world).n_aisles
-    if fleet > n_ends:
+    distance = robot.safety_distance_m if robot is not None else 2.0
+    room = fleet_capacity(AisleLayout.from_world(world), distance)
+    if fleet > room:
         raise InputError(
-            f"--fleet must be at most {n_ends} for world {world.name!r} "
-            f"({len(world.rows)} rows, two headland ends per aisle), got {fleet}"
+            f"--fleet must be at most {room} for world {world.name!r} "
+            f"({len(world.rows)} rows: robots per aisle at the safety distance "
+            f"{distance:g} m), got {fleet}"
         )
 
 
@@ -119,7 +123,7 @@ def run_plan(request: PlanRequest) -> PlanResult:
     """
     check_request(request)
     world, robot, params = load_inputs(request)
-    check_fleet(world, params.fleet)
+    check_fleet(world, params.fleet, robot)
     shown = Path(request.out_dir) if request.out_dir else Path("out") / world.name
     out_dir = check_out_dir(shown)
     engine = _engine(request)

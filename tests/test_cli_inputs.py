@@ -84,13 +84,17 @@ def test_refused_before_planning(case: str, cli: Callable[..., Any], tmp_path: P
 
 
 @pytest.mark.usefixtures("no_tree_planned")
-def test_fleet_limit_is_the_worlds_headland_ends(cli: Callable[..., Any], tmp_path: Path) -> None:
-    """Two headland ends per aisle; a world of n rows has n + 1 aisles."""
+def test_fleet_limit_is_the_room_along_the_aisles(cli: Callable[..., Any], tmp_path: Path) -> None:
+    """Per aisle as many robots as stand along it at the safety distance."""
+    from orchard.fleet import load_robot
+    from orchard.fleet.layout import AisleLayout, fleet_capacity
     from orchard.world import load_world
 
-    ends = 2 * (len(load_world("demo").rows) + 1)
-    run = cli("plan", "demo", "--fleet", str(ends + 1), "--out", str(tmp_path / "o"), "--quiet")
-    assert_one_error_line(run, (f"--fleet must be at most {ends}", f"got {ends + 1}"))
+    layout = AisleLayout.from_world(load_world("demo"))
+    room = fleet_capacity(layout, load_robot("ur5-lift").safety_distance_m)
+    assert room >= 2 * layout.n_aisles
+    run = cli("plan", "demo", "--fleet", str(room + 1), "--out", str(tmp_path / "o"), "--quiet")
+    assert_one_error_line(run, (f"--fleet must be at most {room}", f"got {room + 1}"))
 
 
 def test_free_standing_tree_takes_any_fleet(cli: Callable[..., Any], tmp_path: Path) -> None:

@@ -1,12 +1,15 @@
-"""A lower bound on the makespan of any fleet plan."""
+"""Lower bounds on the makespan of any fleet plan: without the safety rules
+(:func:`makespan_lower_bound`) and with them (:func:`fleet_lower_bound`)."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays
+from orchard.fleet.schedule import Neighbours, conflict_neighbours
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays, WorkUnit
 
@@ -74,3 +77,101 @@ def makespan_lower_bound(
     one_unit = float((units.service_s + nearest_depot / drive_speed_m_s).max())
     entering = float(nearest_other_m(units, layout, nearest_depot).sum()) / drive_speed_m_s
     return max(total / m, one_unit, (total + entering) / m)
+
+
+def clique_partition(order: np.ndarray, near: Neighbours) -> list[np.ndarray]:
+    """Cliques of the conflict graph covering ``order``'s units, greedily in that order:
+    a unit joins the current clique when it conflicts with every member, else it
+    starts the next one. Units of one clique are pairwise in conflict."""
+    cliques: list[list[int]] = []
+    for u in order.tolist():
+        row = near.idx[near.ptr[u] : near.ptr[u + 1]]
+        if cliques and np.isin(cliques[-1], row).all():
+            cliques[-1].append(u)
+        else:
+            cliques.append([u])
+    return [np.array(c, dtype=np.int64) for c in cliques]
+
+
+def clique_work_bound(work_s: np.ndarray, m: int) -> float:
+    """``max_p (W_1 + ... + W_p) / min(p, m)`` for the clique works ``W`` sorted
+    descending: at any moment at most one unit of a clique is worked, and at most
+    ``m`` units in all, so at most ``min(p, m)`` of the ``p`` largest cliques progress."""
+    w = np.sort(np.asarray(work_s, dtype=np.float64))[::-1]
+    if not len(w):
+        return 0.0
+    p = np.arange(1, len(w) + 1)
+    return float((np.cumsum(w) / np.minimum(p, m)).max())
+
+
+@dataclass(frozen=True)
+class FleetBound:
+    """A certified lower bound on the makespan of any fleet plan, term by term (s).
+
+    ``old_s`` is the bound without the safety rules (:func:`makespan_lower_bound`);
+    ``value_s`` the largest term. See docs/fleet.md for the proof of each term.
+    """
+
+    work_s: float  # earliest arrival + all work over the robots
+    # (old_s holds the drive term: all work + unavoidable drives over the robots)
+    one_unit_s: float  # drive to a unit + its work
+    tree_s: float  # a tree's sides one after the other
+    conflict_s: float  # work of a group over how many of its units can run at once
+    old_s: float
+
+    @property
+    def value_s(self) -> float:
+        return max(self.work_s, self.one_unit_s, self.tree_s, self.conflict_s, self.old_s)
+
+
+def _groups(units: UnitArrays, row_of_unit: np.ndarray | None) -> list[np.ndarray]:
+    """Unit groups for the conflict term, each in x order: all units, each aisle, each row."""
+    by_x = np.lexsort((np.arange(len(units)), units.aisle, units.x_m))
+    out = [by_x]
+    keys = [units.aisle] + ([row_of_unit] if row_of_unit is not None else [])
+    for key in keys:
+        k = key[by_x]
+        for value in np.unique(k):
+            out.append(by_x[k == value])
+    return out
+
+
+def fleet_lower_bound(
+    units: UnitArrays | Sequence[WorkUnit],
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+    drive_speed_m_s: float,
+    safety_distance_m: float,
+    row_of_unit: np.ndarray | None = None,
+) -> FleetBound:
+    """The certified bound with the safety rules (see :class:`FleetBound`).
+
+    ``row_of_unit`` (the tree row of each unit, optional) adds the row groups to the
+    conflict term."""
+    if not isinstance(units, UnitArrays):
+        units = UnitArrays.of(units, layout)
+    old = makespan_lower_bound(units, depots, layout, drive_speed_m_s)
+    n, m = len(units), len(depots)
+    if n == 0:
+        return FleetBound(0.0, 0.0, 0.0, 0.0, old)
+    v = drive_speed_m_s
+    s = units.service_s
+    d_aisle, d_x = point_arrays(depots)
+    to_depot = drive_lengths(layout, units.aisle[:, None], units.x_m[:, None], d_aisle, d_x)
+    first_s = to_depot.min(axis=1) / v  # earliest arrival at each unit
+    total = float(s.sum())
+    work = float(first_s.min()) + total / m
+    one_unit = float((s + first_s).max())
+    tree_sum = np.zeros(int(units.tree_code.max()) + 1)
+    np.add.at(tree_sum, units.tree_code, s)
+    tree_first = np.full(len(tree_sum), np.inf)
+    np.minimum.at(tree_first, units.tree_code, first_s)
+    tree = float((tree_sum + tree_first).max())
+    near = conflict_neighbours(units, safety_distance_m)
+    conflict = 0.0
+    for group in _groups(units, row_of_unit):
+        works = [float(s[c].sum()) for c in clique_partition(group, near)]
+        conflict = max(
+            conflict, float(first_s[group].min()) + clique_work_bound(np.array(works), m)
+        )
+    return FleetBound(work, one_unit, tree, conflict, old)

@@ -145,19 +145,28 @@ def point_arrays(points: Sequence[AislePoint]) -> tuple[np.ndarray, np.ndarray]:
     return aisle, np.array([p.x_m for p in points], dtype=np.float64)
 
 
+def fleet_capacity(layout: AisleLayout, safety_distance_m: float) -> int:
+    """How many robots the block has room for: per aisle, as many as stand along it
+    at the safety distance (``floor(row length / distance) + 1``), and at least the
+    two headland ends of every aisle."""
+    length = layout.x_east_m - layout.x_west_m
+    per_aisle = int(length // safety_distance_m) + 1 if safety_distance_m > 0 else 1 << 20
+    return max(2 * layout.n_aisles, per_aisle * layout.n_aisles)
+
+
 def headland_depots(layout: AisleLayout, m: int) -> tuple[AislePoint, ...]:
     """Start positions for ``m`` robots, spread over the headland ends of the aisles.
 
     The ``2 * n_aisles`` aisle ends are listed in serpentine order (aisle 0 west,
     aisle 0 east, aisle 1 east, aisle 1 west, aisle 2 west, ...); robot ``k`` gets
     end ``floor(k * 2 * n_aisles / m)``, so robots start evenly along the serpentine
-    a fleet split walks. Deterministic; distinct ends for ``m <= 2 * n_aisles``.
+    a fleet split walks. Deterministic; distinct ends for ``m <= 2 * n_aisles``;
+    beyond that, robots share ends (they wait in the headland, which the schedule
+    does not time: see :mod:`orchard.fleet.schedule`).
     """
     n_ends = 2 * layout.n_aisles
-    if isinstance(m, bool) or not isinstance(m, int) or not 1 <= m <= n_ends:
-        raise InputError(
-            f"robots must be an integer in 1..{n_ends} (two headland ends per aisle), got {m!r}"
-        )
+    if isinstance(m, bool) or not isinstance(m, int) or m < 1:
+        raise InputError(f"robots must be a positive integer, got {m!r}")
     depots = []
     for k in range(m):
         end = (k * n_ends) // m

@@ -13,7 +13,9 @@ SIDES = ("left", "right", "both")
 
 # Fields that may be zero (a shoulder on the ground, no clearance margin, no safety
 # distance); every other number must be strictly positive.
-_MAY_BE_ZERO = frozenset({"clearance_m", "arm_clearance_m", "lift_min_m", "safety_distance_m"})
+_MAY_BE_ZERO = frozenset(
+    {"clearance_m", "arm_clearance_m", "lift_min_m", "safety_distance_m", "setup_s"}
+)
 
 # Kept between the arm and the wood on top of its radius during every planned
 # approach (not within the stem allowance at the apple): branches sway and the
@@ -49,6 +51,15 @@ class Robot:
     drive_speed_m_s: float = 1.0
     side: str = "both"  # "left", "right" or "both": which side of the base the arm works on
     safety_distance_m: float = 2.0
+    # Time to settle the platform and look at the canopy again at each new shoulder
+    # position (zone), charged once per zone. None: the robot file does not say (counted
+    # as 0, and the plan summary says so).
+    setup_s: float | None = None
+
+    @property
+    def zone_setup_s(self) -> float:
+        """Setup time charged per zone (0 when the robot file gives none)."""
+        return 0.0 if self.setup_s is None else float(self.setup_s)
 
     @property
     def beta_m(self) -> float:
@@ -64,10 +75,10 @@ class Robot:
     ) -> Robot:
         """Check every value; return ``self`` or raise :class:`InputError`.
 
-        Numbers must be finite and > 0 (``clearance_m``, ``lift_min_m`` and
-        ``safety_distance_m`` may be 0), ``lift_min_m < lift_max_m`` and ``side``
-        one of ``left``, ``right``, ``both``. ``keys`` maps field names to the names
-        used in messages (e.g. ``reach_m`` -> ``arm.reach_m`` for a TOML file).
+        Numbers must be finite and > 0 (``clearance_m``, ``lift_min_m``,
+        ``safety_distance_m`` and ``setup_s`` may be 0; ``setup_s`` may be None),
+        ``lift_min_m < lift_max_m`` and ``side`` one of ``left``, ``right``, ``both``.
+        ``keys`` maps field names to the names used in messages (e.g. ``reach_m`` -> ``arm.reach_m`` for a TOML file).
         """
         label = dict(keys or {})
 
@@ -80,6 +91,8 @@ class Robot:
             if f.name in ("name", "side"):
                 continue
             value = getattr(self, f.name)
+            if value is None and f.name == "setup_s":
+                continue
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise fail(f.name, f"must be a number, got {value!r}")
             if not math.isfinite(value):

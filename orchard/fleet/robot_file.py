@@ -6,6 +6,8 @@ A robot file (``robots/<name>.toml``)::
     description = "one line"          # shown by list_robots()
     side = "both"                     # left | right | both
     safety_distance_m = 2.0           # min. base-to-base distance while working
+    setup_s = 3.0                     # optional: settle the platform and look at the
+                                      # canopy again, once per zone (missing: 0, noted)
 
     [arm]
     reach_m = 0.85                    # beta_m = 2 * reach_m
@@ -26,8 +28,10 @@ A robot file (``robots/<name>.toml``)::
     width_m = 1.2
     drive_speed_m_s = 1.0             # along aisles and headlands
 
-Every key is required except ``name`` and ``arm.clearance_m`` (default
-``DEFAULT_ARM_CLEARANCE_M`` = 0.02 m); unknown keys are errors.
+Every key is required except ``name``, ``arm.clearance_m`` (default
+``DEFAULT_ARM_CLEARANCE_M`` = 0.01 m) and ``setup_s`` (missing: ``Robot.setup_s``
+is None, counted as 0 s and noted in the plan summary, so older robot files stay
+valid); unknown keys are errors.
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ from orchard.fleet.robot import DEFAULT_ARM_CLEARANCE_M, Robot
 SCHEMA: dict[tuple[str, str], str] = {
     ("", "side"): "side",
     ("", "safety_distance_m"): "safety_distance_m",
+    ("", "setup_s"): "setup_s",
     ("arm", "reach_m"): "reach_m",
     ("arm", "speed_m_s"): "arm_speed_m_s",
     ("arm", "pick_s"): "pick_s",
@@ -58,7 +63,10 @@ SCHEMA: dict[tuple[str, str], str] = {
     ("base", "drive_speed_m_s"): "drive_speed_m_s",
 }
 # keys that may be left out, with the value a missing key means
-OPTIONAL: dict[tuple[str, str], float] = {("arm", "clearance_m"): DEFAULT_ARM_CLEARANCE_M}
+OPTIONAL: dict[tuple[str, str], float | None] = {
+    ("arm", "clearance_m"): DEFAULT_ARM_CLEARANCE_M,
+    ("", "setup_s"): None,
+}
 SCHEMA[("arm", "clearance_m")] = "arm_clearance_m"
 _SECTIONS = ("arm", "shoulder", "base")
 _TOP_TEXT = ("name", "description")

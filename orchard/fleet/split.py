@@ -85,6 +85,50 @@ def serpentine(units: UnitArrays, north_first: bool, east_first: bool) -> np.nda
     return np.lexsort((np.arange(len(units)), direction * units.x_m, r))
 
 
+def unit_rows(units: UnitArrays, layout: AisleLayout) -> np.ndarray:
+    """The tree row of each unit: the row north of its aisle when its shoulder points
+    lie north of the aisle line on average, else the row south of it (units without
+    shoulder points: north, as far as there is a row)."""
+    y = layout.aisle_y(units.aisle)
+    total = np.zeros(len(units))
+    count = np.zeros(len(units))
+    np.add.at(total, units.shoulder_owner, units.shoulder_xy[:, 1])
+    np.add.at(count, units.shoulder_owner, 1.0)
+    mean = np.where(count > 0, total / np.maximum(count, 1.0), np.inf)
+    row = np.where(mean >= y, units.aisle, units.aisle - 1)
+    return np.clip(row, 0, layout.n_rows - 1).astype(np.int64)
+
+
+def row_blocks(units: UnitArrays, rows: np.ndarray, blocks_per_row: int) -> np.ndarray:
+    """Unit indices block by block: each row's trees cut into ``blocks_per_row`` runs of
+    about equal work (west to east); in each block the south side west to east, then
+    the north side east to west; rows south to north.
+
+    Chunks of this order give each robot whole stretches of trees, both sides, so
+    robots in one row keep a block apart and robots of neighbouring rows work the
+    aisle they share at different times (every row starts with its south side)."""
+    out = []
+    for r in np.unique(rows):
+        mine = np.flatnonzero(rows == r)
+        trees, first = np.unique(units.tree_code[mine], return_index=True)
+        tx = np.array([units.x_m[mine][units.tree_code[mine] == t].mean() for t in trees])
+        tree_order = trees[np.lexsort((trees, tx))]
+        work = np.array(
+            [units.service_s[mine][units.tree_code[mine] == t].sum() for t in tree_order]
+        )
+        cum = np.cumsum(work) - 0.5 * work
+        total = float(work.sum()) or 1.0
+        block_of_tree = np.minimum(
+            (cum / total * blocks_per_row).astype(np.int64), blocks_per_row - 1
+        )
+        block = dict(zip(tree_order.tolist(), block_of_tree.tolist(), strict=True))
+        b = np.array([block[t] for t in units.tree_code[mine].tolist()], dtype=np.int64)
+        north = units.aisle[mine] > r  # the row's north side is aisle r + 1
+        key_x = np.where(north, -units.x_m[mine], units.x_m[mine])
+        out.append(mine[np.lexsort((mine, key_x, north, b))])
+    return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+
+
 def bottleneck_assignment(cost: np.ndarray) -> np.ndarray:
     """Robot per chunk minimising the largest cost, then the sum among those."""
     values = np.unique(cost)
@@ -152,18 +196,26 @@ def _setups(
     m = len(depots)
     d_aisle, d_x = point_arrays(depots)
     random_orders = [rng.permutation(m) for _ in range(restarts)]
+    rows = unit_rows(units, layout)
+    n_rows = len(np.unique(rows))
+    orders = [
+        serpentine(units, north_first, east_first)
+        for north_first in (False, True)
+        for east_first in (False, True)
+    ]
+    per_row = -(-m // n_rows)
+    for k in sorted({max(1, m // n_rows), per_row, 2 * per_row}):
+        orders.append(row_blocks(units, rows, k))
     out = []
-    for north_first in (False, True):
-        for east_first in (False, True):
-            order = serpentine(units, north_first, east_first)
-            a, x = units.aisle[order], units.x_m[order]
-            step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
-            start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
-            costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
-            meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
-            for pi0 in [meet, *random_orders]:
-                for reversal in (False, True):
-                    out.append(_Setup(order, costs, pi0, reversal))
+    for order in orders:
+        a, x = units.aisle[order], units.x_m[order]
+        step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
+        start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
+        costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
+        meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
+        for pi0 in [meet, *random_orders]:
+            for reversal in (False, True):
+                out.append(_Setup(order, costs, pi0, reversal))
     return out
 
 

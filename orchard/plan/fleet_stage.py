@@ -1,16 +1,17 @@
 """The fleet stage: tree sides become work units, split over robots, expanded to routes.
 
 A unit's service time is its closed loop (access point -> zones -> access
-point). A robot's last unit needs no way out, so the makespan lower bound is
-computed with each unit's exit move taken off its service time; it is the
-larger of the fleet bound (:func:`orchard.fleet.makespan_lower_bound`) and the
-largest tree's total, since the two sides of a tree are never worked at once.
+point) plus the robot's setup time once per zone (``Robot.zone_setup_s``). A
+robot's last unit needs no way out, so the makespan lower bound is computed with
+each unit's exit move taken off its service time; it is
+:func:`orchard.fleet.bounds.fleet_lower_bound` (the safety rules included; the
+bound without them is kept as ``old_s``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,10 +22,11 @@ from orchard.fleet import (
     WorkUnit,
     drive_path,
     headland_depots,
-    makespan_lower_bound,
     split_work,
 )
+from orchard.fleet.bounds import FleetBound, fleet_lower_bound
 from orchard.fleet.robot import Robot
+from orchard.fleet.split import FleetPlan
 from orchard.fleet.work import UnitArrays
 from orchard.params import PlanParams
 from orchard.plan.results import RobotRoute, SidePlan, TreePlan, ZonePlan
@@ -57,9 +59,20 @@ def _aisle_drive(layout: AisleLayout, z_m: float) -> DrivePath:
     return drive
 
 
-def _row_routes(
-    world: World, robot: Robot, params: PlanParams, units: list
-) -> tuple[tuple[RobotRoute, ...], float]:
+@dataclass(frozen=True, eq=False)
+class FleetResult:
+    """The fleet stage's routes, its certified bound (term by term) and the split."""
+
+    routes: tuple[RobotRoute, ...]
+    bound: FleetBound
+    split: FleetPlan | None  # None for a free-standing tree
+
+
+def _service_s(side: SidePlan, zones: Sequence[ZonePlan], robot: Robot) -> float:
+    return side.service_s + len(zones) * robot.zone_setup_s
+
+
+def _row_routes(world: World, robot: Robot, params: PlanParams, units: list) -> FleetResult:
     layout = AisleLayout.from_world(world)
     z = carry_height_m(robot)
     row_of = {t.id: t.row for t in world.trees}
@@ -69,7 +82,7 @@ def _row_routes(
             tree=tree,
             aisle=layout.side_aisle(row_of[tree], side.side),
             x_m=float(side.access_xyz[0]),
-            service_s=side.service_s,
+            service_s=_service_s(side, zones, robot),
             shoulder_xy=tuple((float(z.center[0]), float(z.center[1])) for z in zones),
         )
         for tree, side, zones in units
@@ -94,19 +107,18 @@ def _row_routes(
         replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))
         for w, (_, side, _) in zip(work, units, strict=True)
     ]
-    bound = makespan_lower_bound(
-        UnitArrays.of(reduced, layout), depots, layout, robot.drive_speed_m_s
+    bound = fleet_lower_bound(
+        UnitArrays.of(reduced, layout),
+        depots,
+        layout,
+        robot.drive_speed_m_s,
+        robot.safety_distance_m,
+        row_of_unit=np.array([row_of[tree] for tree, _, _ in units], dtype=np.int64),
     )
-    # The sides of one tree are never worked at the same time, whoever works them.
-    per_tree: dict[str, float] = {}
-    for w in reduced:
-        per_tree[w.tree] = per_tree.get(w.tree, 0.0) + w.service_s
-    return tuple(routes), max(bound, max(per_tree.values(), default=0.0))
+    return FleetResult(tuple(routes), bound, fleet)
 
 
-def _free_routes(
-    world: World, robot: Robot, params: PlanParams, units: list
-) -> tuple[tuple[RobotRoute, ...], float]:
+def _free_routes(world: World, robot: Robot, params: PlanParams, units: list) -> FleetResult:
     """A free-standing tree: robot r0 works it from its access point; others stay idle."""
     if len(units) > 1:
         raise InputError(
@@ -125,18 +137,27 @@ def _free_routes(
             side, zones = units[0][1], units[0][2]
             depot = side.access_xyz.copy()
             routes.append(expand_route("r0", depot, [(side, zones)], [0.0], drive, robot))
-            bound = side.service_s - _exit_s(side, robot)
+            bound = _service_s(side, zones, robot) - _exit_s(side, robot)
         else:
             depot = units[0][1].access_xyz.copy() if units else np.zeros(3)
             routes.append(RobotRoute(f"r{r}", depot, (), 0.0))
-    return tuple(routes), bound
+    # One unit on one robot: every term is that unit's work.
+    return FleetResult(tuple(routes), FleetBound(bound, bound, bound, bound, bound), None)
+
+
+def fleet_result(
+    world: World, robot: Robot, params: PlanParams, trees: Sequence[TreePlan]
+) -> FleetResult:
+    """Routes for ``params.fleet`` robots, the certified makespan bound and the split."""
+    units = _unit_zones(trees)
+    if world.rows:
+        return _row_routes(world, robot, params, units)
+    return _free_routes(world, robot, params, units)
 
 
 def fleet_routes(
     world: World, robot: Robot, params: PlanParams, trees: Sequence[TreePlan]
 ) -> tuple[tuple[RobotRoute, ...], float]:
     """Routes for ``params.fleet`` robots and a lower bound on their makespan."""
-    units = _unit_zones(trees)
-    if world.rows:
-        return _row_routes(world, robot, params, units)
-    return _free_routes(world, robot, params, units)
+    result = fleet_result(world, robot, params, trees)
+    return result.routes, result.bound.value_s

@@ -48,6 +48,7 @@ def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
         "arm_speed_m_s": robot.arm_speed_m_s,
         "pick_s": robot.pick_s,
         "safety_distance_m": robot.safety_distance_m,
+        "setup_s": robot.zone_setup_s,
         "route": [
             {
                 "zone": s.zone,

@@ -44,7 +44,9 @@ def expand_route(
     robot: Robot,
 ) -> RobotRoute:
     """Zone steps of one robot. ``access_s[i]`` is when the base reaches unit ``i``'s access
-    point (the fleet schedule, waits included); every step's times follow from it."""
+    point (the fleet schedule, waits included); every step's times follow from it. A
+    step lasts its move, the robot's setup time (``zone_setup_s``, once per zone) and
+    the arm's work."""
     steps: list[RouteStep] = []
     shoulder_here = np.asarray(depot, dtype=np.float64)
     base_here = shoulder_here
@@ -69,7 +71,11 @@ def expand_route(
                 move_s = shoulder_m / robot.shoulder_speed_m_s
                 start = clock
                 status = move.status
-            work_s = zone.arm_m / robot.arm_speed_m_s + len(zone.picks) * robot.pick_s
+            work_s = (
+                robot.zone_setup_s
+                + zone.arm_m / robot.arm_speed_m_s
+                + len(zone.picks) * robot.pick_s
+            )
             end = start + move_s + work_s
             steps.append(
                 RouteStep(

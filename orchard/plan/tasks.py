@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -59,6 +59,9 @@ def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]
     into the space this tree's shoulder may use."""
     layout = layout_of(world)
     beta_m = zone_diameter_m(params, robot)
+    # The tree stage does not use the setup time (the fleet stage charges it per
+    # zone), so a stored tree stays valid when only setup_s changes.
+    robot = replace(robot, setup_s=None)
     boxes = np.array([t.bounds() for t in world.trees]).reshape(-1, 2, 3)
     reach = np.array([max(layout.tree_spacing_m, 0.0), layout.row_spacing_m / 2.0, 0.0])
     tasks = []

@@ -20,6 +20,12 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
     return [
         ("world", f"{world.name} ({len(world.trees)} trees, {world.n_apples} apples)"),
         ("robot", f"{plan.robot.name} x {len(plan.routes)}"),
+        (
+            "setup per zone",
+            f"{plan.robot.setup_s:g} s"
+            if plan.robot.setup_s is not None
+            else "0 s (the robot file gives no setup_s; counted as 0)",
+        ),
         ("beta (zone diameter)", f"{plan.beta_m:.3f} m"),
         ("zoning", plan.params.zoning),
         ("zones", f"{m.zones} (certified lower bound {m.zones_lower_bound}, obstacle-free)"),

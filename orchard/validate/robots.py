@@ -40,6 +40,7 @@ FIGURES = {
     "arm_speed_m_s": "arm_speed_m_s",
     "pick_s": "pick_s",
     "safety_distance_m": "safety_distance_m",
+    "setup_s": "zone_setup_s",
 }
 
 

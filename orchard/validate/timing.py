@@ -1,4 +1,4 @@
-"""Timing: steps in order, no step faster than its move and picks allow."""
+"""Timing: steps in order, no step faster than its move, setup and picks allow."""
 
 from __future__ import annotations
 
@@ -28,6 +28,7 @@ def check_timing(plan: dict[str, Any]) -> list[Finding]:
         v_max = max(float(robot["shoulder_speed_m_s"]), float(robot["drive_speed_m_s"]))
         arm_speed = float(robot["arm_speed_m_s"])
         pick_s = float(robot["pick_s"])
+        setup_s = float(robot.get("setup_s", 0.0))  # per zone; older plans have none
         previous_end = 0.0
         for i, step in enumerate(robot["route"]):
             where = f"{robot['id']} step {i} ({step['zone']})"
@@ -51,7 +52,7 @@ def check_timing(plan: dict[str, Any]) -> list[Finding]:
                 )
             center = centers.get(step["zone"], np.zeros(3))
             picks = [xyz[a] for a in step["picks"] if a in xyz]
-            need = move_s + arm_path_m(center, picks) / arm_speed + len(picks) * pick_s
+            need = move_s + setup_s + arm_path_m(center, picks) / arm_speed + len(picks) * pick_s
             if end - start < need - TIME_TOL_S:
                 findings.append(
                     Finding("timing", where, f"lasts {end - start:.3f} s, needs {need:.3f} s")

@@ -141,3 +141,18 @@ def test_arm_clearance_is_optional_with_a_default(tmp_path: Path) -> None:
     path.write_text(_replace_line(GOOD, "arm", "clearance_m", "clearance_m = -0.01"), "utf-8")
     with pytest.raises(InputError, match="arm.clearance_m"):
         load_robot(path)
+
+
+def test_setup_is_optional_and_checked(tmp_path: Path) -> None:
+    """An older robot file without setup_s stays valid: None, counted as 0 per zone."""
+    assert load_robot("ur5-lift").setup_s is not None  # the catalog states its default
+    lines = [line for line in GOOD.splitlines() if not line.replace(" ", "").startswith("setup_s=")]
+    path = tmp_path / "old-bot.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    robot = load_robot(path)
+    assert robot.setup_s is None and robot.zone_setup_s == 0.0
+    path.write_text("setup_s = 2.5\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    assert load_robot(path).zone_setup_s == 2.5
+    path.write_text("setup_s = -1.0\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(InputError, match="setup_s must be >= 0"):
+        load_robot(path)

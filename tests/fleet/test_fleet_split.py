@@ -160,3 +160,39 @@ def test_bad_inputs() -> None:
         split_work([WorkUnit("x", "t", 7, 1.0, 1.0)], depots, layout, 1.0, safety_distance_m=2.0)
     with pytest.raises(InputError, match="service_s must be >= 0"):
         WorkUnit("x", "t", 0, 1.0, -1.0)
+
+
+def test_two_robots_on_one_row_of_four_trees_hand_checked() -> None:
+    """Both robots work from the start, on opposite aisles, never on one tree at once.
+
+    Trees 1.5 m apart at x = 0..4.5, 100 s a side, 1 m/s, safety distance 1 m (so only
+    the two sides of one tree conflict). r0 starts at the west end of aisle 0 (1 m
+    from t0), r1 at the east end of aisle 1 (1 m from t3). Hand schedule: r0 works
+    t0..t3 south in [1, 101], [102.5, 202.5], [204, 304], [305.5, 405.5]; r1 works
+    t3..t0 north in the same intervals. At any moment they are at two different
+    trees; the makespan 405.5 s equals the lower bound (1 m + 4 x 100 s + 3 x 1.5 m).
+    """
+    layout = AisleLayout(
+        n_rows=1, row0_y_m=0.0, row_spacing_m=3.0, x_west_m=0.0, x_east_m=4.5, headland_m=2.0
+    )
+    units = [
+        WorkUnit(f"t{i}:{side}", f"t{i}", aisle, 1.5 * i, 100.0)
+        for i in range(4)
+        for side, aisle in (("south", 0), ("north", 1))
+    ]
+    depots = headland_depots(layout, 2)
+    assert depots == (AislePoint(0, -1.0), AislePoint(1, 5.5))
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=1.0)
+    slots = [(1.0, 101.0), (102.5, 202.5), (204.0, 304.0), (305.5, 405.5)]
+    r0, r1 = plan.timelines
+    assert [s.unit_id for s in r0.steps] == ["t0:south", "t1:south", "t2:south", "t3:south"]
+    assert [s.unit_id for s in r1.steps] == ["t3:north", "t2:north", "t1:north", "t0:north"]
+    for tl in (r0, r1):
+        got = [t for s in tl.steps for t in (s.work_start_s, s.work_end_s)]
+        assert got == pytest.approx([t for slot in slots for t in slot])
+        assert tl.wait_s == pytest.approx(0.0)
+    for a, b in zip(r0.steps, r1.steps, strict=True):
+        assert a.tree != b.tree  # same slot, different trees
+    assert plan.makespan_s == pytest.approx(405.5)
+    assert plan.makespan_s == pytest.approx(plan.lower_bound_s)
+    assert find_conflicts(plan.timelines, 1.0) == []

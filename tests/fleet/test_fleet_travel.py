@@ -138,7 +138,7 @@ def test_headland_depots() -> None:
     assert [d.aisle for d in depots] == sorted(d.aisle for d in depots)
     every = headland_depots(LAYOUT, 2 * LAYOUT.n_aisles)
     assert len(set(every)) == 2 * LAYOUT.n_aisles
-    with pytest.raises(InputError, match="1..10"):
-        headland_depots(LAYOUT, 11)
+    more = headland_depots(LAYOUT, 11)  # beyond the ends: robots share them, in turn
+    assert len(more) == 11 and set(more) == set(every)
     with pytest.raises(InputError):
         headland_depots(LAYOUT, 0)

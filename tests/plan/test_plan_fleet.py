@@ -51,3 +51,37 @@ def test_both_robots_work_and_the_plan_validates(tight_block: tuple[Any, dict[st
     runs = [u for k, u in enumerate(units) if k == 0 or units[k - 1] != u]
     assert len(runs) == len(set(runs)), "each tree side is worked in one go by one robot"
     assert validate_plan_data(plan, obstacles_mesh(world)) == []
+
+
+def test_setup_adds_zones_times_setup_to_a_one_robot_makespan(ur5: Robot) -> None:
+    """The tree plans are the same whatever ``setup_s``; one robot works every zone in
+    turn, so each second of setup per zone adds exactly one second per zone."""
+    from dataclasses import replace
+
+    from orchard.plan.fleet_stage import fleet_routes
+    from orchard.plan.pipeline import plan_trees
+
+    world = stick_block()
+    params = PlanParams(fleet=1)
+    trees = plan_trees(world, replace(ur5, setup_s=None), params)
+    zones = sum(len(t.zones) for t in trees)
+    assert zones > 1
+    base, _ = fleet_routes(world, replace(ur5, setup_s=0.0), params, trees)
+    slow, _ = fleet_routes(world, replace(ur5, setup_s=2.5), params, trees)
+    unset, _ = fleet_routes(world, replace(ur5, setup_s=None), params, trees)
+    assert slow[0].finish_s - base[0].finish_s == pytest.approx(zones * 2.5, abs=1e-9)
+    assert unset[0].finish_s == base[0].finish_s  # missing setup_s counts as 0
+
+
+def test_setup_is_recorded_and_checked_by_the_validator(ur5: Robot) -> None:
+    from dataclasses import replace
+
+    from orchard.validate.timing import check_timing
+
+    world = stick_block()
+    plan = plan_to_dict(plan_world(world, replace(ur5, setup_s=4.0), PlanParams(fleet=1)))
+    assert all(r["setup_s"] == 4.0 for r in plan["robots"])
+    assert check_timing(plan) == []
+    step = plan["robots"][0]["route"][0]
+    step["end_s"] -= 2.0  # shorter than move + setup + arm work
+    assert any("needs" in f.message for f in check_timing(plan))

@@ -81,7 +81,8 @@ def test_bounds_hold(planned: tuple[World, dict[str, Any]]) -> None:
 
 
 def test_times_add_up(planned: tuple[World, dict[str, Any]]) -> None:
-    """Each step lasts its move plus its arm path and picks, and steps follow in order."""
+    """Each step lasts its move, the robot's setup, its arm path and picks, and steps
+    follow in order."""
     _, plan = planned
     xyz = {a["id"]: np.array(a["xyz"]) for a in plan["apples"]}
     centres = {z["id"]: np.array(z["center"]) for z in plan["zones"]}
@@ -91,7 +92,11 @@ def test_times_add_up(planned: tuple[World, dict[str, Any]]) -> None:
             pts = np.vstack([centres[step["zone"]], *[xyz[a] for a in step["picks"]]])
             loop = np.vstack([pts, pts[:1]])
             arm_m = float(np.linalg.norm(np.diff(loop, axis=0), axis=1).sum())
-            work_s = arm_m / robot["arm_speed_m_s"] + len(step["picks"]) * robot["pick_s"]
+            work_s = (
+                robot["setup_s"]
+                + arm_m / robot["arm_speed_m_s"]
+                + len(step["picks"]) * robot["pick_s"]
+            )
             assert step["start_s"] >= clock - 1e-9
             assert step["end_s"] - step["start_s"] == pytest.approx(
                 step["move"]["time_s"] + work_s, abs=1e-6
