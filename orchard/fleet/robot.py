@@ -78,7 +78,8 @@ class Robot:
         Numbers must be finite and > 0 (``clearance_m``, ``lift_min_m``,
         ``safety_distance_m`` and ``setup_s`` may be 0; ``setup_s`` may be None),
         ``lift_min_m < lift_max_m`` and ``side`` one of ``left``, ``right``, ``both``.
-        ``keys`` maps field names to the names used in messages (e.g. ``reach_m`` -> ``arm.reach_m`` for a TOML file).
+        ``keys`` maps field names to the names used in messages (e.g. ``reach_m`` ->
+        ``arm.reach_m`` for a TOML file).
         """
         label = dict(keys or {})
 
