@@ -104,9 +104,38 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--tree", required=True, help="tree id, e.g. t0")
     show.add_argument("--out", metavar="PNG", help="picture file (default: PLAN_DIR/tree_ID.png)")
 
+    _add_size(sub)
     sub.add_parser("worlds", help="list the world catalog")
     sub.add_parser("robots", help="list the robot catalog")
     return parser
+
+
+def _add_size(sub: argparse._SubParsersAction) -> None:
+    size = sub.add_parser("size", help="how many robots: makespan and efficiency per fleet size")
+    size.add_argument("world", help="catalog world name or path to a world TOML")
+    size.add_argument("--robot", default="ur5-lift", help="catalog robot name or robot TOML")
+    size.add_argument("--fleet", default="1-16", help="fleet sizes, e.g. 1-16 or 1,2,4 (1-16)")
+    size.add_argument("--deadline", help="e.g. 8h, 90m, 2d: pick the smallest fleet meeting it")
+    size.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    size.add_argument("--out", metavar="DIR", help="output folder (default: out/WORLD-size)")
+    size.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def _cmd_size(args: argparse.Namespace) -> int:
+    from orchard.plan.sizing import run_size
+
+    result = run_size(
+        args.world,
+        args.robot,
+        args.fleet,
+        args.deadline,
+        args.out,
+        workers=args.workers,
+        quiet=args.quiet,
+    )
+    print(result.text, end="")
+    print(f"\nwrote {result.out_dir}")
+    return 0
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -178,6 +207,7 @@ def _cmd_catalog(kind: str) -> int:
 # third-party imports catch BaseException and would swallow a KeyboardInterrupt.
 _COMMAND_MODULES = {
     "plan": "orchard.run",
+    "size": "orchard.plan.sizing",
     "validate": "orchard.validate",
     "show": "orchard.report.pictures",
     "worlds": "orchard.world",
@@ -211,6 +241,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_plan(args)
         if args.command == "validate":
             return _cmd_validate(args)
+        if args.command == "size":
+            return _cmd_size(args)
         if args.command == "show":
             return _cmd_show(args)
         return _cmd_catalog(args.command)
