@@ -52,9 +52,10 @@ from _common import (
 from orchard.engine import LocalEngine
 from orchard.errors import InputError
 from orchard.fleet import load_robot
+from orchard.fleet.layout import AisleLayout, fleet_capacity
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
-from orchard.plan.fleet_stage import fleet_routes
+from orchard.plan.fleet_stage import fleet_result
 from orchard.plan.metrics import plan_metrics
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import TreePlan
@@ -98,20 +99,23 @@ def block(rows: int, per_row: int) -> World:
 
 def fleet_run(world: World, robot: Robot, trees: list[TreePlan], fleet: int) -> dict[str, Any]:
     """The fleet stage for ``fleet`` robots; skipped (``makespan_s`` None) when the block has
-    fewer headland aisle ends than robots (orchard.fleet.headland_depots allows 2 per aisle)."""
-    ends = 2 * (len(world.rows) + 1)
-    if fleet > ends:
-        return {"fleet": fleet, "skipped": f"{ends} aisle ends < {fleet} robots"}
+    no room for them (orchard.fleet.layout.fleet_capacity). Efficiency with the certified
+    bound (safety rules included) and with the old bound (without them)."""
+    room = fleet_capacity(AisleLayout.from_world(world), robot.safety_distance_m)
+    if fleet > room:
+        return {"fleet": fleet, "skipped": f"room for {room} < {fleet} robots"}
     params = PlanParams(fleet=fleet)
     t0 = time.perf_counter()
-    routes, bound = fleet_routes(world, robot, params, trees)
-    m = plan_metrics(trees, routes, bound)
+    result = fleet_result(world, robot, params, trees)
+    m = plan_metrics(trees, result.routes, result.bound.value_s)
     return {
         "fleet": fleet,
         "fleet_stage_s": time.perf_counter() - t0,
         "makespan_s": m.makespan_s,
         "makespan_lower_bound_s": m.makespan_lower_bound_s,
         "efficiency": m.efficiency,
+        "old_lower_bound_s": result.bound.old_s,
+        "old_efficiency": result.bound.old_s / m.makespan_s if m.makespan_s > 0 else 1.0,
         "zones": m.zones,
         "wait_s": m.wait_s,
         "peak_rss_mb": peak_rss_mb(),
@@ -245,8 +249,9 @@ def markdown(data: dict[str, Any]) -> str:
         "Wall = whole `plan_world` with 1 robot; per tree = one tree's stage as timed inside "
         "its worker (2 workers share 2 loaded cores); peak memory = max resident set of the "
         "parent / of any pool worker (`getrusage`, cumulative over the run, sizes ascending). "
-        "Makespan (efficiency = lower bound / makespan) from the fleet stage run again on the "
-        "same tree plans for each fleet size.",
+        "Makespan (efficiency = certified lower bound / makespan, then the same with the old "
+        "bound, which ignores the safety rules: docs/fleet.md) from the fleet stage run again "
+        "on the same tree plans for each fleet size.",
         "",
         f"| orchard | trees | apples | failed trees | wall | per tree mean / max "
         f"| parent / worker MB | {fl} |",
@@ -254,7 +259,9 @@ def markdown(data: dict[str, Any]) -> str:
     ]
     for r in data["A"]:
         cells = " | ".join(
-            "n/a" if "skipped" in f else f"{f['makespan_s']:.0f} s ({f['efficiency']:.2f})"
+            "n/a"
+            if "skipped" in f
+            else f"{f['makespan_s']:.0f} s ({f['efficiency']:.2f} / old {f['old_efficiency']:.2f})"
             for f in r["fleets"]
         )
         lines.append(
@@ -275,8 +282,8 @@ def markdown(data: dict[str, Any]) -> str:
         "memory = this process's maximum resident set so far.",
         "",
         "| orchard | trees | apples | zones | robots | fleet stage | makespan | lower bound "
-        "| efficiency | est. pipeline | peak MB |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| efficiency | old bound | old efficiency | est. pipeline | peak MB |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in data["B"]:
         for f in r["fleets"]:
@@ -286,6 +293,7 @@ def markdown(data: dict[str, Any]) -> str:
                 f"| {r['layout']} | {r['trees']} | {r['apples']:,} | {r['zones']:,} | "
                 f"{f['fleet']} | {f['fleet_stage_s']:.2f} s | {f['makespan_s']:,.0f} s | "
                 f"{f['makespan_lower_bound_s']:,.0f} s | {f['efficiency']:.3f} | "
+                f"{f['old_lower_bound_s']:,.0f} s | {f['old_efficiency']:.3f} | "
                 f"{_duration(f['estimated_pipeline_wall_s'])} | {f['peak_rss_mb']:.0f} |"
             )
     e = data["exponents"]
