@@ -22,7 +22,9 @@ Hierarchical and fast (2,000 units in about a second on one core):
    best few, feed each robot's waits back into step 2 as a late start (so work
    moves away from robots that must wait).
 5. Reorder units locally around the remaining waits of the critical robot
-   (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops.
+   (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops; robots
+   that finish early take over the last units of the slowest
+   (:func:`orchard.fleet.waits.steal_tails`); reorder again.
 
 Contiguous chunks keep robots in different stretches of the orchard; what is
 left are crossings of two robots in neighbouring aisles (both sides of one
@@ -51,7 +53,13 @@ from orchard.fleet.schedule import (
 )
 from orchard.fleet.timeline import Timeline
 from orchard.fleet.travel import drive_lengths
-from orchard.fleet.waits import Routes, Scheduled, repair_waits, schedule_with_promotion
+from orchard.fleet.waits import (
+    Routes,
+    Scheduled,
+    repair_waits,
+    schedule_with_promotion,
+    steal_tails,
+)
 from orchard.fleet.work import UnitArrays, WorkUnit
 
 __all__ = ["FleetPlan", "WorkUnit", "split_work"]
@@ -99,10 +107,20 @@ def unit_rows(units: UnitArrays, layout: AisleLayout) -> np.ndarray:
     return np.clip(row, 0, layout.n_rows - 1).astype(np.int64)
 
 
-def row_blocks(units: UnitArrays, rows: np.ndarray, blocks_per_row: int) -> np.ndarray:
+def row_blocks(
+    units: UnitArrays,
+    rows: np.ndarray,
+    blocks_per_row: int,
+    back: tuple[bool, bool] = (True, True),
+    mirror_odd_rows: bool = False,
+) -> np.ndarray:
     """Unit indices block by block: each row's trees cut into ``blocks_per_row`` runs of
     about equal work (west to east); in each block the south side west to east, then
-    the north side east to west; rows south to north.
+    the north side east to west (``back[0]`` for even blocks, ``back[1]`` for odd
+    ones) or again west to east; rows south to north. ``mirror_odd_rows``: rows
+    1, 3, ... run east to west instead (blocks and sides), so that where a row's
+    robots leave the aisle it shares with the next row, that row's robots arrive
+    at the other end of their blocks.
 
     Chunks of this order give each robot whole stretches of trees, both sides, so
     robots in one row keep a block apart and robots of neighbouring rows work the
@@ -110,8 +128,10 @@ def row_blocks(units: UnitArrays, rows: np.ndarray, blocks_per_row: int) -> np.n
     out = []
     for r in np.unique(rows):
         mine = np.flatnonzero(rows == r)
-        trees, first = np.unique(units.tree_code[mine], return_index=True)
-        tx = np.array([units.x_m[mine][units.tree_code[mine] == t].mean() for t in trees])
+        trees = np.unique(units.tree_code[mine])
+        flip = -1.0 if mirror_odd_rows and r % 2 == 1 else 1.0
+        x = flip * units.x_m[mine]
+        tx = np.array([x[units.tree_code[mine] == t].mean() for t in trees])
         tree_order = trees[np.lexsort((trees, tx))]
         work = np.array(
             [units.service_s[mine][units.tree_code[mine] == t].sum() for t in tree_order]
@@ -124,7 +144,8 @@ def row_blocks(units: UnitArrays, rows: np.ndarray, blocks_per_row: int) -> np.n
         block = dict(zip(tree_order.tolist(), block_of_tree.tolist(), strict=True))
         b = np.array([block[t] for t in units.tree_code[mine].tolist()], dtype=np.int64)
         north = units.aisle[mine] > r  # the row's north side is aisle r + 1
-        key_x = np.where(north, -units.x_m[mine], units.x_m[mine])
+        turn = np.where(b % 2 == 0, back[0], back[1])
+        key_x = np.where(north & turn, -x, x)
         out.append(mine[np.lexsort((mine, key_x, north, b))])
     return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
 
@@ -205,7 +226,9 @@ def _setups(
     ]
     per_row = -(-m // n_rows)
     for k in sorted({max(1, m // n_rows), per_row, 2 * per_row}):
-        orders.append(row_blocks(units, rows, k))
+        for mirror in (False, True):
+            for back in ((True, True), (False, False), (True, False), (False, True)):
+                orders.append(row_blocks(units, rows, k, back, mirror))
     out = []
     for order in orders:
         a, x = units.aisle[order], units.x_m[order]
@@ -285,6 +308,8 @@ def split_work(
             routes = setups[index].routes(delay)
             evaluate(routes, min(s.span_s for s in done.values()))
     best = min(done.values(), key=lambda s: s.span_s)  # first of equals: insertion order
+    best = repair_waits(best, evaluate, arrays.service_s)
+    best = steal_tails(best, evaluate)
     best = repair_waits(best, evaluate, arrays.service_s)
     timelines = timelines_of(best.times, best.routes, units, arrays, depots)
     finish = np.array([t.finish_s for t in timelines])

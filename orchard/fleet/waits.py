@@ -118,3 +118,39 @@ def repair_waits(
         if not improved:
             return plan
     return plan
+
+
+STEAL_EVALUATIONS = 48  # schedules tried by steal_tails
+STEAL_HELPERS = 3  # earliest-finishing robots offered the critical robot's last unit
+
+
+def steal_tails(
+    plan: Scheduled,
+    evaluate: Callable[[Routes, float], Scheduled | None],
+) -> Scheduled:
+    """Robots that finish early take over the tail of the slowest robot's work: its
+    last unit moves to the end of the route of one of the ``STEAL_HELPERS`` robots
+    that finish first, while the makespan drops (first improvement, within
+    ``STEAL_EVALUATIONS`` schedules)."""
+    budget = STEAL_EVALUATIONS
+    while budget > 0:
+        critical = int(np.argmax(plan.finish_s))
+        route = plan.routes[critical]
+        if len(route) < 2:
+            return plan
+        helpers = [int(j) for j in np.argsort(plan.finish_s, kind="stable") if j != critical]
+        improved = False
+        for j in helpers[:STEAL_HELPERS]:
+            if budget <= 0:
+                break
+            budget -= 1
+            routes = list(plan.routes)
+            routes[critical] = route[:-1]
+            routes[j] = plan.routes[j] + (route[-1],)
+            trial = evaluate(tuple(routes), plan.span_s)
+            if trial is not None and trial.span_s < plan.span_s - 1e-9:
+                plan, improved = trial, True
+                break
+        if not improved:
+            return plan
+    return plan
