@@ -1,4 +1,4 @@
-"""Fleet split benchmark: orchard.fleet.split_work against OR-Tools' routing solver.
+"""Fleet split benchmark: orchard.fleet.split_work against OR-Tools and PyVRP.
 
 The same flat problem for both: every zone is a work unit with a service time
 drawn uniformly from 20-120 s (seeded), placed at its tree (trees 1 m apart in
@@ -9,12 +9,15 @@ scored by the same code: makespan of the routes without waits, and makespan afte
 orchard's safety scheduler has inserted waits (2 m, both sides of a tree never at
 once; for OR-Tools and the nearest-depot split the best of m + 1 priorities).
 OR-Tools: min-max via SetGlobalSpanCostCoefficient, service time in the time
-dimension, open routes (a shared dummy end), guided local search, 30 s limit,
+dimension, open routes (a shared dummy end), guided local search, 90 s limit,
 warm start from a nearest-depot split ordered nearest-neighbour.
 
-Run: python benchmarks/fleet.py [--quick]
-Writes benchmarks/results/fleet.md and fleet.json. OR-Tools is a benchmark-only
-dependency (pip extra "bench"); orchard itself never imports it.
+PyVRP: open routes, min-max via bisection on a route-duration limit (see
+solve_pyvrp), the same 90 s.
+
+Run: python benchmarks/fleet.py [--quick] [--limit S]
+Writes benchmarks/results/fleet.md and fleet.json. OR-Tools and PyVRP are
+benchmark-only dependencies (pip extra "bench"); orchard itself never imports them.
 """
 
 from __future__ import annotations
@@ -40,13 +43,15 @@ from orchard.fleet import (
     schedule_routes,
     split_work,
 )
+from orchard.fleet.bounds import fleet_lower_bound
 from orchard.fleet.schedule import unconstrained_finish
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays
 
 SPEED_M_S = 1.0
 SAFETY_M = 2.0
-TIME_LIMIT_S = 30
+TIME_LIMIT_S = 90
+PYVRP_STEPS = 6  # bisection solves sharing TIME_LIMIT_S
 SCALE = 10  # OR-Tools works in integer tenths of a second
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -99,6 +104,7 @@ def solve_ortools(
     depots: tuple[AislePoint, ...],
     layout: AisleLayout,
     warm: list[list[int]],
+    limit_s: float = TIME_LIMIT_S,
 ) -> tuple[list[list[int]] | None, float, float, float]:
     """Routes (unit indices), build and solve wall seconds, CPU seconds of both."""
     t0, c0 = time.perf_counter(), time.process_time()
@@ -122,7 +128,7 @@ def solve_ortools(
     params.local_search_metaheuristic = (
         routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
     )
-    params.time_limit.seconds = TIME_LIMIT_S
+    params.time_limit.seconds = int(limit_s)
     routing.CloseModelWithParameters(params)
     initial = routing.ReadAssignmentFromRoutes(warm, True)
     build_s = time.perf_counter() - t0
@@ -141,6 +147,73 @@ def solve_ortools(
             index = solution.Value(routing.NextVar(index))
         routes.append(route)
     return routes, build_s, solve_s, cpu_s
+
+
+def solve_pyvrp(
+    arrays: UnitArrays,
+    depots: tuple[AislePoint, ...],
+    layout: AisleLayout,
+    lower_s: float,
+    upper_s: float,
+    limit_s: float,
+) -> tuple[list[list[int]] | None, float, float, int]:
+    """PyVRP (hybrid genetic search) for min-max: open routes (a shared end depot
+    reached at no cost), each robot's route duration (drives + service) limited to T,
+    total drive minimised; bisection on T between ``lower_s`` and ``upper_s``, the
+    time limit shared evenly over BISECTION_STEPS solves. Routes of the smallest
+    feasible T, wall and CPU seconds, solves run."""
+    import pyvrp
+    from pyvrp.stop import MaxRuntime
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    n, m = len(arrays), len(depots)
+    a = np.r_[[d.aisle for d in depots], arrays.aisle]
+    x = np.r_[[d.x_m for d in depots], arrays.x_m]
+    drive = np.rint(
+        SCALE * drive_lengths(layout, a[:, None], x[:, None], a[None, :], x[None, :]) / SPEED_M_S
+    ).astype(np.int64)
+    size = m + 1 + n  # start depots, the shared end, the units
+    matrix = np.zeros((size, size), dtype=np.int64)
+    idx = np.r_[np.arange(m), np.arange(m + 1, size)]
+    matrix[np.ix_(idx, idx)] = drive
+    matrix[m, :] = matrix.max() * 10  # nothing leaves the end depot
+    matrix[:, m] = 0
+    np.fill_diagonal(matrix, 0)
+    xy = layout.xy(a, x)
+    locations = [pyvrp.Location(float(px), float(py)) for px, py in xy[:m]]
+    locations.append(pyvrp.Location(0.0, 0.0))
+    locations += [pyvrp.Location(float(px), float(py)) for px, py in xy[m:]]
+    service = np.rint(SCALE * arrays.service_s).astype(np.int64)
+    clients = [pyvrp.Client(m + 1 + i, service_duration=int(service[i])) for i in range(n)]
+    depot_list = [pyvrp.Depot(j) for j in range(m + 1)]
+
+    def data(limit: int) -> pyvrp.ProblemData:
+        vehicles = [
+            pyvrp.VehicleType(1, start_depot=j, end_depot=m, shift_duration=limit) for j in range(m)
+        ]
+        return pyvrp.ProblemData(locations, clients, depot_list, vehicles, [matrix], [matrix])
+
+    def routes_of(solution: pyvrp.Solution) -> list[list[int]]:
+        out: list[list[int]] = [[] for _ in range(m)]
+        for route in solution.routes():
+            # a client activity's idx is the client's index (= the unit's)
+            out[route.vehicle_type()] = [int(act.idx) for act in route if act.is_client()]
+        return out
+
+    per_solve = limit_s / PYVRP_STEPS
+    lo, hi = int(SCALE * lower_s), int(SCALE * upper_s)
+    best, solves = None, 0
+    for _ in range(PYVRP_STEPS):
+        limit = hi if best is None else (lo + hi) // 2
+        result = pyvrp.solve(data(limit), stop=MaxRuntime(per_solve), seed=1, display=False)
+        solves += 1
+        if result.is_feasible():
+            best, hi = routes_of(result.best), limit
+        elif best is None:
+            hi = 2 * hi
+        else:
+            lo = limit
+    return best, time.perf_counter() - t0, time.process_time() - c0, solves
 
 
 def score(
@@ -168,7 +241,9 @@ def score(
     }
 
 
-def run_case(n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool) -> dict:
+def run_case(
+    n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool, limit_s: float = TIME_LIMIT_S
+) -> dict:
     layout, units = orchard_problem(n_rows, n_trees, per_side, seed=1)
     depots = headland_depots(layout, m)
     arrays = UnitArrays.of(units, layout)
@@ -178,19 +253,22 @@ def run_case(n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool) ->
     assert sorted(u for r in plan.routes for u in r) == list(range(len(units)))
     assert not find_conflicts(plan.timelines, SAFETY_M)
     raw = unconstrained_finish(plan.routes, arrays, depots, layout, SPEED_M_S)
+    bound = fleet_lower_bound(arrays, depots, layout, SPEED_M_S, SAFETY_M)
     case = {
         "zones": len(units),
         "robots": m,
         "rows": n_rows,
         "trees_per_row": n_trees,
-        "lower_bound_s": round(plan.lower_bound_s, 1),
+        "lower_bound_s": round(bound.value_s, 1),
+        "old_lower_bound_s": round(bound.old_s, 1),
         "service_only_bound_s": round(float(arrays.service_s.sum()) / m, 1),
         "orchard": {
             "makespan_no_waits_s": round(float(raw.max()), 1),
             "makespan_with_waits_s": round(plan.makespan_s, 1),
             "wall_s": round(ours_s, 2),
             "cpu_s": round(ours_cpu_s, 2),
-            "efficiency": round(plan.efficiency, 4),
+            "efficiency": round(bound.value_s / plan.makespan_s, 4),
+            "old_efficiency": round(bound.old_s / plan.makespan_s, 4),
         },
     }
     t0 = time.perf_counter()
@@ -202,7 +280,7 @@ def run_case(n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool) ->
     if ortools:
         starts = {"ortools": warm, "ortools_from_orchard": [list(r) for r in plan.routes]}
         for key, start in starts.items():
-            routes, build_s, solve_s, cpu_s = solve_ortools(arrays, depots, layout, start)
+            routes, build_s, solve_s, cpu_s = solve_ortools(arrays, depots, layout, start, limit_s)
             entry: dict = {"build_s": round(build_s, 2), "solve_s": round(solve_s, 2)}
             entry["cpu_s"] = round(cpu_s, 2)
             entry["wall_s"] = round(build_s + solve_s, 2)
@@ -212,6 +290,16 @@ def run_case(n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool) ->
                 assert sorted(u for r in routes for u in r) == list(range(len(units)))
                 entry.update(score(routes, units, arrays, depots, layout))
             case[key] = entry
+        routes, wall_s, cpu_s, solves = solve_pyvrp(
+            arrays, depots, layout, bound.value_s, float(raw.max()) * 1.5, limit_s
+        )
+        entry = {"wall_s": round(wall_s, 2), "cpu_s": round(cpu_s, 2), "solves": solves}
+        if routes is None:
+            entry["status"] = "no solution"
+        else:
+            assert sorted(u for r in routes for u in r) == list(range(len(units)))
+            entry.update(score(routes, units, arrays, depots, layout))
+        case["pyvrp"] = entry
     print(json.dumps(case), flush=True)
     return case
 
@@ -231,7 +319,7 @@ def write_markdown(out: dict, path: Path) -> None:
         )
 
     lines = [
-        "# Fleet split: orchard vs OR-Tools",
+        "# Fleet split: orchard vs OR-Tools and PyVRP",
         "",
         "Command: `python benchmarks/fleet.py` (machine: "
         f"{platform.machine()}, {platform.python_version()}, 2 cores shared).",
@@ -240,30 +328,41 @@ def write_markdown(out: dict, path: Path) -> None:
         "U(20, 120) s (seed 1), robots at `headland_depots`, 1 m/s on the aisle network.",
         "Each cell: makespan after safety waits (2 m; both sides of one tree never at once),",
         "in brackets the same routes without waits, then wall time (and CPU time).",
-        f"OR-Tools: global span cost, open routes, guided local search, {TIME_LIMIT_S} s limit,",
+        "OR-Tools: global span cost, open routes, guided local search, "
+        f"{out['limit_s']:g} s limit,",
         "warm start from the nearest-depot split. Its routes (and the nearest-depot split's)",
         "get orchard's safety waits under the best of m + 1 robot priorities; orchard's own",
         "cell is split_work's output as is. The last column starts OR-Tools from orchard's",
-        "routes (same model, same limit). Lower bound: `orchard.fleet.makespan_lower_bound`",
-        "(service, nearest-depot and entering drives).",
+        "routes (same model, same limit). PyVRP: open routes (a shared end depot at no",
+        f"cost), route duration limited to T, total drive minimised, bisection on T in "
+        f"{PYVRP_STEPS} solves sharing the {out['limit_s']:g} s limit. Lower bound: the certified",
+        "`orchard.fleet.bounds.fleet_lower_bound` (safety rules included, docs/fleet.md); in",
+        "brackets the old bound without them (service, nearest-depot and entering drives).",
         "",
-        "| zones / robots | lower bound | orchard split_work | OR-Tools span cost | "
-        "nearest-depot + NN | OR-Tools warm-started from orchard |",
-        "|---|---|---|---|---|---|",
+        "| block | zones / robots | bound (old) | orchard split_work | efficiency (old) "
+        "| OR-Tools span cost | PyVRP min-max | nearest-depot + NN "
+        "| OR-Tools warm-started from orchard |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for c in cases:
+        ours = c["orchard"]
         lines.append(
-            f"| {c['zones']:,} / {c['robots']} | {c['lower_bound_s']:,.0f} s "
-            f"| {cell(c['orchard'])} | {cell(c.get('ortools'))} | {cell(c['nearest_depot'])} "
+            f"| {c['rows']}x{c['trees_per_row']} | {c['zones']:,} / {c['robots']} "
+            f"| {c['lower_bound_s']:,.0f} s ({c.get('old_lower_bound_s', 0):,.0f} s) "
+            f"| {cell(ours)} | {ours['efficiency']:.3f} ({ours.get('old_efficiency', 0):.3f}) "
+            f"| {cell(c.get('ortools'))} | {cell(c.get('pyvrp'))} | {cell(c['nearest_depot'])} "
             f"| {cell(c.get('ortools_from_orchard'))} |"
         )
-    lines += ["", "Orchard against OR-Tools (warm start from the nearest-depot split):", ""]
+    lines += ["", "Orchard against the best of OR-Tools and PyVRP:", ""]
     for c in cases:
-        ours, other = c["orchard"], c.get("ortools", {})
-        if "makespan_with_waits_s" in other:
+        ours = c["orchard"]
+        others = [c[k] for k in ("ortools", "pyvrp") if "makespan_with_waits_s" in c.get(k, {})]
+        if others:
+            other = min(others, key=lambda e: e["makespan_with_waits_s"])
             lines.append(
                 f"- {c['zones']:,} / {c['robots']}: makespan "
-                f"{ours['makespan_with_waits_s'] / other['makespan_with_waits_s']:.3f} x OR-Tools' "
+                f"{ours['makespan_with_waits_s'] / other['makespan_with_waits_s']:.3f} "
+                "x the best's "
                 f"(no waits: {ours['makespan_no_waits_s'] / other['makespan_no_waits_s']:.3f} x) "
                 f"in {ours['wall_s'] / other['wall_s']:.3f} x its wall time."
             )
@@ -288,7 +387,8 @@ def peak_mb() -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="200 zones only, no big case")
+    parser.add_argument("--quick", action="store_true", help="the two smallest cases only")
+    parser.add_argument("--limit", type=float, default=TIME_LIMIT_S, help="solver time limit (s)")
     parser.add_argument(
         "--markdown-only", action="store_true", help="re-render fleet.md from fleet.json"
     )
@@ -297,17 +397,23 @@ def main() -> None:
         out = json.loads((RESULTS / "fleet.json").read_text(encoding="utf-8"))
         write_markdown(out, RESULTS / "fleet.md")
         return
-    grid = [(4, 25, 1, 4), (4, 25, 1, 8), (10, 50, 2, 4), (10, 50, 2, 8)]
+    # (rows, trees per row, zones per side, robots): the small blocks of the issue, then
+    # the sizes of the earlier runs
+    small = [(1, 2, 4, 2), (1, 4, 4, 2), (1, 4, 4, 4), (1, 8, 4, 2), (2, 8, 4, 4)]
+    grid = [*small, (4, 30, 4, 8), (4, 25, 1, 4), (4, 25, 1, 8), (10, 50, 2, 4), (10, 50, 2, 8)]
     if args.quick:
         grid = grid[:2]
     load = [os.getloadavg()[0]]
-    cases = [run_case(*g, ortools=True) for g in grid]
+    cases = [run_case(*g, ortools=True, limit_s=args.limit) for g in grid]
     if not args.quick:
+        cases.append(run_case(8, 30, 4, 16, ortools=False))  # 1,920 zones, 16 robots
         cases.append(run_case(25, 50, 2, 16, ortools=False))  # 5,000 zones: orchard only
     RESULTS.mkdir(exist_ok=True)
     load.append(os.getloadavg()[0])
     out = {
-        "command": "python benchmarks/fleet.py",
+        "command": "python benchmarks/fleet.py"
+        + (f" --limit {args.limit:g}" if args.limit != TIME_LIMIT_S else ""),
+        "limit_s": args.limit,
         "load_average_1min_start_end": [round(x, 2) for x in load],
         "peak_rss_mb": round(peak_mb()),
         "cases": cases,
