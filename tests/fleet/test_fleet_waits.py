@@ -1,0 +1,32 @@
+"""Robots that finish early take over the slowest robot's last units."""
+
+from __future__ import annotations
+
+import pytest
+
+from orchard.fleet import AisleLayout, AislePoint, WorkUnit
+from orchard.fleet.schedule import conflict_neighbours
+from orchard.fleet.waits import Routes, Scheduled, schedule_with_promotion, steal_tails
+from orchard.fleet.work import UnitArrays
+
+
+def test_steal_tails_hands_the_last_units_to_the_idle_robot() -> None:
+    """Four 100 s units 5 m apart on aisle 0, all on r0; r1 starts at the east end.
+    Hand solution: r1 takes t3 then t2 (the tail, one at a time), r0 keeps t0, t1:
+    r0 finishes at 1 + 100 + 5 + 100 = 206 s, r1 at 1 + 100 + 5 + 100 = 206 s."""
+    layout = AisleLayout(1, 0.0, 3.0, 0.0, 15.0, 2.0)  # headland lines at -1 and 16
+    units = [WorkUnit(f"t{i}:south", f"t{i}", 0, 5.0 * i, 100.0) for i in range(4)]
+    arrays = UnitArrays.of(units, layout)
+    depots = (AislePoint(0, -1.0), AislePoint(0, 16.0))
+    near = conflict_neighbours(arrays, 2.0)
+
+    def evaluate(routes: Routes, bound: float) -> Scheduled | None:
+        plan = schedule_with_promotion(routes, arrays, depots, layout, 1.0, near)
+        return plan if plan.span_s < bound else None
+
+    start = schedule_with_promotion(((0, 1, 2, 3), ()), arrays, depots, layout, 1.0, near)
+    assert start.span_s == pytest.approx(1.0 + 400.0 + 15.0)
+    best = steal_tails(start, evaluate)
+    assert best.routes == ((0, 1), (3, 2))
+    assert best.span_s == pytest.approx(206.0)
+    assert steal_tails(best, evaluate).routes == best.routes  # nothing left to gain
