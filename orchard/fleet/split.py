@@ -196,7 +196,7 @@ class _Setup:
         """Chunk routes per robot; ``delay_s[j]``: robot ``j`` counted as starting later."""
         costs = self.costs if delay_s is None else self.costs.delayed(delay_s)
         bounds, pi = _chunking(costs, self.pi0, self.reversal)
-        routes: list[tuple[int, ...]] = [() for _ in pi]
+        routes: list[tuple[int, ...]] = [() for _ in range(costs.start.shape[0])]
         for k, j in enumerate(pi):
             s, e = int(bounds[k]), int(bounds[k + 1])
             chunk = self.order[s:e]
@@ -225,7 +225,7 @@ def _setups(
         for east_first in (False, True)
     ]
     per_row = -(-m // n_rows)
-    for k in sorted({max(1, m // n_rows), per_row, 2 * per_row}):
+    for k in sorted({max(1, m // n_rows), max(1, per_row - 1), per_row, 2 * per_row}):
         for mirror in (False, True):
             for back in ((True, True), (False, False), (True, False), (False, True)):
                 orders.append(row_blocks(units, rows, k, back, mirror))
@@ -236,7 +236,10 @@ def _setups(
         start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
         costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
         meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
-        for pi0 in [meet, *random_orders]:
+        # Fewer chunks than robots too: where conflicts cap how many robots can work
+        # at once, a robot left idle waits less than one squeezed in.
+        fewer = [meet[: m - 1]] if m >= 3 else []
+        for pi0 in [meet, *random_orders, *fewer]:
             for reversal in (False, True):
                 out.append(_Setup(order, costs, pi0, reversal))
     return out
