@@ -113,6 +113,7 @@ def row_blocks(
     blocks_per_row: int,
     back: tuple[bool, bool] = (True, True),
     mirror_odd_rows: bool = False,
+    stagger: bool = False,
 ) -> np.ndarray:
     """Unit indices block by block: each row's trees cut into ``blocks_per_row`` runs of
     about equal work (west to east); in each block the south side west to east, then
@@ -120,7 +121,8 @@ def row_blocks(
     ones) or again west to east; rows south to north. ``mirror_odd_rows``: rows
     1, 3, ... run east to west instead (blocks and sides), so that where a row's
     robots leave the aisle it shares with the next row, that row's robots arrive
-    at the other end of their blocks.
+    at the other end of their blocks. ``stagger``: odd blocks start with the north
+    side, so that neighbouring blocks' robots work opposite aisles of the row.
 
     Chunks of this order give each robot whole stretches of trees, both sides, so
     robots in one row keep a block apart and robots of neighbouring rows work the
@@ -146,7 +148,8 @@ def row_blocks(
         north = units.aisle[mine] > r  # the row's north side is aisle r + 1
         turn = np.where(b % 2 == 0, back[0], back[1])
         key_x = np.where(north & turn, -x, x)
-        out.append(mine[np.lexsort((mine, key_x, north, b))])
+        first = np.where(stagger & (b % 2 == 1), ~north, north)
+        out.append(mine[np.lexsort((mine, key_x, first, b))])
     return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
 
 
@@ -229,6 +232,7 @@ def _setups(
         for mirror in (False, True):
             for back in ((True, True), (False, False), (True, False), (False, True)):
                 orders.append(row_blocks(units, rows, k, back, mirror))
+            orders.append(row_blocks(units, rows, k, (True, True), mirror, stagger=True))
     out = []
     for order in orders:
         a, x = units.aisle[order], units.x_m[order]
