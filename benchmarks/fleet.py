@@ -376,6 +376,7 @@ def write_markdown(out: dict, path: Path) -> None:
         f"(1 min) at start and end: {load[0]:.1f}, {load[1]:.1f} (other jobs share the 2 cores,",
         "so wall times are upper bounds).",
         "OR-Tools under a time limit is not repeatable run to run; orchard's plans are.",
+        *([] if out.get("complete", True) else ["", "**Partial run**: not every case ran."]),
         "",
     ]
     path.write_text("\n".join(lines), encoding="utf-8")
@@ -403,23 +404,26 @@ def main() -> None:
     grid = [*small, (4, 30, 4, 8), (4, 25, 1, 4), (4, 25, 1, 8), (10, 50, 2, 4), (10, 50, 2, 8)]
     if args.quick:
         grid = grid[:2]
-    load = [os.getloadavg()[0]]
-    cases = [run_case(*g, ortools=True, limit_s=args.limit) for g in grid]
+    jobs = [(g, True) for g in grid]
     if not args.quick:
-        cases.append(run_case(8, 30, 4, 16, ortools=False))  # 1,920 zones, 16 robots
-        cases.append(run_case(25, 50, 2, 16, ortools=False))  # 5,000 zones: orchard only
+        jobs.insert(0, ((8, 30, 4, 16), False))  # 1,920 zones, 16 robots: orchard only
+        jobs.insert(1, ((25, 50, 2, 16), False))  # 5,000 zones: orchard only
     RESULTS.mkdir(exist_ok=True)
-    load.append(os.getloadavg()[0])
-    out = {
-        "command": "python benchmarks/fleet.py"
-        + (f" --limit {args.limit:g}" if args.limit != TIME_LIMIT_S else ""),
-        "limit_s": args.limit,
-        "load_average_1min_start_end": [round(x, 2) for x in load],
-        "peak_rss_mb": round(peak_mb()),
-        "cases": cases,
-    }
-    (RESULTS / "fleet.json").write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")
-    write_markdown(out, RESULTS / "fleet.md")
+    load = [os.getloadavg()[0]]
+    cases: list[dict] = []
+    for g, solvers in jobs:  # results written after every case, so a cut run keeps them
+        cases.append(run_case(*g, ortools=solvers, limit_s=args.limit))
+        out = {
+            "command": "python benchmarks/fleet.py"
+            + (f" --limit {args.limit:g}" if args.limit != TIME_LIMIT_S else ""),
+            "limit_s": args.limit,
+            "load_average_1min_start_end": [round(load[0], 2), round(os.getloadavg()[0], 2)],
+            "peak_rss_mb": round(peak_mb()),
+            "complete": len(cases) == len(jobs),
+            "cases": sorted(cases, key=lambda c: (c["zones"], c["robots"])),
+        }
+        (RESULTS / "fleet.json").write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")
+        write_markdown(out, RESULTS / "fleet.md")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ B. Fleet stage at scale (up to 480 trees, > 100,000 apples): the tree plans
    of part A's 8-tree row (those that planned without error) are copied
    (translated, ids renamed) onto every position of larger blocks, tree (i, j)
    being prototype j mod (number of prototypes); the real
-   fleet stage (``orchard.plan.fleet_stage.fleet_routes`` + ``plan_metrics``)
+   fleet stage (``orchard.plan.fleet_stage.fleet_result`` + ``plan_metrics``)
    then splits the whole block over 1..16 robots. The copied tree plans are not
    re-checked against their new neighbours; part B measures the fleet stage.
    The full-pipeline wall time at that size is *estimated* as the mean per-tree
@@ -276,7 +276,7 @@ def markdown(data: dict[str, Any]) -> str:
         "",
         f"Prototype tree plans: {', '.join(data['B'][0]['prototypes'])} of part A's 1x8 row "
         "(the trees that planned without error), copied onto every position.",
-        "Fleet stage = `fleet_routes` (split over robots, safety waits, route expansion) + "
+        "Fleet stage = `fleet_result` (split over robots, safety waits, route expansion) + "
         "`plan_metrics`, measured. Est. pipeline = part A's mean per-tree time x trees / "
         f"{WORKERS} workers + the measured fleet stage: an **estimate**, not a run. Peak "
         "memory = this process's maximum resident set so far.",
