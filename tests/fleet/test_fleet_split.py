@@ -196,3 +196,53 @@ def test_two_robots_on_one_row_of_four_trees_hand_checked() -> None:
     assert plan.makespan_s == pytest.approx(405.5)
     assert plan.makespan_s == pytest.approx(plan.lower_bound_s)
     assert find_conflicts(plan.timelines, 1.0) == []
+
+
+def test_row_blocks_hand_checked() -> None:
+    """Two rows of four trees, two blocks per row: per block the south side west to
+    east, then the north side back (or again eastward); staggered odd blocks start
+    north; mirrored odd rows run east to west."""
+    from orchard.fleet.split import row_blocks, unit_rows
+
+    layout = AisleLayout(2, 0.0, 3.0, 0.0, 3.0, 2.0)
+    units = [
+        WorkUnit(f"r{r}t{i}:{side}", f"r{r}t{i}", r + (side == "north"), float(i), 10.0)
+        for r in range(2)
+        for i in range(4)
+        for side in ("south", "north")
+    ]
+    arrays = UnitArrays.of(units, layout)
+    rows = np.array([int(u.id[1]) for u in units])
+    # no shoulder points: a unit counts in the row north of its aisle (the last row
+    # for the northmost aisle)
+    assert unit_rows(arrays, layout).tolist() == [0, 1] * 4 + [1, 1] * 4
+
+    def ids(order: np.ndarray) -> list[str]:
+        return [units[i].id.replace("south", "s").replace("north", "n") for i in order]
+
+    row0 = ["r0t0:s", "r0t1:s", "r0t1:n", "r0t0:n", "r0t2:s", "r0t3:s", "r0t3:n", "r0t2:n"]
+    assert ids(row_blocks(arrays, rows, 2))[:8] == row0
+    onward = ids(row_blocks(arrays, rows, 2, back=(False, False)))[:8]
+    assert onward == [
+        "r0t0:s",
+        "r0t1:s",
+        "r0t0:n",
+        "r0t1:n",
+        "r0t2:s",
+        "r0t3:s",
+        "r0t2:n",
+        "r0t3:n",
+    ]
+    staggered = ids(row_blocks(arrays, rows, 2, stagger=True))[:8]
+    assert staggered[4:] == ["r0t3:n", "r0t2:n", "r0t2:s", "r0t3:s"]
+    mirrored = ids(row_blocks(arrays, rows, 2, mirror_odd_rows=True))[8:]
+    assert mirrored == [
+        "r1t3:s",
+        "r1t2:s",
+        "r1t2:n",
+        "r1t3:n",
+        "r1t1:s",
+        "r1t0:s",
+        "r1t0:n",
+        "r1t1:n",
+    ]
