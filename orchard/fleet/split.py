@@ -22,7 +22,9 @@ Hierarchical and fast (2,000 units in about a second on one core):
    best few, feed each robot's waits back into step 2 as a late start (so work
    moves away from robots that must wait).
 5. Reorder units locally around the remaining waits of the critical robot
-   (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops.
+   (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops; robots
+   that finish early take over the last units of the slowest
+   (:func:`orchard.fleet.waits.steal_tails`); reorder again.
 
 Contiguous chunks keep robots in different stretches of the orchard; what is
 left are crossings of two robots in neighbouring aisles (both sides of one
@@ -51,7 +53,13 @@ from orchard.fleet.schedule import (
 )
 from orchard.fleet.timeline import Timeline
 from orchard.fleet.travel import drive_lengths
-from orchard.fleet.waits import Routes, Scheduled, repair_waits, schedule_with_promotion
+from orchard.fleet.waits import (
+    Routes,
+    Scheduled,
+    repair_waits,
+    schedule_with_promotion,
+    steal_tails,
+)
 from orchard.fleet.work import UnitArrays, WorkUnit
 
 __all__ = ["FleetPlan", "WorkUnit", "split_work"]
@@ -83,6 +91,66 @@ def serpentine(units: UnitArrays, north_first: bool, east_first: bool) -> np.nda
     r = rank[units.aisle]
     direction = np.where((r % 2 == 0) != east_first, 1.0, -1.0)
     return np.lexsort((np.arange(len(units)), direction * units.x_m, r))
+
+
+def unit_rows(units: UnitArrays, layout: AisleLayout) -> np.ndarray:
+    """The tree row of each unit: the row north of its aisle when its shoulder points
+    lie north of the aisle line on average, else the row south of it (units without
+    shoulder points: north, as far as there is a row)."""
+    y = layout.aisle_y(units.aisle)
+    total = np.zeros(len(units))
+    count = np.zeros(len(units))
+    np.add.at(total, units.shoulder_owner, units.shoulder_xy[:, 1])
+    np.add.at(count, units.shoulder_owner, 1.0)
+    mean = np.where(count > 0, total / np.maximum(count, 1.0), np.inf)
+    row = np.where(mean >= y, units.aisle, units.aisle - 1)
+    return np.clip(row, 0, layout.n_rows - 1).astype(np.int64)
+
+
+def row_blocks(
+    units: UnitArrays,
+    rows: np.ndarray,
+    blocks_per_row: int,
+    back: tuple[bool, bool] = (True, True),
+    mirror_odd_rows: bool = False,
+    stagger: bool = False,
+) -> np.ndarray:
+    """Unit indices block by block: each row's trees cut into ``blocks_per_row`` runs of
+    about equal work (west to east); in each block the south side west to east, then
+    the north side east to west (``back[0]`` for even blocks, ``back[1]`` for odd
+    ones) or again west to east; rows south to north. ``mirror_odd_rows``: rows
+    1, 3, ... run east to west instead (blocks and sides), so that where a row's
+    robots leave the aisle it shares with the next row, that row's robots arrive
+    at the other end of their blocks. ``stagger``: odd blocks start with the north
+    side, so that neighbouring blocks' robots work opposite aisles of the row.
+
+    Chunks of this order give each robot whole stretches of trees, both sides, so
+    robots in one row keep a block apart and robots of neighbouring rows work the
+    aisle they share at different times (every row starts with its south side)."""
+    out = []
+    for r in np.unique(rows):
+        mine = np.flatnonzero(rows == r)
+        trees = np.unique(units.tree_code[mine])
+        flip = -1.0 if mirror_odd_rows and r % 2 == 1 else 1.0
+        x = flip * units.x_m[mine]
+        tx = np.array([x[units.tree_code[mine] == t].mean() for t in trees])
+        tree_order = trees[np.lexsort((trees, tx))]
+        work = np.array(
+            [units.service_s[mine][units.tree_code[mine] == t].sum() for t in tree_order]
+        )
+        cum = np.cumsum(work) - 0.5 * work
+        total = float(work.sum()) or 1.0
+        block_of_tree = np.minimum(
+            (cum / total * blocks_per_row).astype(np.int64), blocks_per_row - 1
+        )
+        block = dict(zip(tree_order.tolist(), block_of_tree.tolist(), strict=True))
+        b = np.array([block[t] for t in units.tree_code[mine].tolist()], dtype=np.int64)
+        north = units.aisle[mine] > r  # the row's north side is aisle r + 1
+        turn = np.where(b % 2 == 0, back[0], back[1])
+        key_x = np.where(north & turn, -x, x)
+        first = np.where(stagger & (b % 2 == 1), ~north, north)
+        out.append(mine[np.lexsort((mine, key_x, first, b))])
+    return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
 
 
 def bottleneck_assignment(cost: np.ndarray) -> np.ndarray:
@@ -131,7 +199,7 @@ class _Setup:
         """Chunk routes per robot; ``delay_s[j]``: robot ``j`` counted as starting later."""
         costs = self.costs if delay_s is None else self.costs.delayed(delay_s)
         bounds, pi = _chunking(costs, self.pi0, self.reversal)
-        routes: list[tuple[int, ...]] = [() for _ in pi]
+        routes: list[tuple[int, ...]] = [() for _ in range(costs.start.shape[0])]
         for k, j in enumerate(pi):
             s, e = int(bounds[k]), int(bounds[k + 1])
             chunk = self.order[s:e]
@@ -152,19 +220,33 @@ def _setups(
     m = len(depots)
     d_aisle, d_x = point_arrays(depots)
     random_orders = [rng.permutation(m) for _ in range(restarts)]
+    rows = unit_rows(units, layout)
+    n_rows = len(np.unique(rows))
+    orders = [
+        serpentine(units, north_first, east_first)
+        for north_first in (False, True)
+        for east_first in (False, True)
+    ]
+    per_row = -(-m // n_rows)
+    for k in sorted({max(1, m // n_rows), max(1, per_row - 1), per_row, 2 * per_row}):
+        for mirror in (False, True):
+            for back in ((True, True), (False, False), (True, False), (False, True)):
+                orders.append(row_blocks(units, rows, k, back, mirror))
+            orders.append(row_blocks(units, rows, k, (True, True), mirror, stagger=True))
     out = []
-    for north_first in (False, True):
-        for east_first in (False, True):
-            order = serpentine(units, north_first, east_first)
-            a, x = units.aisle[order], units.x_m[order]
-            step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
-            start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
-            start_s = start_s + ready_times(depots)[:, None]
-            costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
-            meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
-            for pi0 in [meet, *random_orders]:
-                for reversal in (False, True):
-                    out.append(_Setup(order, costs, pi0, reversal))
+    for order in orders:
+        a, x = units.aisle[order], units.x_m[order]
+        step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
+        start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
+        start_s = start_s + ready_times(depots)[:, None]
+        costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
+        meet = np.lexsort((np.arange(m), start_s.argmin(axis=1)))
+        # Fewer chunks than robots too: where conflicts cap how many robots can work
+        # at once, a robot left idle waits less than one squeezed in.
+        fewer = [meet[: m - 1]] if m >= 3 else []
+        for pi0 in [meet, *random_orders, *fewer]:
+            for reversal in (False, True):
+                out.append(_Setup(order, costs, pi0, reversal))
     return out
 
 
@@ -234,6 +316,8 @@ def split_work(
             routes = setups[index].routes(delay)
             evaluate(routes, min(s.span_s for s in done.values()))
     best = min(done.values(), key=lambda s: s.span_s)  # first of equals: insertion order
+    best = repair_waits(best, evaluate, arrays.service_s)
+    best = steal_tails(best, evaluate)
     best = repair_waits(best, evaluate, arrays.service_s)
     timelines = timelines_of(best.times, best.routes, units, arrays, depots)
     finish = np.array([t.finish_s for t in timelines])

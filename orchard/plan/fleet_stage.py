@@ -1,10 +1,11 @@
 """The fleet stage: tree sides become work units, split over robots, expanded to routes.
 
 A unit's service time is its closed loop (access point -> zones -> access
-point). A robot's last unit needs no way out, so the makespan lower bound is
-computed with each unit's exit move taken off its service time; it is the
-larger of the fleet bound (:func:`orchard.fleet.makespan_lower_bound`) and the
-largest tree's total, since the two sides of a tree are never worked at once.
+point) plus the robot's setup time once per zone (``Robot.zone_setup_s``). A
+robot's last unit needs no way out, so the makespan lower bound is computed with
+each unit's exit move taken off its service time; it is
+:func:`orchard.fleet.bounds.fleet_lower_bound` (the safety rules included; the
+bound without them is kept as ``old_s``).
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ from orchard.fleet import (
     WorkUnit,
     drive_path,
     headland_depots,
-    makespan_lower_bound,
     split_work,
 )
+from orchard.fleet.bounds import FleetBound, fleet_lower_bound
 from orchard.fleet.robot import Robot
+from orchard.fleet.split import FleetPlan
 from orchard.fleet.work import UnitArrays
 from orchard.params import PlanParams
 from orchard.plan.results import RobotRoute, SidePlan, TreePlan, ZonePlan
@@ -82,13 +84,26 @@ def _aisle_drive(layout: AisleLayout, z_m: float) -> DrivePath:
     return drive
 
 
+@dataclass(frozen=True, eq=False)
+class FleetResult:
+    """The fleet stage's routes, its certified bound (term by term) and the split."""
+
+    routes: tuple[RobotRoute, ...]
+    bound: FleetBound
+    split: FleetPlan | None  # None for a free-standing tree
+
+
+def _service_s(side: SidePlan, zones: Sequence[ZonePlan], robot: Robot) -> float:
+    return side.service_s + len(zones) * robot.zone_setup_s
+
+
 def _row_routes(
     world: World,
     robot: Robot,
     params: PlanParams,
     units: list,
     starts: Sequence[RobotStart] | None,
-) -> tuple[tuple[RobotRoute, ...], float]:
+) -> FleetResult:
     layout = AisleLayout.from_world(world)
     z = carry_height_m(robot)
     row_of = {t.id: t.row for t in world.trees}
@@ -98,7 +113,7 @@ def _row_routes(
             tree=tree,
             aisle=layout.side_aisle(row_of[tree], side.side),
             x_m=float(side.access_xyz[0]),
-            service_s=side.service_s,
+            service_s=_service_s(side, zones, robot),
             shoulder_xy=tuple((float(z.center[0]), float(z.center[1])) for z in zones),
         )
         for tree, side, zones in units
@@ -108,14 +123,14 @@ def _row_routes(
         starts = _default_starts(
             [np.array([d.x_m, float(layout.aisle_y(d.aisle)), z]) for d in home]
         )
-    depots = [
+    depots = tuple(
         AislePoint(
             _aisle_of(layout, s.lead_in[-1]),
             float(s.lead_in[-1][0]),
             ready_s=s.ready_s + s.lead_s(robot),
         )
         for s in starts
-    ]
+    )
     fleet = split_work(
         work,
         depots,
@@ -145,14 +160,15 @@ def _row_routes(
         replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))
         for w, (_, side, _) in zip(work, units, strict=True)
     ]
-    bound = makespan_lower_bound(
-        UnitArrays.of(reduced, layout), depots, layout, robot.drive_speed_m_s
+    bound = fleet_lower_bound(
+        UnitArrays.of(reduced, layout),
+        depots,
+        layout,
+        robot.drive_speed_m_s,
+        robot.safety_distance_m,
+        row_of_unit=np.array([row_of[tree] for tree, _, _ in units], dtype=np.int64),
     )
-    # The sides of one tree are never worked at the same time, whoever works them.
-    per_tree: dict[str, float] = {}
-    for w in reduced:
-        per_tree[w.tree] = per_tree.get(w.tree, 0.0) + w.service_s
-    return tuple(routes), max(bound, max(per_tree.values(), default=0.0))
+    return FleetResult(tuple(routes), bound, fleet)
 
 
 def _free_routes(
@@ -161,7 +177,7 @@ def _free_routes(
     params: PlanParams,
     units: list,
     starts: Sequence[RobotStart] | None,
-) -> tuple[tuple[RobotRoute, ...], float]:
+) -> FleetResult:
     """A free-standing tree: one robot works it from its access point (``r0``, or with
     ``starts`` the one that can be there first); the others stay idle."""
     if len(units) > 1:
@@ -204,19 +220,21 @@ def _free_routes(
             )
         )
         if r == worker:
-            bound = units[0][1].service_s - _exit_s(units[0][1], robot)
-    return tuple(routes), bound
+            side, zones = units[0][1], units[0][2]
+            bound = _service_s(side, zones, robot) - _exit_s(side, robot)
+    # One unit on one robot: every term is that unit's work.
+    return FleetResult(tuple(routes), FleetBound(bound, bound, bound, bound, bound), None)
 
 
-def fleet_routes(
+def fleet_result(
     world: World,
     robot: Robot,
     params: PlanParams,
     trees: Sequence[TreePlan],
     *,
     starts: Sequence[RobotStart] | None = None,
-) -> tuple[tuple[RobotRoute, ...], float]:
-    """Routes for ``params.fleet`` robots and a lower bound on their makespan.
+) -> FleetResult:
+    """Routes for ``params.fleet`` robots, the certified makespan bound and the split.
 
     ``starts`` (a continuation): one entry per robot that can work, in route order,
     instead of ``params.fleet`` robots at their depots from time 0; the bound then
@@ -228,3 +246,17 @@ def fleet_routes(
     if world.rows:
         return _row_routes(world, robot, params, units, starts)
     return _free_routes(world, robot, params, units, starts)
+
+
+def fleet_routes(
+    world: World,
+    robot: Robot,
+    params: PlanParams,
+    trees: Sequence[TreePlan],
+    *,
+    starts: Sequence[RobotStart] | None = None,
+) -> tuple[tuple[RobotRoute, ...], float]:
+    """Routes for ``params.fleet`` robots (or ``starts``, see :func:`fleet_result`) and a
+    lower bound on their makespan."""
+    result = fleet_result(world, robot, params, trees, starts=starts)
+    return result.routes, result.bound.value_s
