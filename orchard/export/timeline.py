@@ -5,7 +5,8 @@
 part of every route step the way the plan's times are made
 (``docs/plan-format.md``): the move takes ``move.time_s`` from ``start_s``, its
 driven part (the stretch between the previous and this step's base) at
-``drive_speed_m_s``, the rest at ``shoulder_speed_m_s``; then the arm tip goes
+``drive_speed_m_s``, the rest at ``shoulder_speed_m_s``; then the robot settles for
+its ``setup_s`` (per zone; 0 in plans without it); then the arm tip goes
 shoulder -> apples in pick order -> shoulder at ``arm_speed_m_s`` and spends
 ``pick_s`` at each apple, stretched or shrunk to end exactly at ``end_s``. An apple is
 gone from its tree once its ``pick_s`` is over. A gap before a step's ``start_s`` is a
@@ -250,7 +251,8 @@ def _robot(
         base_xy = np.asarray(s.get("base", base_here)[:2], dtype=np.float64)
         step = _step(i, s, start, end, clock, shoulder_here, base_here, base_xy, speeds, arm)
         step_apples = [apples[a].xyz for a in s["picks"]]
-        step = _with_picks(step, s["picks"], step_apples, arm)
+        setup_s = float(r.get("setup_s", 0.0))  # per zone; older plans have none
+        step = _with_picks(step, s["picks"], step_apples, arm, setup_s)
         steps.append(step)
         clock, shoulder_here, base_here = end, step.center, base_xy
     shoulder, base, tip = _knots(depot, steps)
@@ -325,17 +327,23 @@ def _step(
 
 
 def _with_picks(
-    step: Step, ids: Sequence[str], xyz: Sequence[np.ndarray], arm: tuple[float, float]
+    step: Step,
+    ids: Sequence[str],
+    xyz: Sequence[np.ndarray],
+    arm: tuple[float, float],
+    setup_s: float = 0.0,
 ) -> Step:
+    """The step's picks, after the robot's setup at the zone (``setup_s``)."""
     if not ids:
         return step
     c = step.center
     stops = np.vstack([c, *xyz, c])
     legs = np.linalg.norm(np.diff(stops, axis=0), axis=1) / arm[0]
-    work = step.end_s - step.move_end_s
+    begin = min(step.move_end_s + max(setup_s, 0.0), step.end_s)
+    work = step.end_s - begin
     raw = legs.sum() + len(ids) * arm[1]
     scale = work / raw if raw > 0 else 0.0
-    picks, t = [], step.move_end_s
+    picks, t = [], begin
     for k, apple in enumerate(ids):
         t += legs[k] * scale
         reach = t

@@ -190,9 +190,10 @@ def _run_robot(
     bot = _Robot(str(entry["id"]), model, rng)
     arm_speed = float(entry["arm_speed_m_s"])
     pick_s = float(entry["pick_s"])
+    setup_s = float(entry.get("setup_s", 0.0))  # per zone; older plans have none
     for step in entry["route"]:
         bot.wait_until(float(step["start_s"]))
-        if not bot.do(bot.scaled(float(step["move"]["time_s"]))):
+        if not bot.do(bot.scaled(float(step["move"]["time_s"]) + setup_s)):
             break
         picks = list(step["picks"])
         reach_s = float(step.get("arm_m", 0.0)) / arm_speed / max(len(picks), 1)
