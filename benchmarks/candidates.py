@@ -29,7 +29,7 @@ from scipy.sparse import csr_matrix
 from orchard.fleet import load_robot
 from orchard.params import PlanParams
 from orchard.plan.tasks import tree_tasks
-from orchard.plan.tree_stage import _oracle, _scene, tree_seed
+from orchard.plan.tree_stage import _scene, reach_oracle, tree_seed
 from orchard.reach import reach_bound, workspace
 from orchard.reach.approach import arm_sweep
 from orchard.reach.candidates import GRID_SPACING_M, REFINE_LEVELS_M
@@ -85,7 +85,7 @@ def main() -> int:
         lp = cpu = 0.0
         for task in tasks:
             scene = _scene(task.wood, robot.swept_radius_m)
-            oracle = _oracle(task.wood, scene, robot, params)
+            oracle = reach_oracle(task.wood, scene, robot, params)
             sides = tree_sides(task.tree, task.layout, robot, params.move_margin_m)
             t0 = time.process_time()
             cov = tree_coverage(oracle, sides, task.tree.apple_xyz, task.tree.apple_radius_m,
@@ -102,7 +102,7 @@ def main() -> int:
     exact: list[dict[str, Any]] = []
     for world, task in named:
         scene = _scene(task.wood, robot.swept_radius_m)
-        oracle = _oracle(task.wood, scene, robot, params)
+        oracle = reach_oracle(task.wood, scene, robot, params)
         sides = tree_sides(task.tree, task.layout, robot, params.move_margin_m)
         cov = tree_coverage(oracle, sides, task.tree.apple_xyz, task.tree.apple_radius_m,
                             task.beta_m / 2.0)  # fmt: skip

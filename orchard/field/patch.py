@@ -21,8 +21,7 @@ from orchard.collision import FclScene
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
-from orchard.plan.tree_stage import Wood
-from orchard.reach.approach import arm_sweep
+from orchard.plan.tree_stage import Wood, reach_oracle
 from orchard.reach.oracle import ReachOracle
 
 REACH_TOL_M = 1e-9
@@ -42,17 +41,7 @@ def _oracle(wood: Wood, robot: Robot, params: PlanParams) -> ReachOracle:
         mesh_faces=wood.faces if has_mesh else None,
         sphere_radius_m=robot.swept_radius_m,
     )
-    radius_m, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)
-    return ReachOracle(
-        wood.p0,
-        wood.p1,
-        wood.radius_m,
-        wood.vertices if has_mesh else None,
-        wood.faces if has_mesh else None,
-        scene,
-        arm_radius_m=radius_m,
-        stop_m=stop_m,
-    )
+    return reach_oracle(wood, scene, robot, params)
 
 
 def _chain(moves: Sequence[PlannedMove]) -> PlannedMove:

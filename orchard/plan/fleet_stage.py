@@ -57,6 +57,26 @@ def _default_starts(depots: Sequence[np.ndarray]) -> list[RobotStart]:
     return [RobotStart(f"r{r}", np.asarray(d)[None, :], 0.0) for r, d in enumerate(depots)]
 
 
+def _started_route(
+    start: RobotStart,
+    chosen: Sequence[tuple[SidePlan, Sequence[ZonePlan]]],
+    arrive: Sequence[float],
+    drive: DrivePath,
+    robot: Robot,
+) -> RobotRoute:
+    """The route of a robot that starts as ``start`` says, working ``chosen``."""
+    return expand_route(
+        start.id,
+        start.lead_in[0],
+        chosen,
+        arrive,
+        drive,
+        robot,
+        lead_in=start.lead_in,
+        clock_s=start.ready_s,
+    )
+
+
 def _unit_zones(trees: Sequence[TreePlan]) -> list[tuple[str, SidePlan, tuple[ZonePlan, ...]]]:
     out = []
     for tp in trees:
@@ -144,18 +164,7 @@ def _row_routes(
     for start, timeline in zip(starts, fleet.timelines, strict=True):
         chosen = [(units[s.unit][1], units[s.unit][2]) for s in timeline.steps]
         arrive = [s.work_start_s for s in timeline.steps]
-        routes.append(
-            expand_route(
-                start.id,
-                start.lead_in[0],
-                chosen,
-                arrive,
-                drive,
-                robot,
-                lead_in=start.lead_in,
-                clock_s=start.ready_s,
-            )
-        )
+        routes.append(_started_route(start, chosen, arrive, drive, robot))
     reduced = [
         replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))
         for w, (_, side, _) in zip(work, units, strict=True)
@@ -207,18 +216,7 @@ def _free_routes(
     for r, start in enumerate(starts):
         chosen = [(units[0][1], units[0][2])] if r == worker else []
         arrive = [arrival(start)] if r == worker else []
-        routes.append(
-            expand_route(
-                start.id,
-                start.lead_in[0],
-                chosen,
-                arrive,
-                drive,
-                robot,
-                lead_in=start.lead_in,
-                clock_s=start.ready_s,
-            )
-        )
+        routes.append(_started_route(start, chosen, arrive, drive, robot))
         if r == worker:
             side, zones = units[0][1], units[0][2]
             bound = _service_s(side, zones, robot) - _exit_s(side, robot)

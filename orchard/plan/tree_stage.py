@@ -75,7 +75,7 @@ def _scene(wood: Wood, radius_m: float) -> FclScene:
 BOX_SLACK_M = 0.05
 
 
-def _oracle(
+def reach_oracle(
     wood: Wood,
     scene: FclScene,
     robot: Robot,
@@ -126,7 +126,7 @@ def plan_tree(
     sides: list[SidePlan] = []
     lp_bound = 0.0
     if params.zoning == "cover":
-        oracle = _oracle(wood, scene, robot, params, _query_box(tree, all_sides))
+        oracle = reach_oracle(wood, scene, robot, params, _query_box(tree, all_sides))
         reach = reach_aware_zones(tree, all_sides, scene, oracle, beta_m, seed)
         work_by_side = reach.by_side
         bound, lp_bound, lost = reach.lower_bound, reach.candidate_lp_bound, list(reach.lost)
