@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow as pa
 import pytest
 import rerun.chunk as rc
 from conftest import picks_of
@@ -26,13 +27,21 @@ def _rows(rrd: Path) -> dict[str, dict[str, list[Any]]]:
     """Entity path -> column -> values, static and temporal rows together, in time order."""
     out: dict[str, dict[str, list[Any]]] = defaultdict(lambda: defaultdict(list))
     for chunk in rc.RrdReader(rrd).stream().collect().stream():
-        data = chunk.to_record_batch().to_pydict()
+        batch = chunk.to_record_batch()
+        # durations as seconds (to_pydict would need pandas for nanosecond durations)
+        data = {}
+        for name, column in zip(batch.schema.names, batch.columns, strict=True):
+            if pa.types.is_duration(column.type):
+                per_s = {"s": 1, "ms": 10**3, "us": 10**6, "ns": 10**9}[column.type.unit]
+                ticks = column.cast(pa.int64()).to_pylist()
+                data[name] = [None if t is None else t / per_s for t in ticks]
+            else:
+                data[name] = column.to_pylist()
         n = chunk.num_rows
         order = range(n)
         if "plan" in data:
-            seconds = [t.total_seconds() for t in data["plan"]]
+            seconds = data["plan"]
             order = sorted(range(n), key=lambda i: seconds[i])
-            data["plan"] = seconds
         for key, values in data.items():
             out[chunk.entity_path][key] += [values[i] for i in order]
     return out
