@@ -371,5 +371,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
+def run() -> NoReturn:
+    """The console entry point: :func:`main`, then exit with its code. A Ctrl-C that
+    arrives while the interpreter shuts down (after an interrupt was already handled,
+    or a normal end) is ignored, so the exit code stays :func:`main`'s: Python resets
+    its SIGINT handler to the default during shutdown, which would kill the process
+    by the signal instead."""
+    code = main()
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
