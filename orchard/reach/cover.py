@@ -118,13 +118,19 @@ def _joined(parts: list[Coverage], n: int) -> Coverage:
     )
 
 
+def _distinct_sets(c: Coverage, cols: np.ndarray) -> np.ndarray:
+    """Candidates (ascending) whose sets over the apples ``cols`` are distinct and not
+    inside a nearby candidate's set: the rows a minimum cover and the LP need."""
+    rows = unique_rows(c.cov[:, cols])
+    return rows[drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+
+
 def _lp_support(c: Coverage) -> np.ndarray:
     """Candidates (indices into ``c``) the LP over ``c``'s distinct, undominated sets uses."""
     cols = np.flatnonzero(c.cov.any(axis=0))
     if len(cols) == 0:
         return np.zeros(0, dtype=np.int64)
-    rows = unique_rows(c.cov[:, cols])
-    rows = rows[drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    rows = _distinct_sets(c, cols)
     bound = lp_bound(csr_matrix(c.cov[np.ix_(rows, cols)].astype(np.float64)), fast=True)
     return rows[bound.x > 1e-9]
 
@@ -186,8 +192,7 @@ def cover_tree(
     if not reached.any():
         return TreeCover([], lost, 0.0, 0)
     cols = np.flatnonzero(reached)
-    rows = unique_rows(c.cov[:, cols])
-    rows = rows[drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    rows = _distinct_sets(c, cols)
     sub = c.cov[np.ix_(rows, cols)]
     mat = csr_matrix(sub.astype(np.float64))
     greedy = greedy_cover(mat)
