@@ -204,3 +204,39 @@ def test_an_approach_within_the_arm_clearance_is_planned_differently() -> None:
         assert j in lost or not np.allclose(careful_app[j][0], tight_app[j][0]), j
         assert j not in lost or lost[j]  # unreachable apples carry their reason
     assert min(c for _, c in careful_app.values()) >= 0.01 - 1e-6
+
+
+def test_refinement_adds_lattice_neighbours_of_the_lp_support() -> None:
+    """A refinement level keeps every candidate so far and adds only free points at the
+    level's lattice steps around the positions the LP uses; with more candidates the LP
+    bound over them can only fall."""
+    from orchard.plan.tree_stage import _scene, reach_oracle
+    from orchard.reach.candidates import in_workspace, workspace
+    from orchard.reach.cover import _lp_support, cover_tree, tree_coverage
+    from orchard.reach.sides import tree_sides
+
+    (task,) = tree_tasks(load_world("tall-spindle-tree"), ROBOT, PlanParams())
+    scene = _scene(task.wood, ROBOT.swept_radius_m)
+    oracle = reach_oracle(task.wood, scene, ROBOT, task.params)
+    sides = tree_sides(task.tree, task.layout, ROBOT, task.params.move_margin_m)
+    xyz, r, reach = task.tree.apple_xyz, task.tree.apple_radius_m, task.beta_m / 2
+    coarse = tree_coverage(oracle, sides, xyz, r, reach, spacing_m=0.3, levels_m=())
+    fine = tree_coverage(oracle, sides, xyz, r, reach, spacing_m=0.3, levels_m=(0.15,))
+    n0 = len(coarse.cands)
+    assert len(fine.cands) > n0
+    np.testing.assert_array_equal(fine.cands[:n0], coarse.cands)
+    np.testing.assert_array_equal(fine.cov[:n0], coarse.cov)
+    support = coarse.cands[_lp_support(coarse)]
+    new = fine.cands[n0:]
+    steps = (new[:, None, :] - support[None, :, :]) / 0.15
+    on_lattice = np.all(np.abs(steps - np.round(steps)) < 1e-6, axis=2)
+    one_step = np.all(np.abs(np.round(steps)) <= 1, axis=2)
+    assert np.all(np.any(on_lattice & one_step, axis=1))  # a neighbour of a support point
+    for s, side in enumerate(sides):
+        mine = fine.side_of[n0:] == s
+        assert np.all(in_workspace(new[mine], *workspace(side)))
+    assert oracle.free_points(new).all()
+    seed = 3
+    lp_coarse = cover_tree(coarse, xyz, seed).candidate_lp_bound
+    lp_fine = cover_tree(fine, xyz, seed).candidate_lp_bound
+    assert lp_fine <= lp_coarse + 1e-6  # both certified duals of the LPs
