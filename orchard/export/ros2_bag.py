@@ -29,11 +29,11 @@ from typing import Any
 import numpy as np
 
 from orchard.export import style
-from orchard.export.display_mesh import DisplayMesh, read_display_mesh
+from orchard.export.display_mesh import DisplayMesh
 from orchard.export.extras import require
 from orchard.export.ros2_msgdefs import msgdef
-from orchard.export.target import check_target, write_file
-from orchard.export.timeline import PlanTimeline, RobotTimeline, at, read_timeline, sample_times
+from orchard.export.target import write_file
+from orchard.export.timeline import PlanTimeline, RobotTimeline, at, sample_times
 
 FRAME = "map"
 SAMPLE_S = 1.0  # poses at least every second while a robot moves or works
@@ -265,11 +265,3 @@ def write_bag_file(tl: PlanTimeline, wood: DisplayMesh, out: Path) -> Path:
     """The bag written to ``out`` (checked by :func:`~orchard.export.target.check_target`)
     through a temporary file."""
     return write_file(out, lambda tmp: write_bag(tl, wood, tmp))
-
-
-def export_ros2(plan_dir: str | Path, bag: str | Path) -> Path:
-    """Write the plan folder's bag to ``bag`` (``.mcap``), atomically."""
-    require_ros()
-    out = check_target(bag, "--ros2", ".mcap", is_orchard_bag)
-    tl = read_timeline(plan_dir)
-    return write_bag_file(tl, read_display_mesh(plan_dir, MAX_WOOD_FACES), out)

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from orchard.errors import InputError
-from orchard.export.timeline import PlanTimeline, RobotTimeline, read_timeline
+from orchard.export.timeline import PlanTimeline, RobotTimeline
 from orchard.output.folder import check_out_dir, write_output
 from orchard.plan_reader import PLAN_FILE
 
@@ -95,7 +95,3 @@ def write_tasks(timeline: PlanTimeline, out_dir: str | Path) -> Path:
         return write_output(out_dir, files)
     except InputError as exc:
         raise _as_tasks_error(exc) from None
-
-
-def export_tasks(plan_dir: str | Path, out_dir: str | Path) -> Path:
-    return write_tasks(read_timeline(plan_dir), out_dir)

@@ -19,33 +19,23 @@ the same events, byte for byte.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from orchard.durations import parse_duration_s as parse_any_duration_s
 from orchard.errors import InputError
 from orchard.field.events import MAX_TIME_S, Event, _r
 
 FOUND_OFFSET_M = (0.05, 0.15)
-_UNITS = {"s": 1.0, "sec": 1.0, "min": 60.0, "m": 60.0, "h": 3600.0}
-_PART = r"([0-9]+(?:\.[0-9]*)?|\.[0-9]+)\s*(s|sec|min|m|h)?"
-_DURATION = re.compile(rf"\s*(?:{_PART}\s*)+")
 
 
 def parse_duration_s(text: str, what: str) -> float:
-    """``"2h"``, ``"30min"``, ``"90s"``, ``"1h30min"``, ``"1.5h"`` or plain seconds, as seconds."""
-    if not _DURATION.fullmatch(text):
-        raise InputError(f"{what}: {text!r} is not a time like 2h, 1h30min, 30min or 90s")
-    parts = re.findall(_PART, text)
-    if len(parts) > 1 and any(not unit for _, unit in parts):
-        raise InputError(f"{what}: {text!r}: give every part of a time its unit")
-    value = sum(float(n) * _UNITS[unit or "s"] for n, unit in parts)
-    if not (math.isfinite(value) and value <= MAX_TIME_S):
-        raise InputError(f"{what}: {text!r} is too large")
-    return value
+    """``"2h"``, ``"30min"``, ``"90s"``, ``"1h30min"``, ``"1.5h"`` or plain seconds, as seconds
+    (:func:`orchard.durations.parse_duration_s`, up to the events' largest time)."""
+    return parse_any_duration_s(text, what, max_s=MAX_TIME_S)
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,12 @@ fleet meets it, the fleet with the smallest makespan (the smallest such fleet).
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from orchard.durations import parse_duration_s as parse_any_duration_s
 from orchard.engine.local import Engine, Progress
 from orchard.errors import InputError
 from orchard.fleet.robot import Robot
@@ -27,7 +27,7 @@ from orchard.plan.tasks import zone_diameter_m
 from orchard.world.tree import World
 
 MAX_FLEET = 1000
-_UNITS_S = {"s": 1.0, "m": 60.0, "min": 60.0, "h": 3600.0, "d": 86400.0}
+MAX_DEADLINE_S = 366 * 86400.0
 
 
 def parse_fleets(text: str) -> tuple[int, ...]:
@@ -45,12 +45,9 @@ def parse_fleets(text: str) -> tuple[int, ...]:
 
 
 def parse_duration_s(text: str) -> float:
-    """``"8h"``, ``"90m"``, ``"2d"``, ``"3600s"`` or ``"3600"`` (seconds) in seconds."""
-    m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*(s|m|min|h|d)?\s*", str(text))
-    value = float(m.group(1)) * _UNITS_S[m.group(2) or "s"] if m else math.nan
-    if not (math.isfinite(value) and 0 < value <= 366 * 86400.0):
-        raise InputError(f"--deadline must be a duration like 8h, 90m or 2d, got {text!r}")
-    return value
+    """``--deadline``: ``"8h"``, ``"90m"``, ``"2d"``, ``"3600s"`` or ``"3600"`` (seconds) in
+    seconds, longer than 0 and at most a year (:func:`orchard.durations.parse_duration_s`)."""
+    return parse_any_duration_s(text, "--deadline", max_s=MAX_DEADLINE_S, positive=True)
 
 
 @dataclass(frozen=True)

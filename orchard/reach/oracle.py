@@ -307,13 +307,17 @@ class ReachOracle:
         out = self._capsules_clear(s, e, np.full(len(s), self.arm_radius_m))
         if self.surface is not None:
             idx = np.flatnonzero(out)
-            state = self._mesh_state(s[idx], e[idx], self.arm_radius_m)
-            for k in np.flatnonzero(state == -1):
-                self.n_fcl += 1
-                i = idx[k]
-                state[k] = self.scene.segment_free_radius(s[i], e[i], self.arm_radius_m)
-            out[idx] = state == 1
+            out[idx] = self._mesh_clear(s[idx], e[idx])
         return out
+
+    def _mesh_clear(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Per arm sweep ``a[i] -> b[i]``: clear of the mesh (the screen, then FCL for
+        what the screen leaves uncertain)."""
+        state = self._mesh_state(a, b, self.arm_radius_m)
+        for k in np.flatnonzero(state == -1):
+            self.n_fcl += 1
+            state[k] = self.scene.segment_free_radius(a[k], b[k], self.arm_radius_m)
+        return state == 1
 
     def reach_matrix(
         self,
@@ -335,9 +339,5 @@ class ReachOracle:
         if self.surface is not None:
             rows, cols = np.nonzero(out)
             e = approach_ends(s[rows], a[cols], r[cols], self.stop_m)
-            state = self._mesh_state(s[rows], e, self.arm_radius_m)
-            for k in np.flatnonzero(state == -1):
-                self.n_fcl += 1
-                state[k] = self.scene.segment_free_radius(s[rows[k]], e[k], self.arm_radius_m)
-            out[rows, cols] = state == 1
+            out[rows, cols] = self._mesh_clear(s[rows], e)
         return out
