@@ -142,6 +142,55 @@ def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.nda
 
 
 @numba.njit(cache=True, nogil=True)
+def _from_shoulder_dist2(
+    ux: float,
+    uy: float,
+    uz: float,
+    a: float,
+    rx: float,
+    ry: float,
+    rz: float,
+    d2x: float,
+    d2y: float,
+    d2z: float,
+    e: float,
+    f: float,
+) -> float:
+    """:func:`_seg_seg_dist2` for the segment ``s -> s + u`` (``a = u.u``) and the capsule
+    axis ``p0 -> p0 + d2`` (``r = s - p0``, ``e = d2.d2``, ``f = d2.r``), with the terms
+    that depend on one side only computed once by the caller: the same operations in the
+    same order, so the same bits."""
+    if a <= 0.0 and e <= 0.0:
+        return rx * rx + ry * ry + rz * rz
+    if a <= 0.0:
+        s = 0.0
+        t = min(max(f / e, 0.0), 1.0)
+    else:
+        c = ux * rx + uy * ry + uz * rz
+        if e <= 0.0:
+            t = 0.0
+            s = min(max(-c / a, 0.0), 1.0)
+        else:
+            b = ux * d2x + uy * d2y + uz * d2z
+            denom = a * e - b * b
+            if denom > _PARALLEL_EPS * a * e:
+                s = min(max((b * f - c * e) / denom, 0.0), 1.0)
+            else:
+                s = 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-c / a, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((b - c) / a, 0.0), 1.0)
+    qx = rx + s * ux - t * d2x
+    qy = ry + s * uy - t * d2y
+    qz = rz + s * uz - t * d2z
+    return qx * qx + qy * qy + qz * qz
+
+
+@numba.njit(cache=True, nogil=True)
 def reach_matrix(
     shoulders: np.ndarray,
     apples: np.ndarray,
@@ -159,33 +208,25 @@ def reach_matrix(
     sweep (a sphere of ``radius_m``) from the shoulder to the approach end (``stop_m`` plus
     the apple's radius short of its centre, see
     :func:`orchard.collision.reach.approach_ends`) keeps a gap of more than zero to every
-    capsule. Each shoulder is tested only against the capsules whose boxes meet its reach
-    box, so the cost grows with the wood near a shoulder, not with the tree's."""
+    capsule: the answers of :func:`segment_clear` on every pair. Per shoulder, the apples
+    within reach are gathered first; then each capsule whose box meets the shoulder's
+    reach box is tested against the sweeps still clear whose boxes meet its own, so the
+    cost grows with the wood near a shoulder, not with the tree's, and the terms of the
+    distance that depend on the shoulder and the capsule only are computed once."""
     m, n, k_all = shoulders.shape[0], apples.shape[0], cap_p0.shape[0]
     out = np.zeros((m, n), dtype=np.bool_)
-    near = np.empty(k_all, dtype=np.int64)
     reach2 = reach_m * reach_m
-    pad = reach_m + max(radius_m, 0.0)
-    lp0, lp1 = np.empty((k_all, 3)), np.empty((k_all, 3))
-    lr, llo, lhi = np.empty(k_all), np.empty((k_all, 3)), np.empty((k_all, 3))
+    rr = max(radius_m, 0.0)
+    pad = reach_m + rr
+    idx = np.empty(n, dtype=np.int64)
+    ux, uy, uz, ua = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    lox, loy, loz = np.empty(n), np.empty(n), np.empty(n)
+    hix, hiy, hiz = np.empty(n), np.empty(n), np.empty(n)
+    clear = np.empty(n, dtype=np.bool_)
+    meets = np.empty(n, dtype=np.bool_)
     for i in range(m):
         sx, sy, sz = shoulders[i, 0], shoulders[i, 1], shoulders[i, 2]
         q = 0
-        for k in range(k_all):
-            if cap_lo[k, 0] > sx + pad or cap_hi[k, 0] < sx - pad:
-                continue
-            if cap_lo[k, 1] > sy + pad or cap_hi[k, 1] < sy - pad:
-                continue
-            if cap_lo[k, 2] > sz + pad or cap_hi[k, 2] < sz - pad:
-                continue
-            near[q] = k
-            q += 1
-        for t in range(q):
-            k = near[t]
-            for d in range(3):
-                lp0[t, d], lp1[t, d] = cap_p0[k, d], cap_p1[k, d]
-                llo[t, d], lhi[t, d] = cap_lo[k, d], cap_hi[k, d]
-            lr[t] = cap_r[k]
         for j in range(n):
             dx, dy, dz = apples[j, 0] - sx, apples[j, 1] - sy, apples[j, 2] - sz
             dist2 = dx * dx + dy * dy + dz * dz
@@ -194,8 +235,48 @@ def reach_matrix(
             dist = np.sqrt(dist2)
             keep = dist - stop_m - apple_radius_m[j]
             frac = keep / dist if keep > 0.0 and dist > 0.0 else 0.0
-            out[i, j] = segment_clear(
-                sx, sy, sz, sx + dx * frac, sy + dy * frac, sz + dz * frac,
-                radius_m, lp0[:q], lp1[:q], lr[:q], llo[:q], lhi[:q],
-            )  # fmt: skip
+            bx, by, bz = sx + dx * frac, sy + dy * frac, sz + dz * frac
+            idx[q] = j
+            ux[q], uy[q], uz[q] = bx - sx, by - sy, bz - sz
+            ua[q] = ux[q] * ux[q] + uy[q] * uy[q] + uz[q] * uz[q]
+            lox[q], hix[q] = min(sx, bx) - rr, max(sx, bx) + rr
+            loy[q], hiy[q] = min(sy, by) - rr, max(sy, by) + rr
+            loz[q], hiz[q] = min(sz, bz) - rr, max(sz, bz) + rr
+            clear[q] = True
+            q += 1
+        if q == 0:
+            continue
+        for k in range(k_all):
+            clo0, clo1, clo2 = cap_lo[k, 0], cap_lo[k, 1], cap_lo[k, 2]
+            chi0, chi1, chi2 = cap_hi[k, 0], cap_hi[k, 1], cap_hi[k, 2]
+            if clo0 > sx + pad or chi0 < sx - pad:
+                continue
+            if clo1 > sy + pad or chi1 < sy - pad:
+                continue
+            if clo2 > sz + pad or chi2 < sz - pad:
+                continue
+            lim = cap_r[k] + radius_m
+            if lim <= 0.0:
+                continue
+            lim2 = lim * lim
+            rx, ry, rz = sx - cap_p0[k, 0], sy - cap_p0[k, 1], sz - cap_p0[k, 2]
+            d2x = cap_p1[k, 0] - cap_p0[k, 0]
+            d2y = cap_p1[k, 1] - cap_p0[k, 1]
+            d2z = cap_p1[k, 2] - cap_p0[k, 2]
+            e = d2x * d2x + d2y * d2y + d2z * d2z
+            f = d2x * rx + d2y * ry + d2z * rz
+            for t in range(q):
+                meets[t] = (
+                    (clo0 <= hix[t]) & (chi0 >= lox[t]) & (clo1 <= hiy[t])
+                    & (chi1 >= loy[t]) & (clo2 <= hiz[t]) & (chi2 >= loz[t])
+                )  # fmt: skip
+            for t in range(q):
+                if meets[t] and clear[t]:
+                    d2 = _from_shoulder_dist2(
+                        ux[t], uy[t], uz[t], ua[t], rx, ry, rz, d2x, d2y, d2z, e, f
+                    )
+                    if d2 <= lim2:
+                        clear[t] = False
+        for t in range(q):
+            out[i, idx[t]] = clear[t]
     return out
