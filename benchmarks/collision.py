@@ -42,6 +42,7 @@ from orchard.engine import LocalEngine
 from orchard.fleet import Robot, load_robot
 from orchard.output import write_plan
 from orchard.params import PlanParams
+from orchard.plan.metrics import candidate_bound
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan, TreePlan
 from orchard.plan.tasks import layout_of, run_task, tree_tasks
@@ -124,6 +125,7 @@ def tree_row(world: World, tp: TreePlan, ks: dict[str, int], seconds: float) -> 
         "tiny_zones": sum(len(z.picks) <= TINY for z in tp.zones),
         "zones_lower_bound": tp.zones_lower_bound,
         "candidate_lp_bound": tp.zones_candidate_lp_bound,
+        "candidate_bound": candidate_bound(tp),
         "straight_checks": st.straight_checks,
         "blocked_moves": st.blocked_moves,
         "blocked_share": st.blocked_moves / st.straight_checks if st.straight_checks else 0.0,
@@ -191,7 +193,9 @@ def markdown(data: dict[str, Any]) -> str:
         "default zoning taken over the whole tree, because a zone may pick apples on both "
         "sides of the row line); cand. LP = LP bound of the reach-aware cover over its "
         "candidate shoulder positions (no cover from those candidates needs fewer zones; "
-        "not a bound over all of space); straight checks = moves the lazy tour evaluated, "
+        "not a bound over all of space), then in brackets the same rounded up (a zone "
+        "count is whole; `zones_candidate_bound`); straight checks = moves the lazy tour "
+        "evaluated, "
         "each tried "
         "straight first; blocked = share of them the shoulder sweep found blocked (each then "
         "an OMPL call); infeasible = no path within the budget; moved = zone centres slid out "
@@ -210,7 +214,8 @@ def markdown(data: dict[str, Any]) -> str:
     for r in data["trees"]:
         lines.append(
             f"| {r['world']} | {r['tree']} | {r['apples']} | {r['zones']} / {r['zoning_k']} / "
-            f"{r['zones_lower_bound']} | {r['candidate_lp_bound']:.1f} | {r['straight_checks']} | "
+            f"{r['zones_lower_bound']} | {r['candidate_lp_bound']:.1f} ({r['candidate_bound']}) | "
+            f"{r['straight_checks']} | "
             f"{100 * r['blocked_share']:.0f} % | {r['ompl_calls']} | {r['infeasible_moves']} | "
             f"{r['centers_moved']} | {r['zones_beyond_zoning']:+d} | {r['tiny_zones']} | "
             f"{r['unreachable']} | "
@@ -220,7 +225,8 @@ def markdown(data: dict[str, Any]) -> str:
     t = data["totals"]
     lines += [
         f"| all | {t['trees']} trees | {t['apples']} | {t['zones']} / {t['zoning_k']} / "
-        f"{t['zones_lower_bound']} | {t['candidate_lp_bound']:.1f} | {t['straight_checks']} | "
+        f"{t['zones_lower_bound']} | {t['candidate_lp_bound']:.1f} ({t['candidate_bound']}) | "
+        f"{t['straight_checks']} | "
         f"{100 * t['blocked_share']:.0f} % | {t['ompl_calls']} | {t['infeasible_moves']} | "
         f"{t['centers_moved']} | {t['zones_beyond_zoning']:+d} | {t['tiny_zones']} | "
         f"{t['unreachable']} | "
@@ -228,7 +234,8 @@ def markdown(data: dict[str, Any]) -> str:
         f"({t['zone_to_zone_underestimate_pct']:.1f} %) | {t['worst_move_ratio']:.2f} |",
         "",
         "Zones / sum of candidate LP bounds: "
-        f"{t['zones'] / max(t['candidate_lp_bound'], 1e-9):.2f}.",
+        f"{t['zones'] / max(t['candidate_lp_bound'], 1e-9):.2f}; / the same rounded up per "
+        f"tree: {t['zones'] / max(t['candidate_bound'], 1):.3f}.",
         "",
         f"What the arm's clearance ({data['arm_clearance_m']} m, `[arm] clearance_m`) costs: "
         "the same trees planned with no clearance (the arm model before it) need "
@@ -274,7 +281,7 @@ def markdown(data: dict[str, Any]) -> str:
 def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
     keys = (
         "apples", "zones", "zoning_k", "zones_lower_bound", "candidate_lp_bound",
-        "straight_checks", "blocked_moves",
+        "candidate_bound", "straight_checks", "blocked_moves",
         "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
         "unreachable", "zones_no_arm_clearance", "unreachable_no_arm_clearance",
         "apples_grazing_without_clearance", "apples_moved_by_clearance",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from orchard.plan.results import PlanMetrics, RobotRoute, TreePlan, TreeStats
@@ -36,4 +37,17 @@ def plan_metrics(
         zones_split=stats.zones_split,
         wait_s=gaps + first_gap,
         zones_candidate_lp_bound=sum(t.zones_candidate_lp_bound for t in trees),
+        zones_candidate_bound=sum(candidate_bound(t) for t in trees),
     )
+
+
+def candidate_bound(tree: TreePlan) -> int:
+    """The fewest zones any cover of the tree's apples from its candidate positions needs,
+    as its LP proves: the LP value rounded up (a zone count is a whole number). The LP
+    value is certified (a scaled dual), so rounding up after a tolerance far above its
+    floating-point error stays a bound. Trees are zoned apart, so the plan's bound is
+    the sum over trees."""
+    return max(0, math.ceil(tree.zones_candidate_lp_bound - LP_ROUNDING_TOLERANCE))
+
+
+LP_ROUNDING_TOLERANCE = 1e-6

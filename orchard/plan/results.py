@@ -131,6 +131,8 @@ class PlanMetrics:
     # hopp): no cover from those candidates needs fewer zones; not a certificate over
     # all of space
     zones_candidate_lp_bound: float = 0.0
+    # the same per tree rounded up (zone counts are whole), summed over trees
+    zones_candidate_bound: int = 0
 
 
 @dataclass(frozen=True, eq=False)

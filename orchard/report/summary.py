@@ -33,8 +33,9 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
             [
                 (
                     "zones: candidate LP bound",
-                    f"{m.zones_candidate_lp_bound:.1f} (over the "
-                    "reach-aware cover's candidate positions only; not a certificate)",
+                    f"{m.zones_candidate_bound} (each tree's LP value rounded up; "
+                    f"{m.zones_candidate_lp_bound:.1f} unrounded; over the reach-aware "
+                    "cover's candidate positions only, not a certificate over all of space)",
                 )
             ]
             if m.zones_candidate_lp_bound > 0
