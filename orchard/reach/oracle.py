@@ -41,9 +41,69 @@ TRACE_CAP_M = 0.3  # sphere tracing looks for samples this far at the most (a lo
 CHUNK = 2048  # segments checked together against the capsules near them
 
 
+def _grid_samples(tri: np.ndarray, cover_m: float) -> np.ndarray:
+    """Points of each triangle of ``tri`` ``(f, 3, 3)`` such that every point of it lies
+    within ``cover_m`` of one, by the cheaper of two grids per face:
+
+    * a barycentric grid of ``n = ceil(longest edge / cover_m)`` steps a side: its
+      sub-triangles have edges of at most ``cover_m`` and all three corners sampled, so
+      any point is within ``cover_m`` of a corner; ``(n + 1)(n + 2) / 2`` points, which
+      grows with the square of the longest edge even for a sliver;
+    * strips across the face, parallel to its shortest edge ``BC``: levels ``i / n`` of
+      the way from the opposite vertex ``A`` (``n = ceil(longest leg / s)``, ``s =
+      cover_m / 1.5``), each level's segment sampled every ``s`` at most, ends
+      included. A point between two levels is within one level's step along the legs,
+      at most ``s``, of the farther level's segment (the distance to a segment is convex,
+      so its largest value over the strip is at a corner), and every point of that
+      segment is within ``s / 2`` of a sample: ``1.5 s = cover_m`` in all. A long thin
+      face (a trellis wire, a scanned branch) needs points in proportion to its length.
+    """
+    if len(tri) == 0:
+        return np.zeros((0, 3))
+    edge = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
+    length = np.sqrt(np.einsum("fki,fki->fk", edge, edge))  # edge k lies opposite vertex k
+    n_bary = np.maximum(1, np.ceil(length.max(axis=1) / cover_m)).astype(np.int64)
+    cost_bary = (n_bary + 1) * (n_bary + 2) // 2
+    step = cover_m / 1.5
+    a_idx = np.argmin(length, axis=1)  # A: the vertex opposite the shortest edge
+    rows = np.arange(len(tri))
+    short = length[rows, a_idx]
+    legs = np.maximum(length[rows, (a_idx + 1) % 3], length[rows, (a_idx + 2) % 3])
+    n_strip = np.maximum(1, np.ceil(legs / step)).astype(np.int64)
+    # levels i = 0..n: ceil(i / n * short / step) + 1 points each; bounded above by this
+    cost_strip = (n_strip + 1) * (np.ceil(short / step).astype(np.int64) + 1)
+    parts = []
+    bary = cost_bary <= cost_strip
+    for n in np.unique(n_bary[bary]):
+        sel = tri[bary & (n_bary == n)]
+        i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+        keep = (i + j) <= n
+        u, w = i[keep] / n, j[keep] / n
+        weights = np.stack([1.0 - u - w, u, w], axis=1)  # (q, 3)
+        parts.append(np.einsum("qk,fki->fqi", weights, sel).reshape(-1, 3))
+    strip = np.flatnonzero(~bary)
+    if len(strip):
+        a = tri[strip, a_idx[strip]]
+        b = tri[strip, (a_idx[strip] + 1) % 3]
+        c = tri[strip, (a_idx[strip] + 2) % 3]
+        n = n_strip[strip]
+        face = np.repeat(np.arange(len(strip)), n + 1)
+        level = np.arange(int((n + 1).sum())) - np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)
+        frac = level / n[face]
+        m = np.ceil(frac * short[strip][face] / step).astype(np.int64)
+        owner = np.repeat(np.arange(len(face)), m + 1)
+        k = np.arange(int((m + 1).sum())) - np.repeat(np.cumsum(m + 1) - (m + 1), m + 1)
+        t = np.where(m[owner] > 0, k / np.maximum(m[owner], 1), 0.0)
+        f, lv = face[owner], frac[owner]
+        start = a[f] + lv[:, None] * (b[f] - a[f])
+        end = a[f] + lv[:, None] * (c[f] - a[f])
+        parts.append(start + t[:, None] * (end - start))
+    return np.vstack(parts) if parts else np.zeros((0, 3))
+
+
 class SurfaceSamples:
     """Points on a triangle mesh such that every surface point lies within ``cover_m``
-    of one of them (a barycentric grid on each face, fine enough for its longest edge)."""
+    of one of them (:func:`_grid_samples` on each face)."""
 
     def __init__(
         self,
@@ -54,21 +114,7 @@ class SurfaceSamples:
     ) -> None:
         v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
         f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
-        tri = v[f]
-        edges = np.stack(
-            [tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2]], axis=1
-        )
-        longest = np.sqrt(np.einsum("fki,fki->fk", edges, edges)).max(axis=1)
-        n_sub = np.maximum(1, np.ceil(longest / cover_m)).astype(np.int64)
-        parts = [v]
-        for n in np.unique(n_sub[n_sub > 1]):
-            sel = tri[n_sub == n]
-            i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
-            keep = (i + j) <= n
-            u, w = i[keep] / n, j[keep] / n
-            bary = np.stack([1.0 - u - w, u, w], axis=1)  # (q, 3)
-            parts.append(np.einsum("qk,fki->fqi", bary, sel).reshape(-1, 3))
-        self.points = np.unique(np.vstack(parts), axis=0)
+        self.points = np.unique(np.vstack([v, _grid_samples(v[f], cover_m)]), axis=0)
         self.cover_m = float(cover_m)
         self.tree = cKDTree(self.points)
         # over ``region`` (where queries are expected) a distance field answers them

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from scipy.spatial import cKDTree
 
 from orchard.collision import CapsuleChecker, FclScene, reachable_from
-from orchard.reach.oracle import MARGIN_M, ReachOracle
+from orchard.reach.oracle import MARGIN_M, ReachOracle, _grid_samples
 
 ARM_M = 0.045
 STOP_M = 0.05 + ARM_M
@@ -135,3 +136,29 @@ def test_reach_matrix_on_mesh_wood_never_calls_a_blocked_approach_clear() -> Non
     assert exact.any() and (~exact[ii, jj]).any()  # both kinds within reach
     assert not np.any(got & ~exact)
     assert got.sum() >= 0.98 * exact.sum()
+
+
+@pytest.mark.parametrize("shape", ["fat", "sliver", "obtuse sliver"])
+def test_surface_samples_cover_every_point_of_a_face(shape: str) -> None:
+    # every point of a face lies within cover_m of a sample, whichever grid the face
+    # gets; a 24 m trellis wire's sliver face needs thousands of points, not millions
+    rng = np.random.default_rng(4)
+    cover = 0.02
+    for _ in range(40):
+        if shape == "fat":
+            tri = rng.normal(size=(1, 3, 3)) * rng.uniform(0.01, 0.4)
+        elif shape == "sliver":
+            length, width = rng.uniform(0.1, 5.0), rng.uniform(1e-4, 0.05)
+            tri = np.array([[[0, 0, 0], [length, 0, 0], [0, width, 0]]], float)
+        else:
+            length = rng.uniform(0.1, 3.0)
+            tip = [length * rng.uniform(0.2, 1.5), rng.uniform(1e-3, 0.1), 0.0]
+            tri = np.array([[[0, 0, 0], [length, 0, 0], tip]], float)
+        pts = np.vstack([_grid_samples(tri, cover), tri[0]])
+        u = rng.random((3000, 2))
+        u[u.sum(axis=1) > 1] = 1 - u[u.sum(axis=1) > 1]
+        q = tri[0, 0] + u[:, :1] * (tri[0, 1] - tri[0, 0]) + u[:, 1:] * (tri[0, 2] - tri[0, 0])
+        d, _ = cKDTree(pts).query(q)
+        assert d.max() <= cover
+    wire = np.array([[[0, 0, 0], [24.0, 0, 0], [0, 0.008, 0]]], float)
+    assert len(_grid_samples(wire, cover)) < 10_000
