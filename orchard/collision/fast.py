@@ -1,12 +1,12 @@
-"""A fast :class:`~orchard.collision.interfaces.Checker` for capsule wood (compiled).
+"""Fast :class:`~orchard.collision.interfaces.Checker` s for the wood (compiled).
 
 The same questions as :class:`~orchard.collision.scene.FclScene` (a sphere at a point,
-a sphere swept along a segment, touching no capsule), answered by the numba kernel
-of :mod:`orchard.collision.kernels` with a safety margin (``margin_m``) so that it
-never calls free what FCL calls touching. It serves the thousands of validity checks
-inside an OMPL query; the moves a plan keeps are confirmed with FCL
-(:class:`~orchard.collision.moves.MovePlanner` ``confirm=``). Capsules only: a tree
-with mesh wood keeps FCL for everything.
+a sphere swept along a segment, touching no wood), answered by the numba kernels of
+:mod:`orchard.collision.kernels` (capsules) and :mod:`orchard.collision.mesh_kernels`
+(a triangle mesh) with a safety margin (``margin_m``) so that they never call free
+what FCL calls touching. They serve the thousands of validity checks inside an OMPL
+query; the moves a plan keeps are confirmed with FCL
+(:class:`~orchard.collision.moves.MovePlanner` ``confirm=``).
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ import numpy as np
 
 from orchard.collision.capsules import CapsuleChecker
 from orchard.collision.kernels import capsule_boxes, segment_clear, segments_clear
+from orchard.collision.mesh_kernels import sweep_states, triangle_grid
+from orchard.collision.scene import FclScene
 
 DEFAULT_MARGIN_M = 1e-5
 
@@ -67,3 +69,52 @@ class KernelChecker(CapsuleChecker):
         return np.asarray(
             segments_clear(a, b, r, self.p0, self.p1, self.radius_m, self.lo, self.hi)
         )
+
+
+class MeshKernelChecker(KernelChecker):
+    """:class:`KernelChecker` for capsules and a triangle mesh: a sweep clear of the
+    capsules is then measured against the mesh's triangles (exact distances); one
+    within the margin of touching goes to ``scene`` (FCL, the same wood). A sphere
+    wholly inside closed wood touches no triangle, so a sweep clear of every triangle
+    counts as free only if its start is not inside (``scene``'s inside test: a sweep
+    that crosses no surface lies all on one side of it)."""
+
+    def __init__(
+        self,
+        capsule_p0: np.ndarray,
+        capsule_p1: np.ndarray,
+        capsule_radius_m: np.ndarray,
+        mesh_vertices: np.ndarray,
+        mesh_faces: np.ndarray,
+        scene: FclScene,
+        *,
+        sphere_radius_m: float,
+        margin_m: float = DEFAULT_MARGIN_M,
+    ) -> None:
+        super().__init__(
+            capsule_p0, capsule_p1, capsule_radius_m,
+            sphere_radius_m=sphere_radius_m, margin_m=margin_m,
+        )  # fmt: skip
+        v = np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3)
+        f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
+        self.grid = triangle_grid(v[f], float(sphere_radius_m) + margin_m)
+        self.scene = scene
+
+    def _free(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
+        if not super()._free(a, b, radius_m):
+            return False
+        if radius_m > self.grid.grow_m:  # wider than the grid files for: FCL decides
+            return self.scene.segment_free_radius(a, b, radius_m)
+        state = int(sweep_states(self.grid, a, b, radius_m, self.margin_m)[0])
+        if state == -1:
+            return self.scene.segment_free_radius(a, b, radius_m)
+        if state == 0:
+            return False
+        inside = self.scene.inside
+        return inside is None or not inside.contains(a)
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a = np.asarray(a, dtype=np.float64).reshape(-1, 3)
+        b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+        self.n_segment_checks += len(a)
+        return np.array([self._free(p, q, self.sphere_radius_m) for p, q in zip(a, b, strict=True)])

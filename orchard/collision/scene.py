@@ -139,6 +139,11 @@ class FclScene:
         """Whether points inside the (closed) mesh count as wood."""
         return self._inside is not None
 
+    @property
+    def inside(self) -> MeshInside | None:
+        """The closed mesh's inside test, or None (no mesh, or not closed)."""
+        return self._inside
+
     def _place_query(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> None:
         """Shape and move the one query capsule onto ``a -> b`` (plain floats: fast)."""
         ax, ay, az = a.tolist()

@@ -14,13 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from orchard.collision import FclScene, MovePlanner
-from orchard.collision.fast import KernelChecker
+from orchard.collision.fast import KernelChecker, MeshKernelChecker
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.reach.approach import arm_sweep
-from orchard.reach.candidates import workspace
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.placement import place_zones
 from orchard.reach.sides import Layout, Side, tree_sides
@@ -80,10 +79,8 @@ def reach_oracle(
     scene: FclScene,
     robot: Robot,
     params: PlanParams,
-    region: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> ReachOracle:
-    """The reach oracle of one tree; ``region``: the box every query lies in (the sides'
-    workspaces and the apples), over which mesh wood gets a distance field."""
+    """The reach oracle of one tree."""
     has_mesh = len(wood.faces) > 0
     radius_m, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)
     return ReachOracle(
@@ -95,15 +92,7 @@ def reach_oracle(
         scene,
         arm_radius_m=radius_m,
         stop_m=stop_m,
-        region=region,
     )
-
-
-def _query_box(tree: Tree, sides: list[Side]) -> tuple[np.ndarray, np.ndarray]:
-    """The box holding every candidate position and apple of the tree."""
-    boxes = [workspace(s) for s in sides]
-    pts = np.vstack([tree.apple_xyz, *[np.vstack(b) for b in boxes]])
-    return pts.min(axis=0), pts.max(axis=0)
 
 
 def plan_tree(
@@ -114,10 +103,19 @@ def plan_tree(
     ``beta_m`` is the zone diameter, resolved once by the pipeline."""
     seed = tree_seed(params.seed, tree.id)
     scene = _scene(wood, robot.swept_radius_m)
-    # OMPL's searches ask thousands of questions: capsule wood answers them compiled,
-    # FCL (``scene``) confirms every move kept; mesh wood keeps FCL for both
+    # OMPL's searches ask thousands of questions: the compiled kernels answer them (FCL
+    # where a mesh sweep is within the margin of touching); FCL (``scene``) confirms
+    # every move kept
     search = (
-        scene
+        MeshKernelChecker(
+            wood.p0,
+            wood.p1,
+            wood.radius_m,
+            wood.vertices,
+            wood.faces,
+            scene,
+            sphere_radius_m=robot.swept_radius_m,
+        )  # fmt: skip
         if len(wood.faces)
         else KernelChecker(wood.p0, wood.p1, wood.radius_m, sphere_radius_m=robot.swept_radius_m)
     )
@@ -126,7 +124,7 @@ def plan_tree(
     sides: list[SidePlan] = []
     lp_bound = 0.0
     if params.zoning == "cover":
-        oracle = reach_oracle(wood, scene, robot, params, _query_box(tree, all_sides))
+        oracle = reach_oracle(wood, scene, robot, params)
         reach = reach_aware_zones(tree, all_sides, scene, oracle, beta_m, seed)
         work_by_side = reach.by_side
         bound, lp_bound, lost = reach.lower_bound, reach.candidate_lp_bound, list(reach.lost)

@@ -26,3 +26,30 @@ def test_kernel_checker_agrees_with_the_reference_up_to_its_margin() -> None:
     assert np.array_equal(fast.segments_free(a, b), seg)
     assert not np.any(seg & ~np.array([fcl.segment_free(a[i], b[i]) for i in range(len(a))]))
     assert fast.n_point_checks == len(a) and fast.n_segment_checks == 2 * len(a)
+
+
+def test_mesh_kernel_checker_agrees_with_fcl_on_mesh_and_capsules() -> None:
+    # a closed box trunk (mesh) and a capsule branch: points and sweeps, including
+    # spheres wholly inside the box (no surface touched, still wood)
+    import trimesh
+
+    from orchard.collision.fast import MeshKernelChecker
+
+    box = trimesh.creation.box(extents=[0.3, 0.3, 2.0]).apply_translation([0.0, 0.0, 1.0])
+    v, f = np.asarray(box.vertices), np.asarray(box.faces)
+    p0, p1, r = np.array([[0.5, -1.0, 1.5]]), np.array([[0.5, 1.0, 1.5]]), np.array([0.04])
+    scene = FclScene(p0, p1, r, v, f, sphere_radius_m=0.05)
+    fast = MeshKernelChecker(p0, p1, r, v, f, scene, sphere_radius_m=0.05)
+    rng = np.random.default_rng(2)
+    a = rng.uniform([-0.8, -0.8, 0.0], [0.8, 0.8, 2.2], (400, 3))
+    b = a + rng.normal(size=(400, 3)) * 0.3
+    inside = np.array([[0.0, 0.0, 1.0]])
+    pts = np.vstack([a, inside])
+    assert not fast.point_free(inside[0]) and not scene.point_free(inside[0])
+    got = np.array([fast.point_free(x) for x in pts])
+    want = np.array([scene.point_free(x) for x in pts])
+    assert got.any() and (~got).any()
+    assert np.array_equal(got, want)
+    got_s = fast.segments_free(a, b)
+    want_s = np.array([scene.segment_free(p, q) for p, q in zip(a, b, strict=True)])
+    assert np.array_equal(got_s, want_s)

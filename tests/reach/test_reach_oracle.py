@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from scipy.spatial import cKDTree
 
 from orchard.collision import CapsuleChecker, FclScene, reachable_from
-from orchard.reach.oracle import MARGIN_M, ReachOracle, _grid_samples
+from orchard.collision.mesh_kernels import segment_triangle_dist2, sweep_states, triangle_grid
+from orchard.reach.oracle import MARGIN_M, ReachOracle
 
 ARM_M = 0.045
 STOP_M = 0.05 + ARM_M
@@ -57,39 +57,42 @@ def test_capsule_oracle_agrees_with_fcl_and_numpy(seed: int) -> None:
     assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))
 
 
-@pytest.mark.parametrize("field", [False, True])
-def test_mesh_oracle_never_calls_a_blocked_approach_clear(field: bool) -> None:
-    rng = np.random.default_rng(5)
+def _capsule_mesh() -> trimesh.Trimesh:
     parts = [
         trimesh.creation.capsule(height=1.5, radius=0.06).apply_translation([x, 0.0, 1.5])
         for x in (-0.4, 0.0, 0.4)
     ]
-    mesh = trimesh.util.concatenate(parts)
+    return trimesh.util.concatenate(parts)
+
+
+def _trellis_mesh() -> trimesh.Trimesh:
+    # posts and long thin wires: faces metres long and millimetres wide
+    parts = [trimesh.creation.cylinder(radius=0.05, height=3.0, sections=12).apply_translation(
+        [x, 0.0, 1.5]) for x in (-1.0, 1.0)]  # fmt: skip
+    parts += [trimesh.creation.cylinder(radius=0.01, segment=[[-1.0, 0.0, z], [1.0, 0.0, z]],
+                                        sections=8) for z in (1.0, 1.8)]  # fmt: skip
+    return trimesh.util.concatenate(parts)
+
+
+@pytest.mark.parametrize("make", [_capsule_mesh, _trellis_mesh])
+def test_mesh_oracle_never_calls_a_blocked_approach_clear(make) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(5)
+    mesh = make()
     v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
     scene = FclScene(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), v, f, sphere_radius_m=0.1)
     oracle = ReachOracle(
-        np.zeros((0, 3)),
-        np.zeros((0, 3)),
-        np.zeros(0),
-        v,
-        f,
-        scene,
-        arm_radius_m=ARM_M,
-        stop_m=STOP_M,
-        # with a region the mesh screen answers from a distance field (else a k-d tree)
-        region=(np.array([-1.6, -1.6, 0.0]), np.array([1.6, 1.6, 3.5])) if field else None,
-    )
+        np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), v, f, scene,
+        arm_radius_m=ARM_M, stop_m=STOP_M,
+    )  # fmt: skip
     s, a, ar = _pairs(rng, 300)
     s[:, :2] *= 0.5
     fast = oracle.clear_approaches(s, a, ar)
     exact = _one_by_one(s, a, ar, scene, ARM_M)
     assert fast.any() and (~exact).any()  # the sample holds both kinds
-    assert not np.any(fast & ~exact)
-    # the screen only settles the sure cases and FCL decides the rest: the answers agree
-    # but for approaches within the oracle's margin of the wood
-    assert fast.sum() >= 0.98 * exact.sum()
+    # the distances are exact; only approaches within the margin of the wood go to FCL
+    assert np.array_equal(fast, exact)
     free = oracle.free_points(s)
-    assert not np.any(free & ~np.array([scene.point_free(x) for x in s]))
+    assert np.array_equal(free, np.array([scene.point_free(x) for x in s]))
 
 
 def _matrix_reference(oracle: ReachOracle, s: np.ndarray, a: np.ndarray, ar: np.ndarray,
@@ -138,27 +141,36 @@ def test_reach_matrix_on_mesh_wood_never_calls_a_blocked_approach_clear() -> Non
     assert got.sum() >= 0.98 * exact.sum()
 
 
-@pytest.mark.parametrize("shape", ["fat", "sliver", "obtuse sliver"])
-def test_surface_samples_cover_every_point_of_a_face(shape: str) -> None:
-    # every point of a face lies within cover_m of a sample, whichever grid the face
-    # gets; a 24 m trellis wire's sliver face needs thousands of points, not millions
-    rng = np.random.default_rng(4)
-    cover = 0.02
-    for _ in range(40):
-        if shape == "fat":
-            tri = rng.normal(size=(1, 3, 3)) * rng.uniform(0.01, 0.4)
-        elif shape == "sliver":
-            length, width = rng.uniform(0.1, 5.0), rng.uniform(1e-4, 0.05)
-            tri = np.array([[[0, 0, 0], [length, 0, 0], [0, width, 0]]], float)
-        else:
-            length = rng.uniform(0.1, 3.0)
-            tip = [length * rng.uniform(0.2, 1.5), rng.uniform(1e-3, 0.1), 0.0]
-            tri = np.array([[[0, 0, 0], [length, 0, 0], tip]], float)
-        pts = np.vstack([_grid_samples(tri, cover), tri[0]])
-        u = rng.random((3000, 2))
-        u[u.sum(axis=1) > 1] = 1 - u[u.sum(axis=1) > 1]
-        q = tri[0, 0] + u[:, :1] * (tri[0, 1] - tri[0, 0]) + u[:, 1:] * (tri[0, 2] - tri[0, 0])
-        d, _ = cKDTree(pts).query(q)
-        assert d.max() <= cover
-    wire = np.array([[[0, 0, 0], [24.0, 0, 0], [0, 0.008, 0]]], float)
-    assert len(_grid_samples(wire, cover)) < 10_000
+def test_segment_triangle_distance_by_hand() -> None:
+    # the triangle (0,0,0), (1,0,0), (0,1,0) in the plane z = 0
+    tri = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]])
+    # straight down through the face: crosses it
+    assert segment_triangle_dist2(0.2, 0.2, 1.0, 0.2, 0.2, -1.0, tri, 0) == 0.0
+    # above the face, parallel to it at height 0.5
+    assert np.isclose(segment_triangle_dist2(0.1, 0.1, 0.5, 0.3, 0.2, 0.5, tri, 0), 0.25)
+    # beside the hypotenuse, in its plane: distance from (1, 1) to the line x + y = 1
+    assert np.isclose(segment_triangle_dist2(1.0, 1.0, 0.0, 1.0, 1.0, 0.0, tri, 0), 0.5)
+    # skew to the edge x = 0 at height 0.3, passing 0.2 beyond it: edge to segment
+    d2 = segment_triangle_dist2(-0.2, 0.5, -1.0, -0.2, 0.5, 1.0, tri, 0)
+    assert np.isclose(d2, 0.04)
+
+
+@pytest.mark.parametrize("make", [_capsule_mesh, _trellis_mesh])
+def test_mesh_sweeps_agree_with_fcl(make) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(9)
+    mesh = make()
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    grid = triangle_grid(v[f], 0.1)
+    scene = FclScene(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), v, f, sphere_radius_m=0.05)
+    a = rng.uniform([-1.2, -0.6, 0.0], [1.2, 0.6, 3.0], (600, 3))
+    b = a + rng.normal(size=(600, 3)) * 0.6
+    for radius in (0.02, 0.045, 0.1):
+        state = sweep_states(grid, a, b, radius, 1e-5)
+        fcl_free = np.array(
+            [scene.segment_free_radius(p, q, radius) for p, q in zip(a, b, strict=True)]
+        )
+        assert (state == 1).any() and (state == 0).any()
+        assert np.all(fcl_free[state == 1]) and not np.any(fcl_free[state == 0])
+        assert (state == -1).sum() <= 2  # only sweeps within the margin stay open
+    with pytest.raises(ValueError, match="exceeds"):
+        sweep_states(grid, a, b, 0.2, 1e-5)
