@@ -16,7 +16,8 @@ maximum ``<= T``, so greedy covers all units whenever any partition can.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from bisect import bisect_right
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -39,6 +40,15 @@ class ChunkCosts:
     G: np.ndarray  # (n,) G[e-1] = A[e] + B[e-1]/v: work up to the end of position e-1
     start: np.ndarray  # (m, n) drive time from depot j to position i
     H: np.ndarray  # (m, n) start[j, e-1] + G[e-1] (reversed chunks), made monotone
+    # The same numbers as Python lists, for the greedy test (bisect on a list is
+    # several times faster than numpy's searchsorted on one value).
+    _lists: tuple[list[float], list[float], list[list[float]], list[list[float]]] = field(
+        init=False, repr=False
+    )
+
+    def __post_init__(self) -> None:
+        lists = (self.K.tolist(), self.G.tolist(), self.start.tolist(), self.H.tolist())
+        object.__setattr__(self, "_lists", lists)
 
     @classmethod
     def build(cls, service_s: np.ndarray, step_s: np.ndarray, start_s: np.ndarray) -> ChunkCosts:
@@ -79,16 +89,17 @@ class ChunkCosts:
 
     def greedy(self, pi: np.ndarray, T: float, reversal: bool) -> np.ndarray | None:
         """Chunk boundaries ``(m+1,)`` with every chunk cost ``<= T``, or None."""
-        bounds = np.zeros(len(pi) + 1, dtype=np.int64)
-        s = 0
-        for k, j in enumerate(pi):
-            if s < self.n:
-                e = int(np.searchsorted(self.G, T - self.start[j, s] + self.K[s], side="right"))
+        K, G, start, H = self._lists
+        n, s = self.n, 0
+        bounds = [0]
+        for j in pi.tolist():
+            if s < n:
+                e = bisect_right(G, T - start[j][s] + K[s])
                 if reversal:
-                    e = max(e, int(np.searchsorted(self.H[j], T + self.K[s], side="right")))
+                    e = max(e, bisect_right(H[j], T + K[s]))
                 s = max(s, e)
-            bounds[k + 1] = s
-        return bounds if s == self.n else None
+            bounds.append(s)
+        return np.array(bounds, dtype=np.int64) if s == n else None
 
     def partition(self, pi: np.ndarray, reversal: bool) -> np.ndarray:
         """Boundaries minimising the largest chunk cost for the chunk-to-robot order ``pi``."""

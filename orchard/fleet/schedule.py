@@ -83,47 +83,91 @@ def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float
         x = max(ends)
 
 
+DEADLINE_SLACK_S = 1e-6  # a route is given up only when surely later than its deadline
+FIRST_WINDOW = 8  # steps checked at once by the fast path after a wait
+MAX_WINDOW = 512
+
+
 def _route_times(
     route: np.ndarray,
     drive_s: np.ndarray,
     service_s: np.ndarray,
     near: Neighbours,
     stand: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Arrival times and departures of one route around the committed ``stand`` intervals."""
+    deadline_s: float = np.inf,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Arrival times and departures of one route around the committed ``stand`` intervals;
+    None once the route cannot end before ``deadline_s`` (its time so far plus the rest
+    of its drives and work without waits reaches it).
+
+    Step by step: a robot leaves when its work is done (or at its ``lower`` limit),
+    arrives after the drive, and waits where it is for whatever a committed interval
+    near its next spot demands; when it cannot leave its spot in time for a robot
+    arriving nearby, it goes back one step (``lower``). Most steps need no wait: a
+    fast path times a window of steps at once with a running sum (the same sums in
+    the same order as step by step, so the same floats) and accepts every step up to
+    the first one that touches a committed interval; that step is timed alone."""
     n = len(route)
-    arrive, leave = [0.0] * n, [0.0] * n  # leave[i]: drive start towards route[i]
-    lower = [0.0] * n
-    drive, service = drive_s.tolist(), service_s[route].tolist()
+    arrive, leave, lower = np.zeros(n), np.zeros(n), np.zeros(n)
+    drive, service = np.asarray(drive_s, dtype=np.float64), service_s[route]
     step, other = near.rows(route)
     intervals = stand[other]
     hit = ~np.isnan(intervals[:, 0])
-    busy: dict[int, list[tuple[float, float]]] = {}
-    for k, y0, y1 in zip(
-        step[hit].tolist(), intervals[hit, 0].tolist(), intervals[hit, 1].tolist(), strict=True
-    ):
-        busy.setdefault(k, []).append((y0, y1))
+    p_step, p_y0, p_y1 = step[hit], intervals[hit, 0], intervals[hit, 1]
+    p_ptr = np.searchsorted(p_step, np.arange(n + 1))
+    # rest[i]: the route's time from arriving at step i to its end, without waits
+    rest = np.cumsum((drive + service)[::-1])[::-1] - drive
+
+    def busy(k: int) -> list[tuple[float, float]]:
+        lo, hi = int(p_ptr[k]), int(p_ptr[k + 1])
+        return list(zip(p_y0[lo:hi].tolist(), p_y1[lo:hi].tolist(), strict=True))
+
+    window = FIRST_WINDOW
     i = 0
     while i < n:
-        ready = arrive[i - 1] + service[i - 1] if i else 0.0
-        go = max(ready, lower[i])
-        x = go + drive[i]
-        if i in busy:
-            later = _earliest(x, service[i], busy[i])
-            x, go = later, (go if later == x else max(go, later - drive[i]))
-        if i - 1 in busy:
+        ready = float(arrive[i - 1] + service[i - 1]) if i else 0.0
+        if lower[i] <= ready:
+            j = min(n, i + window)
+            steps = np.empty(2 * (j - i) + 1)
+            steps[0], steps[1::2], steps[2::2] = ready, drive[i:j], service[i:j]
+            run = np.cumsum(steps)
+            x, rdy = run[1::2], run[0:-1:2]
+            lo, hi = int(p_ptr[i]), int(p_ptr[j])
+            k = p_step[lo:hi] - i
+            clash = (p_y0[lo:hi] < x[k] + service[i:j][k]) & (x[k] < p_y1[lo:hi])
+            bad = np.flatnonzero(lower[i:j] > rdy)
+            first = min(
+                int(k[clash].min()) if clash.any() else j - i, int(bad[0]) if len(bad) else j - i
+            )
+            arrive[i : i + first], leave[i : i + first] = x[:first], rdy[:first]
+            i += first
+            if i == j:
+                window = min(2 * window, MAX_WINDOW)
+                continue
+            window = FIRST_WINDOW
+            ready = float(arrive[i - 1] + service[i - 1]) if i else 0.0
+        go = max(ready, float(lower[i]))
+        x_i = go + float(drive[i])
+        here = busy(i)
+        if here:
+            later = _earliest(x_i, float(service[i]), here)
+            x_i, go = later, (go if later == x_i else max(go, later - float(drive[i])))
+        if i >= 1:
+            before = busy(i - 1)
             # Standing on at the previous spot until ``go``: the first interval near it
             # that starts after the work there ends is a deadline.
-            after = [(y0, y1) for y0, y1 in busy[i - 1] if y0 >= ready and y1 > arrive[i - 1]]
+            after = [(y0, y1) for y0, y1 in before if y0 >= ready and y1 > arrive[i - 1]]
             if after:
                 y0, y1 = min(after)
                 if go > y0:
-                    lower[i - 1] = max(lower[i - 1], y1 - drive[i - 1])
+                    lower[i - 1] = max(float(lower[i - 1]), y1 - float(drive[i - 1]))
                     i -= 1
                     continue
-        arrive[i], leave[i] = x, go
+        arrive[i], leave[i] = x_i, go
+        if x_i + rest[i] > deadline_s + DEADLINE_SLACK_S:
+            return None
         i += 1
-    return np.array(arrive), np.array(leave)
+    return arrive, leave
 
 
 def schedule_arrays(
@@ -134,8 +178,11 @@ def schedule_arrays(
     drive_speed_m_s: float,
     near: Neighbours,
     priority: Sequence[int],
-) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Per robot ``(drive_m, leave_s, arrive_s)`` arrays, robots in ``priority`` order."""
+    deadline_s: float = np.inf,
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]] | int:
+    """Per robot ``(drive_m, leave_s, arrive_s)`` arrays, robots in ``priority`` order;
+    or the first robot that cannot end before ``deadline_s`` (the schedule is given up
+    there: waits only add, so its makespan would reach the deadline)."""
     stand = np.full((len(units), 2), np.nan)
     out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = [
         (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
@@ -145,16 +192,21 @@ def schedule_arrays(
         route = np.asarray(routes[r], dtype=np.int64)
         if not len(route):
             continue
-        a = np.r_[depots[r].aisle, units.aisle[route]]
-        x = np.r_[depots[r].x_m, units.x_m[route]]
-        drive_m = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])
+        a, x = units.aisle[route], units.x_m[route]
+        drive_m = np.empty(len(route))
+        drive_m[0] = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
+        drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])
         # A late start is a longer first drive: depots are not checked for conflicts.
         drive_s = drive_m / drive_speed_m_s
         drive_s[0] += ready[r]
-        arrive, leave = _route_times(route, drive_s, units.service_s, near, stand)
+        timed = _route_times(route, drive_s, units.service_s, near, stand, deadline_s)
+        if timed is None:
+            return int(r)
+        arrive, leave = timed
         leave[0] += ready[r]
         stand[route, 0] = arrive
-        stand[route, 1] = np.r_[leave[1:], arrive[-1] + units.service_s[route[-1]]]
+        stand[route[:-1], 1] = leave[1:]
+        stand[route[-1], 1] = arrive[-1] + units.service_s[route[-1]]
         out[r] = (drive_m, leave, arrive)
     return out
 
@@ -172,9 +224,10 @@ def unconstrained_finish(
     for r, route in enumerate(routes):
         if len(route):
             idx = np.asarray(route, dtype=np.int64)
-            a = np.r_[depots[r].aisle, units.aisle[idx]]
-            x = np.r_[depots[r].x_m, units.x_m[idx]]
-            drive = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]).sum()
+            a, x = units.aisle[idx], units.x_m[idx]
+            first = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
+            drive = np.concatenate([[first], drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])])
+            drive = drive.sum()
             finish[r] = ready[r] + drive / drive_speed_m_s + units.service_s[idx].sum()
     return finish
 
@@ -255,4 +308,5 @@ def schedule_routes(
         raise InputError(f"priority must be a permutation of 0..{len(routes) - 1}, got {priority}")
     near = conflict_neighbours(arrays, safety_distance_m)
     times = schedule_arrays(routes, arrays, depots, layout, drive_speed_m_s, near, priority)
+    assert not isinstance(times, int)  # no deadline: every robot is timed
     return timelines_of(times, routes, units, arrays, depots)

@@ -194,6 +194,7 @@ class _Setup:
     costs: ChunkCosts
     pi0: np.ndarray
     reversal: bool
+    blocks: bool  # a row-block order (few waits by design): scheduled first
 
     def routes(self, delay_s: np.ndarray | None = None) -> Routes:
         """Chunk routes per robot; ``delay_s[j]``: robot ``j`` counted as starting later."""
@@ -227,6 +228,7 @@ def _setups(
         for north_first in (False, True)
         for east_first in (False, True)
     ]
+    n_serpentines = len(orders)
     per_row = -(-m // n_rows)
     for k in sorted({max(1, m // n_rows), max(1, per_row - 1), per_row, 2 * per_row}):
         for mirror in (False, True):
@@ -234,7 +236,7 @@ def _setups(
                 orders.append(row_blocks(units, rows, k, back, mirror))
             orders.append(row_blocks(units, rows, k, (True, True), mirror, stagger=True))
     out = []
-    for order in orders:
+    for k, order in enumerate(orders):
         a, x = units.aisle[order], units.x_m[order]
         step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
         start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
@@ -246,7 +248,7 @@ def _setups(
         fewer = [meet[: m - 1]] if m >= 3 else []
         for pi0 in [meet, *random_orders, *fewer]:
             for reversal in (False, True):
-                out.append(_Setup(order, costs, pi0, reversal))
+                out.append(_Setup(order, costs, pi0, reversal, k >= n_serpentines))
     return out
 
 
@@ -281,26 +283,40 @@ def split_work(
         return FleetPlan(tuple(() for _ in depots), np.zeros(m), 0.0, 0.0, 1.0, timelines)
     near = conflict_neighbours(arrays, safety_distance_m)
     done: dict[Routes, Scheduled] = {}
+    beaten: dict[Routes, float] = {}  # routes whose schedules reach this bound
 
     def evaluate(routes: Routes, bound: float = np.inf) -> Scheduled | None:
         """The routes scheduled with waits; None when they cannot beat ``bound``
-        (their makespan without waits, a lower bound on it with waits, is not lower)."""
-        if routes not in done:
-            if unconstrained_finish(routes, arrays, depots, layout, v).max() >= bound:
-                return None
-            done[routes] = schedule_with_promotion(routes, arrays, depots, layout, v, near)
-        return done[routes]
+        (their makespan without waits, a lower bound on it with waits, is not lower;
+        or every schedule tried reaches it)."""
+        if routes in done:
+            return done[routes]
+        if routes in beaten and beaten[routes] <= bound:
+            return None
+        if unconstrained_finish(routes, arrays, depots, layout, v).max() >= bound:
+            return None
+        result = schedule_with_promotion(routes, arrays, depots, layout, v, near, bound)
+        if result is None:
+            beaten[routes] = bound
+        else:
+            done[routes] = result
+        return result
 
     setups = _setups(arrays, depots, layout, v, np.random.default_rng(seed), restarts)
-    candidates: list[tuple[float, int, Routes]] = []
+    candidates: list[tuple[bool, float, int, Routes]] = []
     for index, setup in enumerate(setups):
         routes = setup.routes()
         raw = float(unconstrained_finish(routes, arrays, depots, layout, v).max())
-        candidates.append((raw, index, routes))
-    candidates.sort(key=lambda c: (c[0], c[1]))
+        candidates.append((not setup.blocks, raw, index, routes))
+    # By makespan without waits, but the best row-block candidate first: its waits are
+    # few, so the bound it sets prunes the others early.
+    candidates.sort(key=lambda c: (c[1], c[2]))
+    first = min((c for c in candidates if not c[0]), default=None, key=lambda c: (c[1], c[2]))
+    if first is not None:
+        candidates = [first] + [c for c in candidates if c is not first]
     best_span = np.inf
     scheduled: list[tuple[float, int, Routes]] = []
-    for _, index, routes in candidates:
+    for _, _, index, routes in candidates:
         result = evaluate(routes, best_span)
         if result is not None and all(routes != r for _, _, r in scheduled):
             best_span = min(best_span, result.span_s)

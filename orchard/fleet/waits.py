@@ -50,28 +50,38 @@ def schedule_with_promotion(
     layout: AisleLayout,
     v: float,
     near: Neighbours,
-) -> Scheduled:
+    bound_s: float = np.inf,
+) -> Scheduled | None:
     """Schedule longest route first; while the critical robot had to wait, move it to
-    the front of the priority and schedule again (``PROMOTIONS`` times at most)."""
+    the front of the priority and schedule again (``PROMOTIONS`` times at most).
+
+    Only schedules with a makespan below ``bound_s`` count: a try is given up as soon
+    as one robot cannot end before the bound (or before the best try so far), and that
+    robot is the one promoted. None when no try beats ``bound_s``."""
     raw = unconstrained_finish(routes, units, depots, layout, v)
     priority = default_priority(raw)
     best: Scheduled | None = None
     for _ in range(PROMOTIONS + 1):
-        times = schedule_arrays(routes, units, depots, layout, v, near, priority)
-        finish = np.array(
-            [
-                t[2][-1] + units.service_s[r[-1]] if r else 0.0
-                for t, r in zip(times, routes, strict=True)
-            ]
-        )
-        span = float(finish.max(initial=0.0))
-        if best is None or span < best.span_s:
-            best = Scheduled(span, routes, times, finish, finish - raw)
-        critical = int(np.argmax(finish))
-        if finish[critical] <= raw[critical] or priority[0] == critical:
+        deadline = bound_s if best is None else min(bound_s, best.span_s)
+        times = schedule_arrays(routes, units, depots, layout, v, near, priority, deadline)
+        if isinstance(times, int):
+            critical = times
+        else:
+            finish = np.array(
+                [
+                    t[2][-1] + units.service_s[r[-1]] if r else 0.0
+                    for t, r in zip(times, routes, strict=True)
+                ]
+            )
+            span = float(finish.max(initial=0.0))
+            if span < bound_s and (best is None or span < best.span_s):
+                best = Scheduled(span, routes, times, finish, finish - raw)
+            critical = int(np.argmax(finish))
+            if finish[critical] <= raw[critical]:
+                break
+        if priority[0] == critical:
             break
         priority = [critical] + [r for r in priority if r != critical]
-    assert best is not None
     return best
 
 
