@@ -14,11 +14,13 @@ Hierarchical and fast (2,000 units in about a second on one core):
 3. Re-assign chunks to robots by a bottleneck assignment
    (``scipy.optimize.linear_sum_assignment`` on thresholded costs) and cut again
    for the new order, while the makespan drops. Start orders: robots sorted by
-   where their depot meets the serpentine, plus ``restarts`` random orders drawn
-   from ``seed``.
+   where their depot meets the serpentine, plus (for the serpentines, whose chunks
+   may fall anywhere) ``restarts`` random orders drawn from ``seed``.
 4. Insert safety waits (:mod:`orchard.fleet.schedule`) into the distinct
-   candidates in order of their makespan without waits, skipping those whose
-   makespan without waits cannot beat the best found (waits only add). For the
+   candidates in order of their makespan without waits (the best row-block
+   candidate first: it has few waits, so its makespan is a good bar), skipping
+   those whose makespan without waits cannot beat the best found (waits only
+   add) and giving a schedule up as soon as one robot cannot beat it. For the
    best few, feed each robot's waits back into step 2 as a late start (so work
    moves away from robots that must wait).
 5. Reorder units locally around the remaining waits of the critical robot
@@ -130,21 +132,19 @@ def row_blocks(
     out = []
     for r in np.unique(rows):
         mine = np.flatnonzero(rows == r)
-        trees = np.unique(units.tree_code[mine])
+        trees, tree_of = np.unique(units.tree_code[mine], return_inverse=True)
         flip = -1.0 if mirror_odd_rows and r % 2 == 1 else 1.0
         x = flip * units.x_m[mine]
-        tx = np.array([x[units.tree_code[mine] == t].mean() for t in trees])
-        tree_order = trees[np.lexsort((trees, tx))]
-        work = np.array(
-            [units.service_s[mine][units.tree_code[mine] == t].sum() for t in tree_order]
-        )
+        tx = np.bincount(tree_of, weights=x) / np.bincount(tree_of)
+        rank = np.lexsort((trees, tx))  # tree positions, west to east
+        work = np.bincount(tree_of, weights=units.service_s[mine])[rank]
         cum = np.cumsum(work) - 0.5 * work
         total = float(work.sum()) or 1.0
-        block_of_tree = np.minimum(
+        block_of_tree = np.empty(len(trees), dtype=np.int64)
+        block_of_tree[rank] = np.minimum(
             (cum / total * blocks_per_row).astype(np.int64), blocks_per_row - 1
         )
-        block = dict(zip(tree_order.tolist(), block_of_tree.tolist(), strict=True))
-        b = np.array([block[t] for t in units.tree_code[mine].tolist()], dtype=np.int64)
+        b = block_of_tree[tree_of]
         north = units.aisle[mine] > r  # the row's north side is aisle r + 1
         turn = np.where(b % 2 == 0, back[0], back[1])
         key_x = np.where(north & turn, -x, x)
@@ -206,7 +206,7 @@ class _Setup:
             chunk = self.order[s:e]
             if costs.cost(int(j), s, e, self.reversal)[1]:
                 chunk = chunk[::-1]
-            routes[int(j)] = tuple(int(u) for u in chunk)
+            routes[int(j)] = tuple(chunk.tolist())
         return tuple(routes)
 
 
@@ -246,7 +246,8 @@ def _setups(
         # Fewer chunks than robots too: where conflicts cap how many robots can work
         # at once, a robot left idle waits less than one squeezed in.
         fewer = [meet[: m - 1]] if m >= 3 else []
-        for pi0 in [meet, *random_orders, *fewer]:
+        shuffled = random_orders if k < n_serpentines else []
+        for pi0 in [meet, *shuffled, *fewer]:
             for reversal in (False, True):
                 out.append(_Setup(order, costs, pi0, reversal, k >= n_serpentines))
     return out
@@ -266,7 +267,8 @@ def split_work(
 
     All robots drive at ``drive_speed_m_s`` on the aisle network of ``layout``
     and keep ``safety_distance_m`` (see :mod:`orchard.fleet.schedule`). ``seed``
-    draws ``restarts`` extra random chunk-to-robot start orders. Same inputs and
+    draws ``restarts`` extra random chunk-to-robot start orders for the serpentines
+    (row blocks start from where robots meet them only). Same inputs and
     seed give the same plan. Robot ``r`` starts at ``depots[r]`` and ends at its
     last unit; robots with no work finish at 0.
     """
@@ -284,6 +286,13 @@ def split_work(
     near = conflict_neighbours(arrays, safety_distance_m)
     done: dict[Routes, Scheduled] = {}
     beaten: dict[Routes, float] = {}  # routes whose schedules reach this bound
+    raw_of: dict[Routes, np.ndarray] = {}
+
+    def raw_finish(routes: Routes) -> np.ndarray:
+        """Finish times without waits (memoised)."""
+        if routes not in raw_of:
+            raw_of[routes] = unconstrained_finish(routes, arrays, depots, layout, v)
+        return raw_of[routes]
 
     def evaluate(routes: Routes, bound: float = np.inf) -> Scheduled | None:
         """The routes scheduled with waits; None when they cannot beat ``bound``
@@ -293,9 +302,10 @@ def split_work(
             return done[routes]
         if routes in beaten and beaten[routes] <= bound:
             return None
-        if unconstrained_finish(routes, arrays, depots, layout, v).max() >= bound:
+        raw = raw_finish(routes)
+        if raw.max() >= bound:
             return None
-        result = schedule_with_promotion(routes, arrays, depots, layout, v, near, bound)
+        result = schedule_with_promotion(routes, arrays, depots, layout, v, near, bound, raw)
         if result is None:
             beaten[routes] = bound
         else:
@@ -306,7 +316,7 @@ def split_work(
     candidates: list[tuple[bool, float, int, Routes]] = []
     for index, setup in enumerate(setups):
         routes = setup.routes()
-        raw = float(unconstrained_finish(routes, arrays, depots, layout, v).max())
+        raw = float(raw_finish(routes).max())
         candidates.append((not setup.blocks, raw, index, routes))
     # By makespan without waits, but the best row-block candidate first: its waits are
     # few, so the bound it sets prunes the others early.

@@ -51,14 +51,16 @@ def schedule_with_promotion(
     v: float,
     near: Neighbours,
     bound_s: float = np.inf,
+    raw_s: np.ndarray | None = None,
 ) -> Scheduled | None:
     """Schedule longest route first; while the critical robot had to wait, move it to
     the front of the priority and schedule again (``PROMOTIONS`` times at most).
 
     Only schedules with a makespan below ``bound_s`` count: a try is given up as soon
     as one robot cannot end before the bound (or before the best try so far), and that
-    robot is the one promoted. None when no try beats ``bound_s``."""
-    raw = unconstrained_finish(routes, units, depots, layout, v)
+    robot is the one promoted. None when no try beats ``bound_s``. ``raw_s``: the
+    finish times without waits, when known."""
+    raw = unconstrained_finish(routes, units, depots, layout, v) if raw_s is None else raw_s
     priority = default_priority(raw)
     best: Scheduled | None = None
     for _ in range(PROMOTIONS + 1):
