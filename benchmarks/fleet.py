@@ -16,8 +16,11 @@ PyVRP: open routes, min-max via bisection on a route-duration limit (see
 solve_pyvrp), the same 90 s.
 
 Run: python benchmarks/fleet.py [--quick] [--limit S]
-Writes benchmarks/results/fleet.md and fleet.json. OR-Tools and PyVRP are
-benchmark-only dependencies (pip extra "bench"); orchard itself never imports them.
+Writes benchmarks/results/fleet.md and fleet.json (about 30 min at 90 s per solve).
+python benchmarks/fleet.py --orchard-only times orchard's split alone on every size
+(seconds) and writes benchmarks/results/fleet_orchard.md and fleet_orchard.json.
+OR-Tools and PyVRP are benchmark-only dependencies (pip extra "bench"); orchard
+itself never imports them.
 """
 
 from __future__ import annotations
@@ -242,8 +245,16 @@ def score(
 
 
 def run_case(
-    n_rows: int, n_trees: int, per_side: int, m: int, ortools: bool, limit_s: float = TIME_LIMIT_S
+    n_rows: int,
+    n_trees: int,
+    per_side: int,
+    m: int,
+    ortools: bool,
+    limit_s: float = TIME_LIMIT_S,
+    others: bool = True,
 ) -> dict:
+    """One size: orchard's split, then (``others``) the nearest-depot split and
+    (``ortools``) OR-Tools and PyVRP."""
     layout, units = orchard_problem(n_rows, n_trees, per_side, seed=1)
     depots = headland_depots(layout, m)
     arrays = UnitArrays.of(units, layout)
@@ -271,6 +282,9 @@ def run_case(
             "old_efficiency": round(bound.old_s / plan.makespan_s, 4),
         },
     }
+    if not others:
+        print(json.dumps(case), flush=True)
+        return case
     t0 = time.perf_counter()
     warm = nearest_depot_split(arrays, depots, layout)
     case["nearest_depot"] = {
@@ -382,6 +396,40 @@ def write_markdown(out: dict, path: Path) -> None:
     path.write_text("\n".join(lines), encoding="utf-8")
 
 
+def write_orchard_markdown(out: dict, path: Path) -> None:
+    """The orchard-only run: bound, makespan, efficiency and time per size."""
+    load = out["load_average_1min_start_end"]
+    lines = [
+        "# Fleet split: orchard alone",
+        "",
+        "Command: `python benchmarks/fleet.py --orchard-only`",
+        f"(machine: {platform.machine()}, {platform.python_version()}, 2 cores shared).",
+        "The sizes and problems of `fleet.md`; orchard's split only (no OR-Tools, PyVRP or",
+        "nearest-depot split), to check its time and makespan after a change without the",
+        "30-minute run.",
+        "",
+        "| block | zones / robots | bound (old) | makespan (no waits) | efficiency (old) "
+        "| wall | CPU |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in out["cases"]:
+        ours = c["orchard"]
+        lines.append(
+            f"| {c['rows']}x{c['trees_per_row']} | {c['zones']:,} / {c['robots']} "
+            f"| {c['lower_bound_s']:,.0f} s ({c['old_lower_bound_s']:,.0f} s) "
+            f"| {ours['makespan_with_waits_s']:,.0f} s ({ours['makespan_no_waits_s']:,.0f} s) "
+            f"| {ours['efficiency']:.3f} ({ours['old_efficiency']:.3f}) "
+            f"| {ours['wall_s']:.2f} s | {ours['cpu_s']:.2f} s |"
+        )
+    lines += [
+        "",
+        f"Load average (1 min) at start and end: {load[0]:.1f}, {load[1]:.1f} (other jobs",
+        "share the 2 cores, so wall times are upper bounds; CPU time is this process's).",
+        "",
+    ]
+    path.write_text("\n".join(lines), encoding="utf-8")
+
+
 def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -392,6 +440,11 @@ def main() -> None:
     parser.add_argument("--limit", type=float, default=TIME_LIMIT_S, help="solver time limit (s)")
     parser.add_argument(
         "--markdown-only", action="store_true", help="re-render fleet.md from fleet.json"
+    )
+    parser.add_argument(
+        "--orchard-only",
+        action="store_true",
+        help="orchard's split alone on every size (fleet_orchard.md), in seconds",
     )
     args = parser.parse_args()
     if args.markdown_only:
@@ -410,6 +463,19 @@ def main() -> None:
         jobs.insert(1, ((25, 50, 2, 16), False))  # 5,000 zones: orchard only
     RESULTS.mkdir(exist_ok=True)
     load = [os.getloadavg()[0]]
+    if args.orchard_only:
+        sizes = sorted((g for g, _ in jobs), key=lambda g: (g[0] * g[1] * g[2], g[3]))
+        done = [run_case(*g, ortools=False, others=False) for g in sizes]
+        out = {
+            "command": "python benchmarks/fleet.py --orchard-only",
+            "load_average_1min_start_end": [round(load[0], 2), round(os.getloadavg()[0], 2)],
+            "cases": done,
+        }
+        (RESULTS / "fleet_orchard.json").write_text(
+            json.dumps(out, indent=2) + "\n", encoding="utf-8"
+        )
+        write_orchard_markdown(out, RESULTS / "fleet_orchard.md")
+        return
     cases: list[dict] = []
     for g, solvers in jobs:  # results written after every case, so a cut run keeps them
         cases.append(run_case(*g, ortools=solvers, limit_s=args.limit))
