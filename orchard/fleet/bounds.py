@@ -17,27 +17,30 @@ from orchard.fleet.work import UnitArrays, WorkUnit
 def nearest_other_m(
     units: UnitArrays, layout: AisleLayout, nearest_depot_m: np.ndarray
 ) -> np.ndarray:
-    """Per unit: drive length from the nearest other unit or depot (m)."""
+    """Per unit: drive length from the nearest other unit or depot (m), with the
+    headings units require (:func:`orchard.fleet.travel.drive_lengths`)."""
     n = len(units)
     best = np.asarray(nearest_depot_m, dtype=np.float64).copy()
-    # Same aisle: the neighbours in x order.
-    order = np.lexsort((units.x_m, units.aisle))
-    a, x = units.aisle[order], units.x_m[order]
-    same = a[1:] == a[:-1]
+    # Units of one aisle worked with one heading: the neighbours in x order.
+    cls = units.aisle * 3 + (units.face + 1)
+    order = np.lexsort((units.x_m, cls))
+    c, x = cls[order], units.x_m[order]
+    same = c[1:] == c[:-1]
     gap = np.where(same, np.diff(x), np.inf)
     near = np.minimum(np.r_[np.inf, gap], np.r_[gap, np.inf])
     best[order] = np.minimum(best[order], near)
-    # Other aisles: via a headland, to that aisle's unit nearest to it.
+    # Other aisles, or the other heading on the same aisle: via a headland, to that
+    # class's unit nearest to it.
     w_off = np.abs(units.x_m - layout.west_x_m)
     e_off = np.abs(layout.east_x_m - units.x_m)
-    w_min = np.full(layout.n_aisles, np.inf)
-    e_min = np.full(layout.n_aisles, np.inf)
-    np.minimum.at(w_min, units.aisle, w_off)
-    np.minimum.at(e_min, units.aisle, e_off)
-    aisles = np.arange(layout.n_aisles)
+    w_min = np.full(3 * layout.n_aisles, np.inf)
+    e_min = np.full(3 * layout.n_aisles, np.inf)
+    np.minimum.at(w_min, cls, w_off)
+    np.minimum.at(e_min, cls, e_off)
+    aisles = np.arange(3 * layout.n_aisles) // 3
     via = np.minimum(w_off[:, None] + w_min[None, :], e_off[:, None] + e_min[None, :])
     via = via + np.abs(units.aisle[:, None] - aisles[None, :]) * layout.row_spacing_m
-    via[np.arange(n), units.aisle] = np.inf
+    via[np.arange(n), cls] = np.inf
     return np.minimum(best, via.min(axis=1))
 
 

@@ -143,6 +143,20 @@ class AisleLayout:
             )
 
 
+def arm_face(arm_side: str, tree_side: str) -> int:
+    """The heading a base must have to work one side of a tree (+1 east, -1 west, 0
+    either) with its arm on ``arm_side`` (``left``, ``right`` or ``both``).
+
+    The ``south`` side of a row is worked from the aisle south of it, so the tree is
+    on the base's left when it faces east; the ``north`` side, on its left facing west."""
+    if arm_side == "both":
+        return 0
+    if arm_side not in ("left", "right") or tree_side not in ("south", "north"):
+        raise InputError(f"arm side {arm_side!r} / tree side {tree_side!r} not known")
+    east = (tree_side == "south") == (arm_side == "left")
+    return 1 if east else -1
+
+
 def ready_times(points: Sequence[AislePoint]) -> np.ndarray:
     """``ready_s`` of depots as an array (float64)."""
     ready = np.array([p.ready_s for p in points], dtype=np.float64)

@@ -192,10 +192,10 @@ def schedule_arrays(
         route = np.asarray(routes[r], dtype=np.int64)
         if not len(route):
             continue
-        a, x = units.aisle[route], units.x_m[route]
+        a, x, f = units.aisle[route], units.x_m[route], units.face[route]
         drive_m = np.empty(len(route))
         drive_m[0] = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
-        drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])
+        drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:])
         # A late start is a longer first drive: depots are not checked for conflicts.
         drive_s = drive_m / drive_speed_m_s
         drive_s[0] += ready[r]
@@ -224,9 +224,10 @@ def unconstrained_finish(
     for r, route in enumerate(routes):
         if len(route):
             idx = np.asarray(route, dtype=np.int64)
-            a, x = units.aisle[idx], units.x_m[idx]
+            a, x, f = units.aisle[idx], units.x_m[idx], units.face[idx]
             first = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
-            drive = np.concatenate([[first], drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:])])
+            steps = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:])
+            drive = np.concatenate([[first], steps])
             drive = drive.sum()
             finish[r] = ready[r] + drive / drive_speed_m_s + units.service_s[idx].sum()
     return finish

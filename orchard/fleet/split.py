@@ -237,8 +237,8 @@ def _setups(
             orders.append(row_blocks(units, rows, k, (True, True), mirror, stagger=True))
     out = []
     for k, order in enumerate(orders):
-        a, x = units.aisle[order], units.x_m[order]
-        step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
+        a, x, f = units.aisle[order], units.x_m[order], units.face[order]
+        step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:]) / v
         start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
         start_s = start_s + ready_times(depots)[:, None]
         costs = ChunkCosts.build(units.service_s[order], step_s, start_s)

@@ -1,11 +1,16 @@
 """Base travel on the aisle network: shortest drive paths and their lengths.
 
 Two points on one aisle are joined by the straight stretch of aisle between
-them. Points on different aisles are joined through the cheaper headland: along
-the first aisle to the headland line, along the headland line to the second
-aisle, along it to the point. This is the shortest path on the network of aisle
-centre lines and headland lines, so the lengths form a metric (the triangle
-inequality holds, which the fleet split relies on).
+them, unless the base must face opposite ways at them (a one-sided arm, see
+:func:`orchard.fleet.layout.arm_face`): a base turns only in a headland (it may
+drive backwards along an aisle, but not turn round in it), so it drives out to
+the nearer headland line and back. Points on different aisles are joined
+through the cheaper headland: along the first aisle to the headland line, along
+the headland line to the second aisle, along it to the point (turning in the
+headland costs nothing). This is the shortest path on the network of aisle
+centre lines and headland lines (with the heading as part of the state when
+faces are given), so the lengths form a metric (the triangle inequality holds,
+which the fleet split relies on).
 """
 
 from __future__ import annotations
@@ -23,14 +28,20 @@ def drive_lengths(
     x_a: np.ndarray | float,
     aisle_b: np.ndarray | int,
     x_b: np.ndarray | float,
+    face_a: np.ndarray | int = 0,
+    face_b: np.ndarray | int = 0,
 ) -> np.ndarray:
-    """Shortest drive lengths (m) between aisle points; arguments broadcast like numpy."""
+    """Shortest drive lengths (m) between aisle points; arguments broadcast like numpy.
+
+    ``face_a``, ``face_b``: the heading the base must have at each point (+1 east,
+    -1 west, 0 either); opposite headings on one aisle cost a headland turn."""
     aa, ab = np.asarray(aisle_a), np.asarray(aisle_b)
     xa, xb = np.asarray(x_a, dtype=np.float64), np.asarray(x_b, dtype=np.float64)
     west = np.abs(xa - layout.west_x_m) + np.abs(xb - layout.west_x_m)
     east = np.abs(layout.east_x_m - xa) + np.abs(layout.east_x_m - xb)
     across = np.minimum(west, east) + np.abs(aa - ab) * layout.row_spacing_m
-    return np.where(aa == ab, np.abs(xa - xb), across)
+    turn = np.asarray(face_a) * np.asarray(face_b) < 0
+    return np.where((aa == ab) & ~turn, np.abs(xa - xb), across)
 
 
 def drive_length_matrix(
@@ -47,16 +58,20 @@ def drive_length_matrix(
     return drive_lengths(layout, aa[:, None], xa[:, None], ab[None, :], xb[None, :])
 
 
-def drive_path(layout: AisleLayout, a: AislePoint, b: AislePoint) -> tuple[np.ndarray, float]:
+def drive_path(
+    layout: AisleLayout, a: AislePoint, b: AislePoint, turn: bool = False
+) -> tuple[np.ndarray, float]:
     """Waypoints ``(p, 2)`` (x, y) of the shortest drive from ``a`` to ``b`` and its length.
 
-    Same aisle: ``[a, b]``. Different aisles: ``a``, the headland corner on ``a``'s
-    aisle, the headland corner on ``b``'s aisle, ``b`` (west headland on ties).
+    Same aisle: ``[a, b]``; with ``turn`` (the base must face the other way at ``b``)
+    ``a``, the nearer headland point of the aisle, ``b``. Different aisles: ``a``,
+    the headland corner on ``a``'s aisle, the headland corner on ``b``'s aisle, ``b``
+    (west headland on ties).
     Repeated waypoints are dropped; a zero-length drive has one waypoint.
     """
     layout.check_points(np.array([a.aisle, b.aisle]), np.array([a.x_m, b.x_m]))
     ya, yb = float(layout.aisle_y(a.aisle)), float(layout.aisle_y(b.aisle))
-    if a.aisle == b.aisle:
+    if a.aisle == b.aisle and not turn:
         pts = [(a.x_m, ya), (b.x_m, yb)]
     else:
         west = abs(a.x_m - layout.west_x_m) + abs(b.x_m - layout.west_x_m)

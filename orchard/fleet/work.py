@@ -22,6 +22,9 @@ class WorkUnit:
     optionally lists the (x, y) of the shoulder positions (zone centres) used
     while doing the unit; when given, two units also conflict when any of these
     points of one is closer than the safety distance to any of the other's.
+    ``face`` is the heading the base must have while doing it (+1 east, -1 west, 0
+    either: :func:`orchard.fleet.layout.arm_face`). Units are either all faced or
+    all free (0).
     """
 
     id: str
@@ -30,8 +33,11 @@ class WorkUnit:
     x_m: float
     service_s: float
     shoulder_xy: tuple[tuple[float, float], ...] = ()
+    face: int = 0
 
     def __post_init__(self) -> None:
+        if isinstance(self.face, bool) or self.face not in (-1, 0, 1):
+            raise InputError(f"work unit {self.id}: face must be -1, 0 or 1, got {self.face!r}")
         if isinstance(self.aisle, bool) or not isinstance(self.aisle, int | np.integer):
             raise InputError(f"work unit {self.id}: aisle must be an integer, got {self.aisle!r}")
         if not math.isfinite(self.x_m):
@@ -60,12 +66,16 @@ class UnitArrays:
     xy: np.ndarray  # (n, 2) base positions
     shoulder_xy: np.ndarray  # (p, 2) shoulder points of all units
     shoulder_owner: np.ndarray  # (p,) the unit of each shoulder point
+    face: np.ndarray  # (n,) int64 heading the base must have: +1 east, -1 west, 0 either
 
     @classmethod
     def of(cls, units: Sequence[WorkUnit], layout: AisleLayout) -> UnitArrays:
         aisle = np.array([u.aisle for u in units], dtype=np.int64)
         x = np.array([u.x_m for u in units], dtype=np.float64)
         layout.check_points(aisle, x, what="work unit")
+        face = np.array([u.face for u in units], dtype=np.int64)
+        if (face != 0).any() and (face == 0).any():
+            raise InputError("work units must be all faced or all free (face 0), got both")
         counts = Counter(u.id for u in units)
         dup = [i for i, c in counts.items() if c > 1]
         if dup:
@@ -85,6 +95,7 @@ class UnitArrays:
             shoulder_owner=np.array(
                 [i for i, u in enumerate(units) for _ in u.shoulder_xy], dtype=np.int64
             ),
+            face=face,
         )
 
     def __len__(self) -> int:

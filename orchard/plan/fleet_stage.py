@@ -25,6 +25,7 @@ from orchard.fleet import (
     split_work,
 )
 from orchard.fleet.bounds import FleetBound, fleet_lower_bound
+from orchard.fleet.layout import arm_face
 from orchard.fleet.robot import Robot
 from orchard.fleet.split import FleetPlan
 from orchard.fleet.work import UnitArrays
@@ -93,12 +94,20 @@ def _aisle_of(layout: AisleLayout, xyz: np.ndarray) -> int:
     return int(round((float(xyz[1]) - layout.row0_y_m) / layout.row_spacing_m + 0.5))
 
 
-def _aisle_drive(layout: AisleLayout, z_m: float) -> DrivePath:
+def _aisle_drive(layout: AisleLayout, z_m: float, faces: Sequence[int]) -> DrivePath:
+    """The drives of one robot's route, in order: ``faces[i]`` is the heading its base
+    needs at its ``i``-th unit (0: either), so a drive between opposite headings on one
+    aisle turns in a headland (:func:`orchard.fleet.drive_path`)."""
+    headings = iter([0, *faces])
+    previous = [next(headings)]
+
     def point(xyz: np.ndarray) -> AislePoint:
         return AislePoint(_aisle_of(layout, xyz), float(xyz[0]))
 
     def drive(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        xy, _ = drive_path(layout, point(a), point(b))
+        face = next(headings)
+        xy, _ = drive_path(layout, point(a), point(b), turn=previous[0] * face < 0)
+        previous[0] = face
         return np.column_stack([xy, np.full(len(xy), z_m)])
 
     return drive
@@ -135,6 +144,7 @@ def _row_routes(
             x_m=float(side.access_xyz[0]),
             service_s=_service_s(side, zones, robot),
             shoulder_xy=tuple((float(z.center[0]), float(z.center[1])) for z in zones),
+            face=arm_face(robot.side, side.side),
         )
         for tree, side, zones in units
     ]
@@ -159,11 +169,11 @@ def _row_routes(
         safety_distance_m=robot.safety_distance_m,
         seed=params.seed,
     )
-    drive = _aisle_drive(layout, z)
     routes = []
     for start, timeline in zip(starts, fleet.timelines, strict=True):
         chosen = [(units[s.unit][1], units[s.unit][2]) for s in timeline.steps]
         arrive = [s.work_start_s for s in timeline.steps]
+        drive = _aisle_drive(layout, z, [work[s.unit].face for s in timeline.steps])
         routes.append(_started_route(start, chosen, arrive, drive, robot))
     reduced = [
         replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from fleet_problems import orchard_units
@@ -17,6 +19,7 @@ from orchard.fleet import (
     makespan_lower_bound,
     split_work,
 )
+from orchard.fleet.layout import arm_face
 from orchard.fleet.schedule import unconstrained_finish
 from orchard.fleet.work import UnitArrays
 
@@ -266,3 +269,56 @@ def test_row_blocks_hand_checked() -> None:
         "r1t0:n",
         "r1t1:n",
     ]
+
+
+@pytest.mark.parametrize("arm", ["both", "left", "right"])
+def test_a_one_sided_arm_turns_in_a_headland_hand_checked(arm: str) -> None:
+    # Two rows, one tree each at x = 5 (headland lines at -1 and 11), 100 s per side.
+    # Aisle 1 holds row 0's north side and row 1's south side at the same spot: an arm
+    # on both sides works them one after the other without driving; a one-sided arm
+    # must face west for one and east for the other, so it drives out to a headland
+    # and back (12 m) between them.
+    layout = AisleLayout(2, 0.0, 3.5, 0.0, 10.0, 2.0)
+    sides = [(0, "south"), (0, "north"), (1, "south"), (1, "north")]
+    units = [
+        WorkUnit(
+            f"r{r}:{side}",
+            f"r{r}",
+            layout.side_aisle(r, side),
+            5.0,
+            100.0,
+            face=arm_face(arm, side),
+        )
+        for r, side in sides
+    ]
+    depots = headland_depots(layout, 1)  # aisle 0, west line
+    plan = split_work(units, depots, layout, 1.0, safety_distance_m=2.0)
+    # Depot -> r0 south 6 m; to aisle 1 via a headland 6 + 3.5 + 6; (turn 12 m); to
+    # aisle 2 15.5 m. Every other order drives more (checked over all 24).
+    drive_m = 6.0 + 15.5 + (0.0 if arm == "both" else 12.0) + 15.5
+    arrays = UnitArrays.of(units, layout)
+    best = min(
+        unconstrained_finish([list(p)], arrays, depots, layout, 1.0)[0]
+        for p in itertools.permutations(range(4))
+    )
+    assert best == pytest.approx(400.0 + drive_m)
+    assert plan.makespan_s == pytest.approx(400.0 + drive_m)
+    # The bound's entering drives (from the nearest other unit or the depot) see the
+    # heading too: with both sides the two units of aisle 1 enter from each other
+    # (0 m); with one they cannot, and the depot is nearer (3.5 + 6 m) than the turn.
+    # The others: 6 m from the depot, 13 m (aisle 2 from the depot).
+    entering_m = 6.0 + 13.0 + (0.0 if arm == "both" else 2 * 9.5)
+    assert makespan_lower_bound(units, depots, layout, 1.0) == pytest.approx(400.0 + entering_m)
+    assert plan.lower_bound_s <= plan.makespan_s
+
+
+def test_faces_are_checked() -> None:
+    layout = AisleLayout(1, 0.0, 3.5, 0.0, 4.0, 2.0)
+    with pytest.raises(InputError, match="face"):
+        WorkUnit("t0:south", "t0", 0, 1.0, 10.0, face=2)
+    mixed = [
+        WorkUnit("t0:south", "t0", 0, 1.0, 10.0, face=1),
+        WorkUnit("t0:north", "t0", 1, 1.0, 10.0),
+    ]
+    with pytest.raises(InputError, match="all faced"):
+        UnitArrays.of(mixed, layout)

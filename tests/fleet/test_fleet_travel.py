@@ -14,6 +14,7 @@ from orchard.fleet import (
     drive_path,
     headland_depots,
 )
+from orchard.fleet.layout import arm_face
 from orchard.world.tree import Row, World
 
 LAYOUT = AisleLayout(
@@ -142,3 +143,43 @@ def test_headland_depots() -> None:
     assert len(more) == 11 and set(more) == set(every)
     with pytest.raises(InputError):
         headland_depots(LAYOUT, 0)
+
+
+def test_arm_face_by_arm_and_tree_side() -> None:
+    # A south side is worked from the aisle south of the row: the tree is on the left of
+    # a base facing east.
+    assert arm_face("left", "south") == 1 and arm_face("left", "north") == -1
+    assert arm_face("right", "south") == -1 and arm_face("right", "north") == 1
+    assert arm_face("both", "south") == 0 and arm_face("both", "north") == 0
+    with pytest.raises(InputError):
+        arm_face("up", "south")
+
+
+def test_opposite_headings_on_one_aisle_turn_in_the_nearer_headland() -> None:
+    # Aisle 1 at x = 2 and x = 5 (headland lines at -3 and 23): facing the same way
+    # (or either way) 3 m; opposite ways out to the west line and back, 5 + 8 = 13 m.
+    a, b = AislePoint(1, 2.0), AislePoint(1, 5.0)
+    assert drive_lengths(LAYOUT, 1, 2.0, 1, 5.0, 1, 1) == pytest.approx(3.0)
+    assert drive_lengths(LAYOUT, 1, 2.0, 1, 5.0, 0, -1) == pytest.approx(3.0)
+    assert drive_lengths(LAYOUT, 1, 2.0, 1, 5.0, 1, -1) == pytest.approx(13.0)
+    path, length = drive_path(LAYOUT, a, b, turn=True)
+    assert length == pytest.approx(13.0)
+    np.testing.assert_allclose(path, [[2.0, 11.75], [-3.0, 11.75], [5.0, 11.75]])
+    # Near the east end the east line is nearer: 3 + 2 = 5 m.
+    assert drive_lengths(LAYOUT, 1, 20.0, 1, 21.0, -1, 1) == pytest.approx(5.0)
+    # Other aisles go through a headland anyway: the heading costs nothing more.
+    assert drive_lengths(LAYOUT, 0, 0.0, 2, 1.0, 1, -1) == pytest.approx(14.0)
+
+
+def test_faced_lengths_form_a_metric() -> None:
+    rng = np.random.default_rng(5)
+    points = _random_points(rng, 40)
+    a = np.array([p.aisle for p in points])
+    x = np.array([p.x_m for p in points])
+    f = rng.choice([-1, 1], 40)
+    d = drive_lengths(LAYOUT, a[:, None], x[:, None], a[None, :], x[None, :], f[:, None], f)
+    np.testing.assert_allclose(d, d.T)
+    np.testing.assert_allclose(np.diag(d), 0.0)
+    assert (d[:, None, :] <= d[:, :, None] + d[None, :, :] + 1e-9).all()
+    plain = drive_length_matrix(LAYOUT, points)
+    assert (d >= plain - 1e-12).all()

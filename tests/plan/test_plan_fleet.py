@@ -85,3 +85,33 @@ def test_setup_is_recorded_and_checked_by_the_validator(ur5: Robot) -> None:
     step = plan["robots"][0]["route"][0]
     step["end_s"] -= 2.0  # shorter than move + setup + arm work
     assert any("needs" in f.message for f in check_timing(plan))
+
+
+def test_a_one_sided_arm_turns_in_a_headland_between_the_rows_of_an_aisle(ur5: Robot) -> None:
+    """With the arm on one side, a base that works row 0's north side and then row 1's
+    south side (both from aisle 1) must face the other way: its drive between them
+    goes out to a headland line; the plan validates, safety included."""
+    from dataclasses import replace
+
+    from orchard.fleet import AisleLayout
+    from orchard.plan.fleet_stage import fleet_result
+    from orchard.plan.pipeline import plan_trees
+
+    world = stick_block()
+    layout = AisleLayout.from_world(world)
+    trees = plan_trees(world, ur5, PlanParams(fleet=1))
+    for arm in ("left", "right"):
+        result = fleet_result(world, replace(ur5, side=arm), PlanParams(fleet=1), trees)
+        steps = result.routes[0].steps
+        firsts = [k for k in range(1, len(steps)) if steps[k].unit != steps[k - 1].unit]
+        turns = 0
+        for k in firsts:
+            before, after = steps[k - 1].unit, steps[k].unit
+            same_aisle = abs(steps[k - 1].base_xy[1] - steps[k].base_xy[1]) < 1e-9
+            if same_aisle and before.split(":")[1] != after.split(":")[1]:
+                xs = steps[k].move.path[:, 0]
+                assert xs.min() <= layout.west_x_m + 1e-9 or xs.max() >= layout.east_x_m - 1e-9
+                turns += 1
+        assert turns >= 1
+    plan = plan_to_dict(plan_world(world, replace(ur5, side="left"), PlanParams(fleet=2)))
+    assert validate_plan_data(plan, obstacles_mesh(world)) == []
