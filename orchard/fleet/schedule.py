@@ -111,9 +111,9 @@ def _route_times(
     arrive, leave, lower = np.zeros(n), np.zeros(n), np.zeros(n)
     drive, service = np.asarray(drive_s, dtype=np.float64), service_s[route]
     step, other = near.rows(route)
-    intervals = stand[other]
-    hit = ~np.isnan(intervals[:, 0])
-    p_step, p_y0, p_y1 = step[hit], intervals[hit, 0], intervals[hit, 1]
+    hit = ~np.isnan(stand[other, 0])
+    p_step, intervals = step[hit], stand[other[hit]]
+    p_y0, p_y1 = intervals[:, 0], intervals[:, 1]
     p_ptr = np.searchsorted(p_step, np.arange(n + 1))
     # rest[i]: the route's time from arriving at step i to its end, without waits
     rest = np.cumsum((drive + service)[::-1])[::-1] - drive
@@ -179,10 +179,14 @@ def schedule_arrays(
     near: Neighbours,
     priority: Sequence[int],
     deadline_s: float = np.inf,
+    drives_m: Sequence[np.ndarray] | None = None,
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]] | int:
     """Per robot ``(drive_m, leave_s, arrive_s)`` arrays, robots in ``priority`` order;
     or the first robot that cannot end before ``deadline_s`` (the schedule is given up
-    there: waits only add, so its makespan would reach the deadline)."""
+    there: waits only add, so its makespan would reach the deadline). ``drives_m``:
+    each route's drives (:func:`route_drives`), when known."""
+    if drives_m is None:
+        drives_m = route_drives(routes, units, depots, layout)
     stand = np.full((len(units), 2), np.nan)
     out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = [
         (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
@@ -192,10 +196,7 @@ def schedule_arrays(
         route = np.asarray(routes[r], dtype=np.int64)
         if not len(route):
             continue
-        a, x, f = units.aisle[route], units.x_m[route], units.face[route]
-        drive_m = np.empty(len(route))
-        drive_m[0] = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
-        drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:])
+        drive_m = drives_m[r]
         # A late start is a longer first drive: depots are not checked for conflicts.
         drive_s = drive_m / drive_speed_m_s
         drive_s[0] += ready[r]
@@ -208,6 +209,25 @@ def schedule_arrays(
         stand[route[:-1], 1] = leave[1:]
         stand[route[-1], 1] = arrive[-1] + units.service_s[route[-1]]
         out[r] = (drive_m, leave, arrive)
+    return out
+
+
+def route_drives(
+    routes: Sequence[Sequence[int]],
+    units: UnitArrays,
+    depots: Sequence[AislePoint],
+    layout: AisleLayout,
+) -> list[np.ndarray]:
+    """Per robot, the drive lengths (m) into each unit of its route, from its depot on."""
+    out = []
+    for r, route in enumerate(routes):
+        idx = np.asarray(route, dtype=np.int64)
+        drive_m = np.empty(len(idx))
+        if len(idx):
+            a, x, f = units.aisle[idx], units.x_m[idx], units.face[idx]
+            drive_m[0] = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
+            drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:])
+        out.append(drive_m)
     return out
 
 

@@ -11,6 +11,7 @@ from orchard.fleet.layout import AisleLayout, AislePoint
 from orchard.fleet.schedule import (
     Neighbours,
     default_priority,
+    route_drives,
     schedule_arrays,
     unconstrained_finish,
 )
@@ -62,10 +63,11 @@ def schedule_with_promotion(
     finish times without waits, when known."""
     raw = unconstrained_finish(routes, units, depots, layout, v) if raw_s is None else raw_s
     priority = default_priority(raw)
+    drives = route_drives(routes, units, depots, layout)
     best: Scheduled | None = None
     for _ in range(PROMOTIONS + 1):
         deadline = bound_s if best is None else min(bound_s, best.span_s)
-        times = schedule_arrays(routes, units, depots, layout, v, near, priority, deadline)
+        times = schedule_arrays(routes, units, depots, layout, v, near, priority, deadline, drives)
         if isinstance(times, int):
             critical = times
         else:
