@@ -173,8 +173,23 @@ def fleet_lower_bound(
     near = conflict_neighbours(units, safety_distance_m)
     conflict = 0.0
     for group in _groups(units, row_of_unit):
+        start = float(first_s[group].min())
         works = [float(s[c].sum()) for c in clique_partition(group, near)]
-        conflict = max(
-            conflict, float(first_s[group].min()) + clique_work_bound(np.array(works), m)
-        )
+        conflict = max(conflict, start + clique_work_bound(np.array(works), m))
+        alone = alone_units(group, near)
+        if alone.any():
+            rest = group[~alone]
+            works = [float(s[c].sum()) for c in clique_partition(rest, near)]
+            sequential = float(s[group[alone]].sum())
+            conflict = max(conflict, start + sequential + clique_work_bound(np.array(works), m))
     return FleetBound(work, one_unit, tree, conflict, old)
+
+
+def alone_units(group: np.ndarray, near: Neighbours) -> np.ndarray:
+    """Per unit of ``group``: whether it conflicts with every other unit of the group
+    (while it is worked, no other unit of the group is)."""
+    member = np.zeros(len(near.ptr) - 1, dtype=bool)
+    member[group] = True
+    position, other = near.rows(group)
+    inside = np.bincount(position[member[other]], minlength=len(group))
+    return inside == len(group) - 1

@@ -7,6 +7,7 @@ import pytest
 
 from orchard.fleet import AisleLayout, WorkUnit, headland_depots, split_work
 from orchard.fleet.bounds import (
+    alone_units,
     clique_partition,
     clique_work_bound,
     fleet_lower_bound,
@@ -72,3 +73,22 @@ def test_tree_term_and_work_term_hand_checked() -> None:
     assert bound.work_s == pytest.approx(1.0 + 1200.0 / 4)
     assert bound.one_unit_s == pytest.approx(501.0)
     assert bound.value_s == pytest.approx(601.0)
+
+
+def test_a_unit_in_conflict_with_all_others_runs_alone_hand_checked() -> None:
+    """Trees at x = 0 and 3 (apart at 2 m) and one at 1.5 between them, close to both.
+    The greedy cliques {t0, t1} and {t2} give max(300, 600 / 2) = 300 s; but t1 runs
+    while neither of the others does, and they can at best run side by side: 100 s
+    alone, then 300 s, after the first arrival 1 m from the depot."""
+    units = [
+        WorkUnit("t0:south", "t0", 0, 0.0, 200.0),
+        WorkUnit("t1:south", "t1", 0, 1.5, 100.0),
+        WorkUnit("t2:south", "t2", 0, 3.0, 300.0),
+    ]
+    depots = headland_depots(ROW, 2)
+    near = conflict_neighbours(UnitArrays.of(units, ROW), 2.0)
+    np.testing.assert_array_equal(alone_units(np.arange(3), near), [False, True, False])
+    bound = fleet_lower_bound(units, depots, ROW, 1.0, safety_distance_m=2.0)
+    assert bound.conflict_s == pytest.approx(1.0 + 100.0 + 300.0)
+    plan = split_work(units, depots, ROW, 1.0, safety_distance_m=2.0)
+    assert plan.makespan_s >= bound.value_s - 1e-9
