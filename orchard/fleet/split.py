@@ -26,7 +26,10 @@ Hierarchical and fast (2,000 units in about a second on one core):
 5. Reorder units locally around the remaining waits of the critical robot
    (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops; robots
    that finish early take over the last units of the slowest
-   (:func:`orchard.fleet.waits.steal_tails`); reorder again.
+   (:func:`orchard.fleet.waits.steal_tails`); reorder again; then move single
+   units of the slowest robot into other robots' routes at any position
+   (:func:`orchard.fleet.waits.relocate_units`, a budget of schedules that shrinks
+   with the number of units).
 
 Contiguous chunks keep robots in different stretches of the orchard; what is
 left are crossings of two robots in neighbouring aisles (both sides of one
@@ -56,8 +59,11 @@ from orchard.fleet.schedule import (
 from orchard.fleet.timeline import Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.waits import (
+    RELOCATE_MAX_EVALUATIONS,
+    RELOCATE_UNIT_EVALUATIONS,
     Routes,
     Scheduled,
+    relocate_units,
     repair_waits,
     schedule_with_promotion,
     steal_tails,
@@ -345,6 +351,8 @@ def split_work(
     best = repair_waits(best, evaluate, arrays.service_s)
     best = steal_tails(best, evaluate)
     best = repair_waits(best, evaluate, arrays.service_s)
+    budget = min(RELOCATE_MAX_EVALUATIONS, RELOCATE_UNIT_EVALUATIONS // len(arrays))
+    best = relocate_units(best, evaluate, budget)
     timelines = timelines_of(best.times, best.routes, units, arrays, depots)
     finish = np.array([t.finish_s for t in timelines])
     lower = makespan_lower_bound(arrays, depots, layout, v)

@@ -168,3 +168,45 @@ def steal_tails(
         if not improved:
             return plan
     return plan
+
+
+RELOCATE_UNIT_EVALUATIONS = 60_000  # relocate_units tries about this many units scheduled
+RELOCATE_MAX_EVALUATIONS = 1000
+
+
+def relocate_units(
+    plan: Scheduled,
+    evaluate: Callable[[Routes, float], Scheduled | None],
+    budget: int,
+) -> Scheduled:
+    """Move one unit of the slowest robot into another robot's route, at any position,
+    while the makespan drops (first improvement, within ``budget`` schedules). Its
+    units from last to first, the others' robots from the earliest to finish."""
+    while budget > 0:
+        critical = int(np.argmax(plan.finish_s))
+        route = plan.routes[critical]
+        if len(route) < 2:
+            return plan
+        helpers = [int(j) for j in np.argsort(plan.finish_s, kind="stable") if j != critical]
+        improved = False
+        for i in range(len(route) - 1, -1, -1):
+            for j in helpers:
+                target = plan.routes[j]
+                for pos in range(len(target), -1, -1):
+                    if budget <= 0:
+                        return plan
+                    budget -= 1
+                    routes = list(plan.routes)
+                    routes[critical] = route[:i] + route[i + 1 :]
+                    routes[j] = target[:pos] + (route[i],) + target[pos:]
+                    trial = evaluate(tuple(routes), plan.span_s)
+                    if trial is not None and trial.span_s < plan.span_s - 1e-9:
+                        plan, improved = trial, True
+                        break
+                if improved:
+                    break
+            if improved:
+                break
+        if not improved:
+            return plan
+    return plan
