@@ -1,12 +1,21 @@
-"""Robots that finish early take over the slowest robot's last units."""
+"""Robots that finish early take over the slowest robot's work: its last units, or
+any of its units at any place in their routes."""
 
 from __future__ import annotations
+
+import itertools
 
 import pytest
 
 from orchard.fleet import AisleLayout, AislePoint, WorkUnit
-from orchard.fleet.schedule import conflict_neighbours
-from orchard.fleet.waits import Routes, Scheduled, schedule_with_promotion, steal_tails
+from orchard.fleet.schedule import conflict_neighbours, unconstrained_finish
+from orchard.fleet.waits import (
+    Routes,
+    Scheduled,
+    relocate_units,
+    schedule_with_promotion,
+    steal_tails,
+)
 from orchard.fleet.work import UnitArrays
 
 
@@ -30,3 +39,32 @@ def test_steal_tails_hands_the_last_units_to_the_idle_robot() -> None:
     assert best.routes == ((0, 1), (3, 2))
     assert best.span_s == pytest.approx(206.0)
     assert steal_tails(best, evaluate).routes == best.routes  # nothing left to gain
+
+
+def test_relocate_units_reaches_the_hand_solved_split() -> None:
+    """Units at x = 0, 5, 10, 15 m (100, 40, 40, 100 s), 5 m apart (no conflicts at
+    2 m), all on r0 at first; r1 starts at the east end. Hand solution (checked over
+    every split and order): r0 does t0, t1 and r1 does t3, t2, both ending at
+    1 + 100 + 5 + 40 = 146 s."""
+    layout = AisleLayout(1, 0.0, 3.0, 0.0, 15.0, 2.0)  # headland lines at -1 and 16
+    service = [100.0, 40.0, 40.0, 100.0]
+    units = [WorkUnit(f"t{i}:south", f"t{i}", 0, 5.0 * i, s) for i, s in enumerate(service)]
+    arrays = UnitArrays.of(units, layout)
+    depots = (AislePoint(0, -1.0), AislePoint(0, 16.0))
+    near = conflict_neighbours(arrays, 2.0)
+
+    def evaluate(routes: Routes, bound: float) -> Scheduled | None:
+        return schedule_with_promotion(routes, arrays, depots, layout, 1.0, near, bound)
+
+    best_by_hand = min(
+        unconstrained_finish((p[:k], p[k:]), arrays, depots, layout, 1.0).max()
+        for p in itertools.permutations(range(4))
+        for k in range(5)
+    )
+    assert best_by_hand == pytest.approx(146.0)
+    start = evaluate(((0, 1, 2, 3), ()), float("inf"))
+    assert start is not None
+    best = relocate_units(start, evaluate, budget=100)
+    assert best.span_s == pytest.approx(146.0)
+    assert sorted(best.routes[0]) == [0, 1] and sorted(best.routes[1]) == [2, 3]
+    assert relocate_units(start, evaluate, budget=0) is start  # no budget, no change
