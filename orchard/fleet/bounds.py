@@ -17,27 +17,30 @@ from orchard.fleet.work import UnitArrays, WorkUnit
 def nearest_other_m(
     units: UnitArrays, layout: AisleLayout, nearest_depot_m: np.ndarray
 ) -> np.ndarray:
-    """Per unit: drive length from the nearest other unit or depot (m)."""
+    """Per unit: drive length from the nearest other unit or depot (m), with the
+    headings units require (:func:`orchard.fleet.travel.drive_lengths`)."""
     n = len(units)
     best = np.asarray(nearest_depot_m, dtype=np.float64).copy()
-    # Same aisle: the neighbours in x order.
-    order = np.lexsort((units.x_m, units.aisle))
-    a, x = units.aisle[order], units.x_m[order]
-    same = a[1:] == a[:-1]
+    # Units of one aisle worked with one heading: the neighbours in x order.
+    cls = units.aisle * 3 + (units.face + 1)
+    order = np.lexsort((units.x_m, cls))
+    c, x = cls[order], units.x_m[order]
+    same = c[1:] == c[:-1]
     gap = np.where(same, np.diff(x), np.inf)
     near = np.minimum(np.r_[np.inf, gap], np.r_[gap, np.inf])
     best[order] = np.minimum(best[order], near)
-    # Other aisles: via a headland, to that aisle's unit nearest to it.
+    # Other aisles, or the other heading on the same aisle: via a headland, to that
+    # class's unit nearest to it.
     w_off = np.abs(units.x_m - layout.west_x_m)
     e_off = np.abs(layout.east_x_m - units.x_m)
-    w_min = np.full(layout.n_aisles, np.inf)
-    e_min = np.full(layout.n_aisles, np.inf)
-    np.minimum.at(w_min, units.aisle, w_off)
-    np.minimum.at(e_min, units.aisle, e_off)
-    aisles = np.arange(layout.n_aisles)
+    w_min = np.full(3 * layout.n_aisles, np.inf)
+    e_min = np.full(3 * layout.n_aisles, np.inf)
+    np.minimum.at(w_min, cls, w_off)
+    np.minimum.at(e_min, cls, e_off)
+    aisles = np.arange(3 * layout.n_aisles) // 3
     via = np.minimum(w_off[:, None] + w_min[None, :], e_off[:, None] + e_min[None, :])
     via = via + np.abs(units.aisle[:, None] - aisles[None, :]) * layout.row_spacing_m
-    via[np.arange(n), units.aisle] = np.inf
+    via[np.arange(n), cls] = np.inf
     return np.minimum(best, via.min(axis=1))
 
 
@@ -170,8 +173,23 @@ def fleet_lower_bound(
     near = conflict_neighbours(units, safety_distance_m)
     conflict = 0.0
     for group in _groups(units, row_of_unit):
+        start = float(first_s[group].min())
         works = [float(s[c].sum()) for c in clique_partition(group, near)]
-        conflict = max(
-            conflict, float(first_s[group].min()) + clique_work_bound(np.array(works), m)
-        )
+        conflict = max(conflict, start + clique_work_bound(np.array(works), m))
+        alone = alone_units(group, near)
+        if alone.any():
+            rest = group[~alone]
+            works = [float(s[c].sum()) for c in clique_partition(rest, near)]
+            sequential = float(s[group[alone]].sum())
+            conflict = max(conflict, start + sequential + clique_work_bound(np.array(works), m))
     return FleetBound(work, one_unit, tree, conflict, old)
+
+
+def alone_units(group: np.ndarray, near: Neighbours) -> np.ndarray:
+    """Per unit of ``group``: whether it conflicts with every other unit of the group
+    (while it is worked, no other unit of the group is)."""
+    member = np.zeros(len(near.ptr) - 1, dtype=bool)
+    member[group] = True
+    position, other = near.rows(group)
+    inside = np.bincount(position[member[other]], minlength=len(group))
+    return inside == len(group) - 1

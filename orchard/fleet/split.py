@@ -14,17 +14,22 @@ Hierarchical and fast (2,000 units in about a second on one core):
 3. Re-assign chunks to robots by a bottleneck assignment
    (``scipy.optimize.linear_sum_assignment`` on thresholded costs) and cut again
    for the new order, while the makespan drops. Start orders: robots sorted by
-   where their depot meets the serpentine, plus ``restarts`` random orders drawn
-   from ``seed``.
+   where their depot meets the serpentine, plus (for the serpentines, whose chunks
+   may fall anywhere) ``restarts`` random orders drawn from ``seed``.
 4. Insert safety waits (:mod:`orchard.fleet.schedule`) into the distinct
-   candidates in order of their makespan without waits, skipping those whose
-   makespan without waits cannot beat the best found (waits only add). For the
+   candidates in order of their makespan without waits (the best row-block
+   candidate first: it has few waits, so its makespan is a good bar), skipping
+   those whose makespan without waits cannot beat the best found (waits only
+   add) and giving a schedule up as soon as one robot cannot beat it. For the
    best few, feed each robot's waits back into step 2 as a late start (so work
    moves away from robots that must wait).
 5. Reorder units locally around the remaining waits of the critical robot
    (:func:`orchard.fleet.waits.repair_waits`) while the makespan drops; robots
    that finish early take over the last units of the slowest
-   (:func:`orchard.fleet.waits.steal_tails`); reorder again.
+   (:func:`orchard.fleet.waits.steal_tails`); reorder again; then move single
+   units of the slowest robot into other robots' routes at any position
+   (:func:`orchard.fleet.waits.relocate_units`, a budget of schedules that shrinks
+   with the number of units).
 
 Contiguous chunks keep robots in different stretches of the orchard; what is
 left are crossings of two robots in neighbouring aisles (both sides of one
@@ -54,8 +59,11 @@ from orchard.fleet.schedule import (
 from orchard.fleet.timeline import Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.waits import (
+    RELOCATE_MAX_EVALUATIONS,
+    RELOCATE_UNIT_EVALUATIONS,
     Routes,
     Scheduled,
+    relocate_units,
     repair_waits,
     schedule_with_promotion,
     steal_tails,
@@ -130,21 +138,19 @@ def row_blocks(
     out = []
     for r in np.unique(rows):
         mine = np.flatnonzero(rows == r)
-        trees = np.unique(units.tree_code[mine])
+        trees, tree_of = np.unique(units.tree_code[mine], return_inverse=True)
         flip = -1.0 if mirror_odd_rows and r % 2 == 1 else 1.0
         x = flip * units.x_m[mine]
-        tx = np.array([x[units.tree_code[mine] == t].mean() for t in trees])
-        tree_order = trees[np.lexsort((trees, tx))]
-        work = np.array(
-            [units.service_s[mine][units.tree_code[mine] == t].sum() for t in tree_order]
-        )
+        tx = np.bincount(tree_of, weights=x) / np.bincount(tree_of)
+        rank = np.lexsort((trees, tx))  # tree positions, west to east
+        work = np.bincount(tree_of, weights=units.service_s[mine])[rank]
         cum = np.cumsum(work) - 0.5 * work
         total = float(work.sum()) or 1.0
-        block_of_tree = np.minimum(
+        block_of_tree = np.empty(len(trees), dtype=np.int64)
+        block_of_tree[rank] = np.minimum(
             (cum / total * blocks_per_row).astype(np.int64), blocks_per_row - 1
         )
-        block = dict(zip(tree_order.tolist(), block_of_tree.tolist(), strict=True))
-        b = np.array([block[t] for t in units.tree_code[mine].tolist()], dtype=np.int64)
+        b = block_of_tree[tree_of]
         north = units.aisle[mine] > r  # the row's north side is aisle r + 1
         turn = np.where(b % 2 == 0, back[0], back[1])
         key_x = np.where(north & turn, -x, x)
@@ -194,6 +200,7 @@ class _Setup:
     costs: ChunkCosts
     pi0: np.ndarray
     reversal: bool
+    blocks: bool  # a row-block order (few waits by design): scheduled first
 
     def routes(self, delay_s: np.ndarray | None = None) -> Routes:
         """Chunk routes per robot; ``delay_s[j]``: robot ``j`` counted as starting later."""
@@ -205,7 +212,7 @@ class _Setup:
             chunk = self.order[s:e]
             if costs.cost(int(j), s, e, self.reversal)[1]:
                 chunk = chunk[::-1]
-            routes[int(j)] = tuple(int(u) for u in chunk)
+            routes[int(j)] = tuple(chunk.tolist())
         return tuple(routes)
 
 
@@ -227,6 +234,7 @@ def _setups(
         for north_first in (False, True)
         for east_first in (False, True)
     ]
+    n_serpentines = len(orders)
     per_row = -(-m // n_rows)
     for k in sorted({max(1, m // n_rows), max(1, per_row - 1), per_row, 2 * per_row}):
         for mirror in (False, True):
@@ -234,9 +242,9 @@ def _setups(
                 orders.append(row_blocks(units, rows, k, back, mirror))
             orders.append(row_blocks(units, rows, k, (True, True), mirror, stagger=True))
     out = []
-    for order in orders:
-        a, x = units.aisle[order], units.x_m[order]
-        step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:]) / v
+    for k, order in enumerate(orders):
+        a, x, f = units.aisle[order], units.x_m[order], units.face[order]
+        step_s = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:]) / v
         start_s = drive_lengths(layout, d_aisle[:, None], d_x[:, None], a, x) / v
         start_s = start_s + ready_times(depots)[:, None]
         costs = ChunkCosts.build(units.service_s[order], step_s, start_s)
@@ -244,9 +252,10 @@ def _setups(
         # Fewer chunks than robots too: where conflicts cap how many robots can work
         # at once, a robot left idle waits less than one squeezed in.
         fewer = [meet[: m - 1]] if m >= 3 else []
-        for pi0 in [meet, *random_orders, *fewer]:
+        shuffled = random_orders if k < n_serpentines else []
+        for pi0 in [meet, *shuffled, *fewer]:
             for reversal in (False, True):
-                out.append(_Setup(order, costs, pi0, reversal))
+                out.append(_Setup(order, costs, pi0, reversal, k >= n_serpentines))
     return out
 
 
@@ -264,7 +273,8 @@ def split_work(
 
     All robots drive at ``drive_speed_m_s`` on the aisle network of ``layout``
     and keep ``safety_distance_m`` (see :mod:`orchard.fleet.schedule`). ``seed``
-    draws ``restarts`` extra random chunk-to-robot start orders. Same inputs and
+    draws ``restarts`` extra random chunk-to-robot start orders for the serpentines
+    (row blocks start from where robots meet them only). Same inputs and
     seed give the same plan. Robot ``r`` starts at ``depots[r]`` and ends at its
     last unit; robots with no work finish at 0.
     """
@@ -281,26 +291,48 @@ def split_work(
         return FleetPlan(tuple(() for _ in depots), np.zeros(m), 0.0, 0.0, 1.0, timelines)
     near = conflict_neighbours(arrays, safety_distance_m)
     done: dict[Routes, Scheduled] = {}
+    beaten: dict[Routes, float] = {}  # routes whose schedules reach this bound
+    raw_of: dict[Routes, np.ndarray] = {}
+
+    def raw_finish(routes: Routes) -> np.ndarray:
+        """Finish times without waits (memoised)."""
+        if routes not in raw_of:
+            raw_of[routes] = unconstrained_finish(routes, arrays, depots, layout, v)
+        return raw_of[routes]
 
     def evaluate(routes: Routes, bound: float = np.inf) -> Scheduled | None:
         """The routes scheduled with waits; None when they cannot beat ``bound``
-        (their makespan without waits, a lower bound on it with waits, is not lower)."""
-        if routes not in done:
-            if unconstrained_finish(routes, arrays, depots, layout, v).max() >= bound:
-                return None
-            done[routes] = schedule_with_promotion(routes, arrays, depots, layout, v, near)
-        return done[routes]
+        (their makespan without waits, a lower bound on it with waits, is not lower;
+        or every schedule tried reaches it)."""
+        if routes in done:
+            return done[routes]
+        if routes in beaten and beaten[routes] <= bound:
+            return None
+        raw = raw_finish(routes)
+        if raw.max() >= bound:
+            return None
+        result = schedule_with_promotion(routes, arrays, depots, layout, v, near, bound, raw)
+        if result is None:
+            beaten[routes] = bound
+        else:
+            done[routes] = result
+        return result
 
     setups = _setups(arrays, depots, layout, v, np.random.default_rng(seed), restarts)
-    candidates: list[tuple[float, int, Routes]] = []
+    candidates: list[tuple[bool, float, int, Routes]] = []
     for index, setup in enumerate(setups):
         routes = setup.routes()
-        raw = float(unconstrained_finish(routes, arrays, depots, layout, v).max())
-        candidates.append((raw, index, routes))
-    candidates.sort(key=lambda c: (c[0], c[1]))
+        raw = float(raw_finish(routes).max())
+        candidates.append((not setup.blocks, raw, index, routes))
+    # By makespan without waits, but the best row-block candidate first: its waits are
+    # few, so the bound it sets prunes the others early.
+    candidates.sort(key=lambda c: (c[1], c[2]))
+    first = min((c for c in candidates if not c[0]), default=None, key=lambda c: (c[1], c[2]))
+    if first is not None:
+        candidates = [first] + [c for c in candidates if c is not first]
     best_span = np.inf
     scheduled: list[tuple[float, int, Routes]] = []
-    for _, index, routes in candidates:
+    for _, _, index, routes in candidates:
         result = evaluate(routes, best_span)
         if result is not None and all(routes != r for _, _, r in scheduled):
             best_span = min(best_span, result.span_s)
@@ -319,6 +351,8 @@ def split_work(
     best = repair_waits(best, evaluate, arrays.service_s)
     best = steal_tails(best, evaluate)
     best = repair_waits(best, evaluate, arrays.service_s)
+    budget = min(RELOCATE_MAX_EVALUATIONS, RELOCATE_UNIT_EVALUATIONS // len(arrays))
+    best = relocate_units(best, evaluate, budget)
     timelines = timelines_of(best.times, best.routes, units, arrays, depots)
     finish = np.array([t.finish_s for t in timelines])
     lower = makespan_lower_bound(arrays, depots, layout, v)

@@ -11,6 +11,7 @@ from orchard.fleet.layout import AisleLayout, AislePoint
 from orchard.fleet.schedule import (
     Neighbours,
     default_priority,
+    route_drives,
     schedule_arrays,
     unconstrained_finish,
 )
@@ -50,28 +51,41 @@ def schedule_with_promotion(
     layout: AisleLayout,
     v: float,
     near: Neighbours,
-) -> Scheduled:
+    bound_s: float = np.inf,
+    raw_s: np.ndarray | None = None,
+) -> Scheduled | None:
     """Schedule longest route first; while the critical robot had to wait, move it to
-    the front of the priority and schedule again (``PROMOTIONS`` times at most)."""
-    raw = unconstrained_finish(routes, units, depots, layout, v)
+    the front of the priority and schedule again (``PROMOTIONS`` times at most).
+
+    Only schedules with a makespan below ``bound_s`` count: a try is given up as soon
+    as one robot cannot end before the bound (or before the best try so far), and that
+    robot is the one promoted. None when no try beats ``bound_s``. ``raw_s``: the
+    finish times without waits, when known."""
+    raw = unconstrained_finish(routes, units, depots, layout, v) if raw_s is None else raw_s
     priority = default_priority(raw)
+    drives = route_drives(routes, units, depots, layout)
     best: Scheduled | None = None
     for _ in range(PROMOTIONS + 1):
-        times = schedule_arrays(routes, units, depots, layout, v, near, priority)
-        finish = np.array(
-            [
-                t[2][-1] + units.service_s[r[-1]] if r else 0.0
-                for t, r in zip(times, routes, strict=True)
-            ]
-        )
-        span = float(finish.max(initial=0.0))
-        if best is None or span < best.span_s:
-            best = Scheduled(span, routes, times, finish, finish - raw)
-        critical = int(np.argmax(finish))
-        if finish[critical] <= raw[critical] or priority[0] == critical:
+        deadline = bound_s if best is None else min(bound_s, best.span_s)
+        times = schedule_arrays(routes, units, depots, layout, v, near, priority, deadline, drives)
+        if isinstance(times, int):
+            critical = times
+        else:
+            finish = np.array(
+                [
+                    t[2][-1] + units.service_s[r[-1]] if r else 0.0
+                    for t, r in zip(times, routes, strict=True)
+                ]
+            )
+            span = float(finish.max(initial=0.0))
+            if span < bound_s and (best is None or span < best.span_s):
+                best = Scheduled(span, routes, times, finish, finish - raw)
+            critical = int(np.argmax(finish))
+            if finish[critical] <= raw[critical]:
+                break
+        if priority[0] == critical:
             break
         priority = [critical] + [r for r in priority if r != critical]
-    assert best is not None
     return best
 
 
@@ -150,6 +164,48 @@ def steal_tails(
             trial = evaluate(tuple(routes), plan.span_s)
             if trial is not None and trial.span_s < plan.span_s - 1e-9:
                 plan, improved = trial, True
+                break
+        if not improved:
+            return plan
+    return plan
+
+
+RELOCATE_UNIT_EVALUATIONS = 60_000  # relocate_units tries about this many units scheduled
+RELOCATE_MAX_EVALUATIONS = 1000
+
+
+def relocate_units(
+    plan: Scheduled,
+    evaluate: Callable[[Routes, float], Scheduled | None],
+    budget: int,
+) -> Scheduled:
+    """Move one unit of the slowest robot into another robot's route, at any position,
+    while the makespan drops (first improvement, within ``budget`` schedules). Its
+    units from last to first, the others' robots from the earliest to finish."""
+    while budget > 0:
+        critical = int(np.argmax(plan.finish_s))
+        route = plan.routes[critical]
+        if len(route) < 2:
+            return plan
+        helpers = [int(j) for j in np.argsort(plan.finish_s, kind="stable") if j != critical]
+        improved = False
+        for i in range(len(route) - 1, -1, -1):
+            for j in helpers:
+                target = plan.routes[j]
+                for pos in range(len(target), -1, -1):
+                    if budget <= 0:
+                        return plan
+                    budget -= 1
+                    routes = list(plan.routes)
+                    routes[critical] = route[:i] + route[i + 1 :]
+                    routes[j] = target[:pos] + (route[i],) + target[pos:]
+                    trial = evaluate(tuple(routes), plan.span_s)
+                    if trial is not None and trial.span_s < plan.span_s - 1e-9:
+                        plan, improved = trial, True
+                        break
+                if improved:
+                    break
+            if improved:
                 break
         if not improved:
             return plan
