@@ -6,11 +6,23 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from orchard.output.folder import write_output
-from orchard.plan.planfile import OBSTACLES_FILE, dumps_plan, plan_to_dict
+from orchard.plan.planfile import OBSTACLES_FILE, write_plan_json
 from orchard.plan.results import Plan
-from orchard.report.pictures import load_plan_obstacles, write_pictures
 from orchard.report.summary import summary_markdown
 from orchard.world.export import write_obstacles
+
+
+def draw_pictures(plan: Plan, folder: Path) -> list[Path]:
+    """The pictures of ``plan``, drawn from the plan file just written in ``folder`` (as
+    ``orchard show`` reads it) and from the world's wood tree by tree (never the whole
+    obstacle mesh). matplotlib is imported here, only when pictures are drawn."""
+    from orchard.plan_reader import read_plan
+    from orchard.report.draw_data import index_plan
+    from orchard.report.pictures import write_pictures
+    from orchard.report.wood import WorldWood
+
+    index = index_plan(read_plan(folder))  # the plan's dict lives only while indexing
+    return write_pictures({}, WorldWood(plan.world), folder, index=index)
 
 
 def write_plan(
@@ -24,18 +36,16 @@ def write_plan(
     """Write ``out_dir`` atomically: either every file is there or the folder is untouched.
     ``out_dir`` must be new, empty or a folder orchard wrote (see ``folder``).
     Entries named in ``keep`` that already exist in ``out_dir`` are carried over.
-    The pictures are drawn from the written plan and obstacle file, as ``orchard show``
-    would draw them. ``extra`` maps more file names to writers (called with the path)."""
-    data = plan_to_dict(plan)
-    text = dumps_plan(data)
+    ``plan.json`` is written in one pass (:func:`~orchard.plan.planfile.write_plan_json`);
+    the pictures are drawn by :func:`draw_pictures`. ``extra`` maps more file names to
+    writers (called with the path)."""
 
     def draw_and_summarise(folder: Path) -> None:
-        drawn = write_pictures(data, load_plan_obstacles(folder, data), folder) if pictures else []
-        names = [p.name for p in drawn]
+        names = [p.name for p in draw_pictures(plan, folder)] if pictures else []
         (folder / "summary.md").write_text(summary_markdown(plan, names), encoding="utf-8")
 
     files = {
-        "plan.json": lambda p: p.write_text(text, encoding="utf-8"),
+        "plan.json": lambda p: write_plan_json(plan, p),
         OBSTACLES_FILE: lambda p: write_obstacles(plan.world, p),
         **(extra or {}),
     }

@@ -3,13 +3,22 @@ the atomic write of the output folder).
 
 Floats are rounded to nanometres / nanoseconds (9 decimals) so that the text is
 stable; the same plan object always gives the same bytes.
+
+:func:`write_plan_json` writes the file in one pass: the long lists (apples, zones,
+route steps, unreachable apples) are generated item by item and written as they
+come, so neither the whole plan as a dict nor its whole text is ever in memory.
+The bytes are those of ``json.dumps(plan_to_dict(plan), indent=1)`` plus a newline
+(:func:`dumps_plan`), which :func:`plan_to_dict` still builds for callers that
+want the data.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict
-from typing import Any
+from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 
@@ -18,6 +27,15 @@ from orchard.reach.approach import arm_sweep
 
 FORMAT = "orchard-plan/1"
 OBSTACLES_FILE = "obstacles.ply"
+WRITE_CHUNK_CHARS = 1 << 20  # text gathered before each write to the file
+BATCH_ITEMS = 256  # items of a long list encoded together
+
+
+class _Lazy:
+    """A JSON list produced item by item when written (``make()`` returns the items)."""
+
+    def __init__(self, make: Callable[[], Iterable[Any]]) -> None:
+        self.make = make
 
 
 def _r(x: float) -> float:
@@ -29,7 +47,28 @@ def _xyz(p: np.ndarray) -> list[float]:
     return [_r(v) for v in np.asarray(p).reshape(-1)]
 
 
-def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
+def _steps(route: RobotRoute) -> Iterator[dict[str, Any]]:
+    for s in route.steps:
+        yield {
+            "zone": s.zone,
+            "unit": s.unit,
+            "base": _xyz(s.base_xy),
+            "move": {
+                "path": [_xyz(p) for p in s.move.path],
+                "length_m": _r(s.move.length_m),
+                "time_s": _r(s.move_s),
+                "shoulder_m": _r(s.shoulder_m),
+                "drive_m": _r(s.drive_m),
+                "status": s.move.status,
+            },
+            "picks": list(s.picks),
+            "arm_m": _r(s.arm_m),
+            "start_s": _r(s.start_s),
+            "end_s": _r(s.end_s),
+        }
+
+
+def _route(route: RobotRoute, plan: Plan, lazy: bool) -> dict[str, Any]:
     robot = plan.robot
     return {
         "id": route.id,
@@ -49,60 +88,47 @@ def _route(route: RobotRoute, plan: Plan) -> dict[str, Any]:
         "pick_s": robot.pick_s,
         "safety_distance_m": robot.safety_distance_m,
         "setup_s": robot.zone_setup_s,
-        "route": [
-            {
-                "zone": s.zone,
-                "unit": s.unit,
-                "base": _xyz(s.base_xy),
-                "move": {
-                    "path": [_xyz(p) for p in s.move.path],
-                    "length_m": _r(s.move.length_m),
-                    "time_s": _r(s.move_s),
-                    "shoulder_m": _r(s.shoulder_m),
-                    "drive_m": _r(s.drive_m),
-                    "status": s.move.status,
-                },
-                "picks": list(s.picks),
-                "arm_m": _r(s.arm_m),
-                "start_s": _r(s.start_s),
-                "end_s": _r(s.end_s),
-            }
-            for s in route.steps
-        ],
+        "route": _Lazy(lambda: _steps(route)) if lazy else list(_steps(route)),
         "finish_s": _r(route.finish_s),
     }
 
 
-def plan_to_dict(plan: Plan) -> dict[str, Any]:
-    """The plan as JSON-ready data (the contract's fields and ours)."""
-    world = plan.world
-    apples, zones = [], []
-    for tree in world.trees:
+def _apples(plan: Plan) -> Iterator[dict[str, Any]]:
+    for tree in plan.world.trees:
         for i, p in enumerate(tree.apple_xyz):
-            apples.append(
-                {
-                    "id": f"{tree.id}-a{i}",
-                    "tree": tree.id,
-                    "xyz": _xyz(p),
-                    "radius_m": _r(tree.apple_radius_m[i]),
-                }
-            )
+            yield {
+                "id": f"{tree.id}-a{i}",
+                "tree": tree.id,
+                "xyz": _xyz(p),
+                "radius_m": _r(tree.apple_radius_m[i]),
+            }
+
+
+def _zones(plan: Plan) -> Iterator[dict[str, Any]]:
     for tp in plan.trees:
         for z in tp.zones:
-            zones.append(
-                {
-                    "id": z.id,
-                    "tree": tp.tree,
-                    "side": z.side,
-                    "center": _xyz(z.center),
-                    "apples": [f"{tp.tree}-a{a}" for a in sorted(z.picks)],
-                }
-            )
-    unreachable = [
-        {"apple": f"{tp.tree}-a{a}", "tree": tp.tree, "reason": reason}
-        for tp in plan.trees
-        for a, reason in tp.unreachable
-    ]
+            yield {
+                "id": z.id,
+                "tree": tp.tree,
+                "side": z.side,
+                "center": _xyz(z.center),
+                "apples": [f"{tp.tree}-a{a}" for a in sorted(z.picks)],
+            }
+
+
+def _unreachable(plan: Plan) -> Iterator[dict[str, Any]]:
+    for tp in plan.trees:
+        for a, reason in tp.unreachable:
+            yield {"apple": f"{tp.tree}-a{a}", "tree": tp.tree, "reason": reason}
+
+
+def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
+    """The plan's fields; with ``lazy`` its long lists are :class:`_Lazy` generators."""
+
+    def listed(make: Callable[[], Iterable[Any]]) -> Any:
+        return _Lazy(make) if lazy else list(make())
+
+    world = plan.world
     metrics = {k: (_r(v) if isinstance(v, float) else v) for k, v in asdict(plan.metrics).items()}
     return {
         "format": FORMAT,
@@ -128,12 +154,91 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         "zoning": plan.params.zoning,
         "seed": plan.params.seed,
         "obstacles": OBSTACLES_FILE,
-        "apples": apples,
-        "zones": zones,
-        "robots": [_route(r, plan) for r in plan.routes],
-        "unreachable": unreachable,
+        "apples": listed(lambda: _apples(plan)),
+        "zones": listed(lambda: _zones(plan)),
+        "robots": listed(lambda: (_route(r, plan, lazy) for r in plan.routes)),
+        "unreachable": listed(lambda: _unreachable(plan)),
         "metrics": metrics,
     }
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The plan as JSON-ready data (the contract's fields and ours)."""
+    return _plan_data(plan, lazy=False)
+
+
+def _holds_lazy(value: Any) -> bool:
+    return isinstance(value, dict) and any(isinstance(v, _Lazy) for v in value.values())
+
+
+def _items_text(items: list[Any], level: int) -> str:
+    """The items of a list ``level`` deep, each on its own lines, without the brackets."""
+    text = json.dumps(items, indent=1)  # "[\n item,\n item\n]"
+    return text[1:-2].replace("\n", "\n" + " " * level)
+
+
+def _chunks(value: Any, level: int) -> Iterator[str]:
+    """The text of ``value`` as ``json.dumps(..., indent=1)`` writes it ``level`` deep.
+
+    Only dicts holding a :class:`_Lazy` list are taken apart; a lazy list's plain items
+    are encoded up to ``BATCH_ITEMS`` at a time (one ``json.dumps`` of the batch, its
+    brackets cut off).
+    """
+    pad = "\n" + " " * (level + 1)
+    if _holds_lazy(value):
+        sep = "{"
+        for key, item in value.items():
+            yield f"{sep}{pad}{json.dumps(key)}: "
+            yield from _chunks(item, level + 1)
+            sep = ","
+        yield "\n" + " " * level + "}"
+    elif isinstance(value, _Lazy):
+        sep = "["
+        batch: list[Any] = []
+        for item in value.make():
+            lazy = _holds_lazy(item)
+            if batch and (lazy or len(batch) >= BATCH_ITEMS):
+                yield sep + _items_text(batch, level)
+                sep, batch = ",", []
+            if lazy:
+                yield sep + pad
+                yield from _chunks(item, level + 1)
+                sep = ","
+            else:
+                batch.append(item)
+        if batch:
+            yield sep + _items_text(batch, level)
+            sep = ","
+        yield "[]" if sep == "[" else "\n" + " " * level + "]"
+    else:  # a small value: the encoder's text, indented to this depth
+        yield json.dumps(value, indent=1).replace("\n", "\n" + " " * level)
+
+
+def plan_chunks(plan: Plan) -> Iterator[str]:
+    """The text of ``plan.json`` in pieces, generated as they are asked for."""
+    yield from _chunks(_plan_data(plan, lazy=True), 0)
+    yield "\n"
+
+
+def write_plan_text(plan: Plan, out: IO[str]) -> None:
+    """Write :func:`plan_chunks` to the text stream ``out``, about a megabyte at a time."""
+    batch: list[str] = []
+    size = 0
+    for chunk in plan_chunks(plan):
+        batch.append(chunk)
+        size += len(chunk)
+        if size >= WRITE_CHUNK_CHARS:
+            out.write("".join(batch))
+            batch, size = [], 0
+    out.write("".join(batch))
+
+
+def write_plan_json(plan: Plan, path: str | Path) -> Path:
+    """Write ``plan.json`` for ``plan`` to ``path`` in one pass (see the module docstring)."""
+    path = Path(path)
+    with path.open("w", encoding="utf-8") as out:
+        write_plan_text(plan, out)
+    return path
 
 
 def dumps_plan(data: dict[str, Any]) -> str:
@@ -142,4 +247,5 @@ def dumps_plan(data: dict[str, Any]) -> str:
 
 
 def plan_json(plan: Plan) -> str:
-    return dumps_plan(plan_to_dict(plan))
+    """The text of ``plan.json`` (the same bytes :func:`write_plan_json` writes)."""
+    return "".join(plan_chunks(plan))

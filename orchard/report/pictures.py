@@ -1,4 +1,5 @@
-"""All pictures of a plan, from the plan dict and the obstacle mesh only.
+"""All pictures of a plan, from the plan dict and its wood (the obstacle mesh, or the
+world's trees one by one: :mod:`orchard.report.wood`).
 
 ``write_pictures`` makes the set that ``orchard plan`` writes next to plan.json;
 ``draw_tree_from_folder`` serves ``orchard show PLAN_DIR --tree ID`` for any
@@ -14,11 +15,12 @@ from typing import Any
 import trimesh
 
 from orchard.plan_reader import read_plan, read_plan_obstacles
-from orchard.report.draw_data import default_tree, index_plan
+from orchard.report.draw_data import PlanIndex, default_tree, index_plan
 from orchard.report.gantt import draw_gantt
 from orchard.report.scene import write_scene_glb
 from orchard.report.topview import draw_top_view
 from orchard.report.treeview import draw_tree_view
+from orchard.report.wood import Wood, as_wood
 
 TOP_VIEW = "top_view.png"
 GANTT = "gantt.png"
@@ -32,16 +34,21 @@ def tree_picture_name(tree_id: str) -> str:
 
 def write_pictures(
     plan: Mapping[str, Any],
-    obstacles: trimesh.Trimesh,
+    obstacles: Wood | trimesh.Trimesh,
     out_dir: str | Path,
     *,
     tree_id: str | None = None,
+    index: PlanIndex | None = None,
 ) -> list[Path]:
     """Write top_view.png, tree_<id>.png, gantt.png and scene.glb into ``out_dir``.
 
-    ``tree_id`` defaults to the tree with the most zones. Returns the paths written."""
+    ``obstacles`` is the obstacle mesh or any :class:`~orchard.report.wood.Wood`;
+    ``index`` the plan's :func:`index_plan` if the caller has it (then ``plan`` is
+    read only for what the index does not hold). ``tree_id`` defaults to the tree with
+    the most zones. Returns the paths written."""
     out = Path(out_dir)
-    index = index_plan(plan)
+    index = index if index is not None else index_plan(plan)
+    obstacles = as_wood(obstacles)
     tree = tree_id if tree_id is not None else default_tree(index)
     return [
         draw_top_view(plan, out / TOP_VIEW, index=index),

@@ -1,6 +1,7 @@
 """The whole plan as one glTF scene (``scene.glb``) for any 3D viewer.
 
-Nodes: ``wood`` (the obstacle mesh), ``apples_<k>`` (apples of palette colour
+Nodes: ``wood`` (the obstacle mesh, or display capsules built from the world: see
+:mod:`orchard.report.wood`), ``apples_<k>`` (apples of palette colour
 ``k``, zones coloured as in the tree pictures), ``unreachable_apples``,
 ``zone_centres``, ``depots`` and one line set ``route_<robot id>`` per robot.
 Apples are low-poly spheres merged into one mesh per colour, so even a block of
@@ -22,6 +23,7 @@ from trimesh.visual.texture import TextureVisuals
 from orchard.errors import InputError
 from orchard.report.draw_data import PlanIndex, index_plan
 from orchard.report.style import WOOD_RGBA, robot_colours, zone_colours
+from orchard.report.wood import Wood, as_wood
 
 APPLE_RADIUS_M = 0.04  # plan.json has no apple sizes; a typical apple
 CENTRE_RADIUS_M = 0.06
@@ -82,15 +84,16 @@ def _routes(scene: trimesh.Scene, index: PlanIndex) -> None:
 
 
 def build_scene(
-    plan: Mapping[str, Any], obstacles: trimesh.Trimesh, *, index: PlanIndex | None = None
+    plan: Mapping[str, Any],
+    obstacles: Wood | trimesh.Trimesh,
+    *,
+    index: PlanIndex | None = None,
 ) -> trimesh.Scene:
     """The plan's scene: wood, apples by zone colour, zone centres, depots, routes."""
     index = index if index is not None else index_plan(plan)
     scene = trimesh.Scene()
-    wood = trimesh.Trimesh(
-        np.asarray(obstacles.vertices), np.asarray(obstacles.faces), process=False
-    )
-    _add(scene, wood, "wood", WOOD_RGBA)
+    verts, faces = as_wood(obstacles).display_mesh()
+    _add(scene, trimesh.Trimesh(verts, faces, process=False), "wood", WOOD_RGBA)
     template = sphere_template(len(index.apple_xyz))
     palette = zone_colours()
     picked = index.apple_zone >= 0
@@ -123,7 +126,7 @@ def build_scene(
 
 def write_scene_glb(
     plan: Mapping[str, Any],
-    obstacles: trimesh.Trimesh,
+    obstacles: Wood | trimesh.Trimesh,
     path: str | Path,
     *,
     index: PlanIndex | None = None,

@@ -11,7 +11,6 @@ import trimesh
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
-from scipy.spatial import cKDTree
 
 from orchard.report.clip import clip_segments
 from orchard.report.draw_data import PlanIndex, index_plan
@@ -25,29 +24,17 @@ from orchard.report.style import (
     save_png,
     zone_colours,
 )
+from orchard.report.wood import MAX_WOOD_FACES, MeshWood, Wood, as_wood
 
-MAX_WOOD_FACES = 15000  # more faces are thinned evenly (the picture stays light)
-NEAR_M = 3.0  # wood farther than this from the tree's base (in x/y) is never its own
+__all__ = ["MAX_WOOD_FACES", "draw_tree_view", "tree_wood"]
+
 PAD_M = 0.25
 MIN_WIDTH = 0.55
 
 
 def tree_wood(index: PlanIndex, obstacles: trimesh.Trimesh, tree: int) -> np.ndarray:
     """Triangles ``(m, 3, 3)`` of the wood nearest (in x/y) to tree ``tree``'s base."""
-    verts = np.asarray(obstacles.vertices, dtype=np.float64)
-    faces = np.asarray(obstacles.faces, dtype=np.int64)
-    if len(faces) == 0:
-        return np.zeros((0, 3, 3))
-    base = index.tree_base[tree, :2]
-    first = verts[faces[:, 0], :2]
-    near = np.flatnonzero(np.abs(first - base).max(axis=1) < NEAR_M)
-    tri = verts[faces[near]]
-    if len(index.tree_ids) > 1 and len(tri):
-        _, nearest = cKDTree(index.tree_base[:, :2]).query(tri.mean(axis=1)[:, :2])
-        tri = tri[nearest == tree]
-    if len(tri) > MAX_WOOD_FACES:
-        tri = tri[np.linspace(0, len(tri) - 1, MAX_WOOD_FACES).astype(np.int64)]
-    return tri
+    return MeshWood(obstacles).tree_triangles(index, tree)
 
 
 def _tree_steps(index: PlanIndex, tree: int) -> list[tuple[int, Any]]:
@@ -106,16 +93,17 @@ def _draw_paths(ax: Any, steps: list[tuple[int, Any]], lo: np.ndarray, hi: np.nd
 
 def draw_tree_view(
     plan: Mapping[str, Any],
-    obstacles: trimesh.Trimesh,
+    obstacles: Wood | trimesh.Trimesh,
     tree_id: str,
     path: str | Path,
     *,
     index: PlanIndex | None = None,
 ) -> Path:
-    """Draw tree ``tree_id`` of ``plan`` in 3D; write a PNG to ``path``."""
+    """Draw tree ``tree_id`` of ``plan`` in 3D; write a PNG to ``path``. The wood comes
+    from ``obstacles``: an obstacle mesh or any :class:`~orchard.report.wood.Wood`."""
     index = index if index is not None else index_plan(plan)
     tree = index.tree_index(tree_id)
-    wood = tree_wood(index, obstacles, tree)
+    wood = as_wood(obstacles).tree_triangles(index, tree)
     apples = np.flatnonzero(index.apple_tree == tree)
     zones = np.flatnonzero(index.zone_tree == tree)
     steps = _tree_steps(index, tree)
