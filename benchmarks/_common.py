@@ -1,6 +1,7 @@
-"""Helpers shared by the paper-table, collision and scaling benchmarks.
+"""Helpers shared by the paper-table, collision, scaling and farm benchmarks.
 
-Machine facts (load, cores, peak memory, library commit), an engine wrapper
+Machine facts (load, cores, peak memory, library commit), memory sampled while a
+phase runs (this process and its pool workers), CPU time, an engine wrapper
 that times every per-tree task where it runs (in a spawned worker too), block
 worlds and translated copies of tree plans (for fleet-stage runs at scale), and
 writing a result pair (.json, .md) under benchmarks/results/.
@@ -14,6 +15,7 @@ import platform
 import resource
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import replace
@@ -81,6 +83,71 @@ def peak_rss_mb() -> float:
 def peak_children_rss_mb() -> float:
     """Largest peak resident memory of any finished (waited-for) child process."""
     return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+def _rss_mb(pid: int) -> float:
+    """Resident memory of process ``pid`` now, in MB (0 when it is gone)."""
+    try:
+        with open(f"/proc/{pid}/statm", encoding="ascii") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def _children(pid: int) -> set[int]:
+    """Pids of the live children of ``pid`` (those started by any of its threads)."""
+    kids: set[int] = set()
+    try:
+        for task in os.listdir(f"/proc/{pid}/task"):
+            with open(f"/proc/{pid}/task/{task}/children", encoding="ascii") as f:
+                kids.update(int(k) for k in f.read().split())
+    except OSError:
+        pass
+    return kids
+
+
+class MemorySampler:
+    """Peak resident memory of this process and of its child processes (pool workers)
+    while a block runs: ``with MemorySampler() as m: ...`` then ``m.parent_mb``,
+    ``m.worker_mb`` (the largest child) and ``m.workers`` (children seen). Samples
+    ``/proc`` every ``interval_s`` on a thread (Linux); a peak shorter than that can be
+    missed, so ``parent_mb`` is also at least the RSS at entry and exit."""
+
+    def __init__(self, interval_s: float = 0.05) -> None:
+        self.interval_s = interval_s
+        self.parent_mb = 0.0
+        self.worker_mb = 0.0
+        self.workers: set[int] = set()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _sample(self) -> None:
+        me = os.getpid()
+        self.parent_mb = max(self.parent_mb, _rss_mb(me))
+        for kid in _children(me):
+            self.workers.add(kid)
+            self.worker_mb = max(self.worker_mb, _rss_mb(kid))
+
+    def _run(self) -> None:
+        while not self._stop.wait(self.interval_s):
+            self._sample()
+
+    def __enter__(self) -> MemorySampler:
+        self._sample()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._sample()
+
+
+def cpu_s() -> float:
+    """CPU seconds (user + system) of this process and its reaped children so far."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def failed_plan(task: TreeTask, error: str) -> TreePlan:

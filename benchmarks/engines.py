@@ -1,8 +1,13 @@
 """The same block planned by every engine: wall time and an identical-plan check.
 
-Engines: one process (``LocalEngine(1)``), the local pool (``LocalEngine(N)``)
-and a local Dask cluster (``DaskEngine(workers=N)``, its start included in its
-wall time and also given apart). The block is a catalog world, or its first
+Engines: one process (``LocalEngine(1)``), the local pool (``LocalEngine(N)``),
+a local Dask cluster (``DaskEngine(workers=N)``, its start included in its
+wall time and also given apart), and a real multi-process Dask cluster on
+127.0.0.1: the benchmark starts ``dask scheduler`` and N ``dask worker``
+processes (random free ports, one thread each, no nanny), runs ``orchard plan
+WORLD --engine dask --scheduler tcp://127.0.0.1:PORT`` as a command, checks its
+plan.json against the local plans byte for byte, reads the workers' peak memory
+and stops and removes everything. The block is a catalog world, or its first
 ``--rows`` rows x ``--trees`` positions (the same trees: a tree's geometry
 depends only on the block seed and its position).
 
@@ -10,10 +15,14 @@ The code measured is a snapshot of the repository's committed ``HEAD``
 (``git archive`` of orchard/, worlds/, robots/ into a temporary folder put
 first on ``sys.path``; spawned workers inherit it), so edits made while the
 benchmark runs cannot mix two versions. ``--working-tree`` measures the
-checked-out files instead.
+checked-out files instead. Before any timed run the snapshot's numba kernels
+are compiled once (a two-tree plan in this process and one in a pool, timed apart as
+the warm-up): a fresh
+snapshot has no numba cache, and the first run would otherwise pay ~9 s of
+compilation that every later run, and every worker, loads from the cache.
 
     python benchmarks/engines.py [--world fruiting-wall-block]
-        [--rows R] [--trees T] [--fleet M] [--workers 2] [--working-tree]
+        [--rows R] [--trees T] [--fleet M] [--workers 2] [--working-tree] [--no-cluster]
 
 Writes benchmarks/results/engines.md and engines.json.
 """
@@ -27,6 +36,9 @@ import json
 import os
 import platform
 import resource
+import shutil
+import signal
+import socket
 import subprocess
 import sys
 import tarfile
@@ -109,6 +121,147 @@ def timed_plan(world: Any, robot: Any, params: Any, engine: Any) -> dict[str, An
     return {"wall_s": time.perf_counter() - start, "trees_s": trees_done[-1], "text": text}
 
 
+def warm_up(world_name: str, robot: Any, params: Any, workers: int) -> float:
+    """Plan the block's first trees in this process and in a pool (compiles the numba
+    kernels into the snapshot's cache, for the parent's read-only arrays and the workers'
+    unpickled ones alike); its wall time."""
+    from orchard.engine.local import LocalEngine
+    from orchard.plan.pipeline import plan_world
+
+    start = time.perf_counter()
+    plan_world(block(world_name, 1, 2), robot, params)
+    plan_world(block(world_name, 1, workers), robot, params, engine=LocalEngine(workers))
+    return time.perf_counter() - start
+
+
+def free_port() -> int:
+    """A TCP port free on 127.0.0.1 right now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def world_toml(name: str, rows: int | None, trees: int | None, into: Path) -> str:
+    """What ``orchard plan`` is given for ``block(name, rows, trees)``: the catalog name,
+    or a world TOML of the first rows x positions (same name, seed and trees)."""
+    from orchard.catalog import resolve
+
+    if rows is None and trees is None:
+        return name
+    spec = tomllib.loads(Path(resolve("worlds", name)).read_text(encoding="utf-8"))
+    o = spec["orchard"]
+    r = min(rows or o["rows"], o["rows"])
+    t = min(trees or o["trees_per_row"], o["trees_per_row"])
+    missing = [m for m in o.get("missing", []) if m[0] < r and m[1] < t]
+    lines = [f'name = "{spec.get("name", name)}[{r}x{t}]"', f"seed = {spec.get('seed', 0)}", ""]
+    lines += ["[orchard]", f"rows = {r}", f"trees_per_row = {t}"]
+    for key, value in o.items():
+        if key not in ("rows", "trees_per_row", "missing"):
+            lines.append(f"{key} = {json.dumps(value)}")
+    lines.append(f"missing = {json.dumps(missing)}")
+    path = into / "world.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return str(path)
+
+
+def peak_mb(pid: int) -> float:
+    """Peak resident memory (VmHWM) of the running process ``pid``, in MB (0 if gone)."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return 0.0
+
+
+def stop(procs: list[subprocess.Popen[bytes]]) -> None:
+    """SIGTERM every process, then SIGKILL whatever is still there after 10 s."""
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+    for p in procs:
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def run_cluster(args: argparse.Namespace, workers: int, tmp: Path) -> dict[str, Any]:
+    """``orchard plan --scheduler`` on a scheduler and ``workers`` worker processes that
+    this function starts on 127.0.0.1 and stops; the plan's text and the workers' peaks."""
+    import distributed
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    logs = tmp / "dask-logs"
+    logs.mkdir()
+    procs: list[subprocess.Popen[bytes]] = []
+    dask_cli = [sys.executable, "-m", "dask"]
+
+    def spawn(name: str, argv: list[str]) -> subprocess.Popen[bytes]:
+        with (logs / f"{name}.log").open("wb") as log:
+            p = subprocess.Popen(argv, cwd=tmp, stdout=log, stderr=subprocess.STDOUT)
+        procs.append(p)
+        return p
+
+    start = time.perf_counter()
+    try:
+        spawn("scheduler", [*dask_cli, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                            "--no-dashboard"])  # fmt: skip
+        worker_procs = [
+            spawn(
+                f"worker{k}",
+                [
+                    *dask_cli,
+                    "worker",
+                    address,
+                    "--nthreads",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--memory-limit",
+                    "0",
+                    "--name",
+                    f"w{k}",
+                    "--local-directory",
+                    str(tmp / f"w{k}"),
+                ],
+            )  # fmt: skip
+            for k in range(workers)
+        ]
+        with distributed.Client(address, timeout=60) as client:
+            client.wait_for_workers(workers, timeout=120)
+            where = set(client.run(lambda: __import__("orchard").__file__).values())
+        startup_s = time.perf_counter() - start
+        import orchard
+
+        assert where == {orchard.__file__}, f"cluster workers import orchard from {where}"
+        out = tmp / "cluster-plan"
+        command = [sys.executable, "-m", "orchard.cli", "plan",
+                   world_toml(args.world, args.rows, args.trees, tmp),
+                   "--robot", args.robot, "--fleet", str(args.fleet), "--engine", "dask",
+                   "--scheduler", address, "--out", str(out), "--quiet"]  # fmt: skip
+        t0 = time.perf_counter()
+        done = subprocess.run(command, cwd=tmp, capture_output=True, text=True)
+        plan_s = time.perf_counter() - t0
+        if done.returncode != 0:
+            raise SystemExit(f"orchard plan --scheduler failed: {done.stderr.strip()}")
+        worker_mb = [peak_mb(p.pid) for p in worker_procs]
+        text = (out / "plan.json").read_text(encoding="utf-8")
+    finally:
+        stop(procs)
+        shutil.rmtree(logs, ignore_errors=True)
+    return {
+        "wall_s": time.perf_counter() - start,
+        "cluster_start_s": startup_s,
+        "command_s": plan_s,
+        "worker_peak_mb": [round(m) for m in worker_mb],
+        "text": text,
+    }
+
+
 def run_dask(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any]:
     """Like ``timed_plan``, with the local cluster's start and stop in the wall time."""
     import orchard
@@ -123,7 +276,20 @@ def run_dask(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any
     return {**r, "wall_s": time.perf_counter() - start, "cluster_start_s": startup_s}
 
 
-def measure(args: argparse.Namespace) -> dict[str, Any]:
+def pool_run(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any]:
+    """``timed_plan`` with the pool, and its workers' peak memory (reaped children)."""
+    from orchard.engine.local import LocalEngine
+
+    r = timed_plan(world, robot, params, LocalEngine(workers))
+    return {**r, "worker_peak_mb": [round(peak_children_mb())]}
+
+
+def peak_children_mb() -> float:
+    """Largest peak resident memory of any reaped child process, in MB."""
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+def measure(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
     from orchard.engine.local import LocalEngine
     from orchard.fleet import load_robot
     from orchard.params import PlanParams
@@ -134,10 +300,16 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     n = args.workers
     runs: dict[str, Callable[[], dict[str, Any]]] = {
         "serial (LocalEngine(1))": lambda: timed_plan(world, robot, params, LocalEngine(1)),
-        f"local pool (LocalEngine({n}))": lambda: timed_plan(world, robot, params, LocalEngine(n)),
+        f"local pool (LocalEngine({n}))": lambda: pool_run(world, robot, params, n),
         f"Dask LocalCluster (DaskEngine(workers={n}))": lambda: run_dask(world, robot, params, n),
     }
+    if args.cluster:
+        label = f"Dask cluster on 127.0.0.1 (`orchard plan --scheduler`, {n} `dask worker`s)"
+        runs[label] = lambda: run_cluster(args, n, tmp)
     load_before = os.getloadavg()
+    print("warm-up (numba kernels compiled into the snapshot's cache) ...", flush=True)
+    warm_up_s = warm_up(args.world, robot, params, n)
+    print(f"  {warm_up_s:.1f} s", flush=True)
     results = {}
     for label, run in runs.items():
         print(f"{label} ...", flush=True)
@@ -146,8 +318,10 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         r["cpu_s"] = cpu_s() - cpu_before
         r["sha256"] = hashlib.sha256(r.pop("text").encode()).hexdigest()
         results[label] = {k: (round(v, 2) if isinstance(v, float) else v) for k, v in r.items()}
-        print(f"  {r['wall_s']:.1f} s (trees {r['trees_s']:.1f} s)  {r['sha256'][:16]}", flush=True)
+        trees = f" (trees {r['trees_s']:.1f} s)" if "trees_s" in r else ""
+        print(f"  {r['wall_s']:.1f} s{trees}  {r['sha256'][:16]}", flush=True)
     return {
+        "warm_up_s": round(warm_up_s, 2),
         "world": world.name,
         "trees": len(world.trees),
         "trees_with_apples": sum(1 for t in world.trees if t.n_apples),
@@ -163,32 +337,41 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+def _row(label: str, r: dict[str, Any], serial: dict[str, Any]) -> str:
+    start = r.get("cluster_start_s")
+    extra = f" (incl. cluster start {start:.1f} s)" if start is not None else ""
+    trees = r.get("trees_s")
+    tree_cell = f"{trees:.1f}" if trees is not None else "-"
+    tree_gain = f"{serial['trees_s'] / trees:.2f}x" if trees else "-"
+    peaks = r.get("worker_peak_mb")
+    peak_cell = " / ".join(str(m) for m in peaks) if peaks else "-"
+    return (
+        f"| {label} | {r['wall_s']:.1f}{extra} | {tree_cell} | {r['cpu_s']:.1f} | "
+        f"{r['cpu_s'] / r['wall_s']:.2f} | {serial['wall_s'] / r['wall_s']:.2f}x | "
+        f"{tree_gain} | {peak_cell} | `{r['sha256'][:16]}` |"
+    )
+
+
 def markdown(report: dict[str, Any], command: str) -> str:
     runs = list(report["runs"].items())
     serial = runs[0][1]
     load = report["loadavg_1min_before_after"]
     lines = [
-        "# Engines: one block, three engines",
+        "# Engines: one block, four engines",
         "",
         f"World `{report['world']}`: {report['trees']} trees ({report['trees_with_apples']} "
         f"with apples), {report['apples']} apples; robot `{report['robot']}`, fleet "
         f"{report['fleet']}; {report['workers']} workers; {report['cores']} cores, shared with "
         f"other jobs (1-min load average {load[0]} before, {load[1]} after). Code: "
-        f"{report['code']}.",
+        f"{report['code']}. Warm-up before the timed runs (numba kernels compiled into the "
+        "snapshot's cache by two-tree plans in this process and in a pool): "
+        f"{report['warm_up_s']:.1f} s.",
         "",
         "| engine | wall time (s) | per-tree stage (s) | CPU (s) | cores used (CPU / wall) "
-        "| speed-up, wall | speed-up, per-tree stage | plan.json sha256 |",
-        "|---|---|---|---|---|---|---|---|",
+        "| speed-up, wall | speed-up, per-tree stage | worker peak MB | plan.json sha256 |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for label, r in runs:
-        start = r.get("cluster_start_s")
-        extra = f" (incl. cluster start {start:.1f} s)" if start is not None else ""
-        lines.append(
-            f"| {label} | {r['wall_s']:.1f}{extra} | {r['trees_s']:.1f} | {r['cpu_s']:.1f} | "
-            f"{r['cpu_s'] / r['wall_s']:.2f} | "
-            f"{serial['wall_s'] / r['wall_s']:.2f}x | {serial['trees_s'] / r['trees_s']:.2f}x | "
-            f"`{r['sha256'][:16]}` |"
-        )
+    lines += [_row(label, r, serial) for label, r in runs]
     same = "yes" if report["identical_plan_json"] else "NO"
     lines += [
         "",
@@ -203,6 +386,22 @@ def markdown(report: dict[str, Any], command: str) -> str:
         "process plus its worker processes (user + system); on a machine shared with other",
         'jobs, "cores used" shows how much of the 2 cores each run actually got, which',
         "bounds its speed-up.",
+        "",
+        "The 127.0.0.1 cluster row is the `orchard plan WORLD --engine dask --scheduler",
+        "tcp://127.0.0.1:PORT` command run against a `dask scheduler` and `dask worker`",
+        "processes (one thread, no nanny) the benchmark started on random free ports; its",
+        "wall time runs from starting the scheduler to the command's end, so it includes the",
+        "command's own start, writing the plan folder (pictures too) and the workers'",
+        "imports; the command alone took "
+        + ", ".join(f"{r['command_s']:.1f} s" for _, r in runs if r.get("command_s") is not None)
+        + ". Worker peak memory: the pool's largest worker (reaped children's peak), the",
+        "cluster workers' VmHWM read before they are stopped.",
+        "",
+        "Earlier versions of this table showed the pool superlinear (2.62x on 2 cores): the",
+        "serial run came first on a fresh snapshot without a numba cache and paid ~9 s of",
+        "kernel compilation; the pool's workers then loaded the kernels it had cached. The",
+        "warm-up now compiles them before any timed run, as any installed orchard has them",
+        "cached after its first plan.",
         "",
         "```",
         command,
@@ -221,10 +420,15 @@ def main() -> None:
     ap.add_argument("--fleet", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--working-tree", action="store_true", help="measure unsnapshotted files")
+    ap.add_argument(
+        "--no-cluster", dest="cluster", action="store_false", help="skip the 127.0.0.1 cluster"
+    )
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="orchard-bench-") as tmp:
         code = "working tree" if args.working_tree else f"commit {snapshot_head(Path(tmp))[:12]}"
-        report = {**measure(args), "code": code}
+        work = Path(tmp) / "work"
+        work.mkdir()
+        report = {**measure(args, work), "code": code}
     command = "python benchmarks/engines.py " + " ".join(sys.argv[1:])
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "engines.json").write_text(

@@ -7,23 +7,22 @@ A. Measured end to end: ``plan_world`` on rows of tall-spindle trees (1 m
    apart, rows 3.5 m apart, APPLES apples per tree, default PlanParams, robot
    ur5-lift), per-tree stage in a LocalEngine(2) pool, fleet stage for 1..16
    robots on the same tree plans (tree plans do not depend on the fleet size).
-B. Fleet stage at scale (up to 480 trees, > 100,000 apples): the tree plans
-   of part A's 8-tree row (those that planned without error) are copied
-   (translated, ids renamed) onto every position of larger blocks, tree (i, j)
-   being prototype j mod (number of prototypes); the real
-   fleet stage (``orchard.plan.fleet_stage.fleet_result`` + ``plan_metrics``)
-   then splits the whole block over 1..16 robots. The copied tree plans are not
-   re-checked against their new neighbours; part B measures the fleet stage.
-   The full-pipeline wall time at that size is *estimated* as the mean per-tree
-   time of part A times the number of trees over 2 workers, plus the measured
-   fleet stage.
+B. Real planning at every size up to the farm: blocks of benchmarks/farm.py's
+   farm (tall-spindle, seed 11, rows 3.5 m apart, trees 1 m apart; a tree
+   depends only on its position, so each block is the corner of the next),
+   sizes geometric from 8 to 720 trees (x3 a step), every tree planned by
+   ``plan_world`` in a LocalEngine(2) pool, 16 robots (fewer where the block has
+   no room for them). Wall time, CPU (this process + its workers), the per-tree
+   stage's end, the parent's and the largest worker's peak resident memory
+   (sampled from /proc during the run), and the growth exponents of wall time,
+   CPU and memory in apples.
 
 A tree whose planning raises an OrchardError is recorded as failed (its apples
 unreachable, see _common.TimedEngine) instead of ending the run.
 
-Growth exponents: least squares of log(time) on log(apples).
+Growth exponents: least squares of log(time) (or log(memory)) on log(apples).
 
-Run: python benchmarks/scaling.py [--quick]
+Run: python benchmarks/scaling.py [--quick]   (--quick: part B up to 72 trees)
 Writes benchmarks/results/scaling.md and scaling.json.
 """
 
@@ -37,15 +36,15 @@ from typing import Any
 
 import numpy as np
 from _common import (
+    MemorySampler,
     TimedEngine,
+    cpu_s,
     load_note,
     machine,
     peak_children_rss_mb,
     peak_rss_mb,
     rows_world,
     say,
-    translated_plan,
-    translated_tree,
     write_results,
 )
 
@@ -59,7 +58,7 @@ from orchard.plan.fleet_stage import fleet_result
 from orchard.plan.metrics import plan_metrics
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import TreePlan
-from orchard.world import grow_tree, position_seed
+from orchard.world import grow_tree, position_seed, tile_orchard
 from orchard.world.tree import Tree, World
 
 FORM = "tall-spindle"
@@ -69,8 +68,9 @@ ROW_M, TREE_M, HEADLAND_M, SLOT_MARGIN_M = 3.5, 1.0, 6.0, 0.03
 WORKERS = 2
 FLEETS = (1, 2, 4, 8, 16)
 PART_A = ((1, 1), (1, 2), (1, 4), (1, 8), (2, 8), (4, 8))  # (rows, trees per row)
-PART_B = ((1, 8), (2, 16), (4, 30), (8, 30), (10, 30), (12, 40))
-PROTOTYPES = 8
+PART_B = ((1, 8), (2, 12), (4, 18), (8, 27), (16, 45))  # 8, 24, 72, 216, 720 trees
+PART_B_QUICK = PART_B[:3]
+FARM_FLEET = 16
 
 
 def grow(i: int, j: int, tree_id: str) -> Tree:
@@ -122,9 +122,8 @@ def fleet_run(world: World, robot: Robot, trees: list[TreePlan], fleet: int) -> 
     }
 
 
-def part_a(robot: Robot, layouts: tuple[tuple[int, int], ...]) -> tuple[list, list[TreePlan]]:
+def part_a(robot: Robot, layouts: tuple[tuple[int, int], ...]) -> list[dict[str, Any]]:
     rows_out: list[dict[str, Any]] = []
-    prototypes: list[TreePlan] = []
     for rows, per_row in layouts:
         world = block(rows, per_row)
         say(f"A {world.name}: {len(world.trees)} trees, {world.n_apples} apples")
@@ -159,50 +158,75 @@ def part_a(robot: Robot, layouts: tuple[tuple[int, int], ...]) -> tuple[list, li
             }
         )
         say(f"A {world.name}: {total:.1f} s, makespan(1) {plan.metrics.makespan_s:.0f} s")
-        if (rows, per_row) == (1, PROTOTYPES):
-            prototypes = [t for t in trees if t.tree not in engine.errors]
-    return rows_out, prototypes
+    return rows_out
 
 
-def part_b(
-    robot: Robot,
-    protos: list[TreePlan],
-    proto_trees: dict[str, Tree],
-    layouts: tuple,
-    a_mean: float,
-) -> list[dict[str, Any]]:
+def farm_block(rows: int, per_row: int) -> World:
+    """The first ``rows`` x ``per_row`` positions of benchmarks/farm.py's farm."""
+    return tile_orchard(
+        f"farm[{rows}x{per_row}]",
+        rows=rows,
+        trees_per_row=per_row,
+        row_spacing_m=ROW_M,
+        tree_spacing_m=TREE_M,
+        form=FORM,
+        seed=SEED,
+        headland_m=HEADLAND_M,
+    )
+
+
+def real_run(world: World, robot: Robot, fleet: int) -> dict[str, Any]:
+    """``plan_world`` of ``world`` for ``fleet`` robots in a pool: times, CPU, memory."""
+    start = time.perf_counter()
+    trees_done = [0.0]
+
+    def progress(done: int, total: int, *_: Any) -> None:
+        if done == total:
+            trees_done[0] = time.perf_counter() - start
+
+    cpu0 = cpu_s()
+    with MemorySampler() as mem:
+        base_mb = mem.parent_mb
+        engine = LocalEngine(WORKERS)
+        plan = plan_world(world, robot, PlanParams(fleet=fleet), engine=engine, progress=progress)
+    wall = time.perf_counter() - start
+    cpu = cpu_s() - cpu0
+    m = plan.metrics
+    return {
+        "layout": world.name,
+        "trees": len(world.trees),
+        "apples": world.n_apples,
+        "robots": fleet,
+        "wall_s": wall,
+        "tree_stage_s": trees_done[0],
+        "after_trees_s": wall - trees_done[0],
+        "cpu_s": cpu,
+        "cores_used": cpu / wall if wall > 0 else 0.0,
+        "parent_start_mb": base_mb,
+        "parent_peak_mb": mem.parent_mb,
+        "worker_peak_mb": mem.worker_mb,
+        "zones": m.zones,
+        "unreachable": m.unreachable,
+        "makespan_s": m.makespan_s,
+        "efficiency": m.efficiency,
+    }
+
+
+def part_b(robot: Robot, layouts: tuple[tuple[int, int], ...]) -> list[dict[str, Any]]:
+    """Every tree of every block planned (see the module docstring)."""
     out = []
     for rows, per_row in layouts:
-        plans, trees = [], []
-        for i in range(rows):
-            for j in range(per_row):
-                proto = protos[j % len(protos)]
-                tree = proto_trees[proto.tree]
-                d = np.array([j * TREE_M - tree.base_xyz[0], i * ROW_M - tree.base_xyz[1], 0.0])
-                new_id = f"t{i * per_row + j}"
-                plans.append(translated_plan(proto, new_id, d))
-                trees.append(translated_tree(tree, new_id, d, i))
-        world = rows_world(f"{rows}x{per_row}", trees, rows, per_row, ROW_M, TREE_M, HEADLAND_M)
-        say(f"B {world.name}: {len(trees)} trees, {world.n_apples} apples")
-        fleets = []
-        for f in FLEETS:
-            r = fleet_run(world, robot, plans, f)
-            fleets.append(r)
-            if "skipped" in r:
-                say(f"  {f} robots: skipped ({r['skipped']})")
-                continue
-            r["estimated_pipeline_wall_s"] = a_mean * len(trees) / WORKERS + r["fleet_stage_s"]
-            say(f"  {f} robots: {r['fleet_stage_s']:.2f} s, efficiency {r['efficiency']:.3f}")
-        out.append(
-            {
-                "layout": world.name,
-                "trees": len(trees),
-                "apples": world.n_apples,
-                "zones": fleets[0]["zones"],
-                "prototypes": [p.tree for p in protos],
-                "fleets": fleets,
-            }
+        world = farm_block(rows, per_row)
+        room = fleet_capacity(AisleLayout.from_world(world), robot.safety_distance_m)
+        fleet = min(FARM_FLEET, room)
+        say(f"B {world.name}: {len(world.trees)} trees, {world.n_apples} apples, {fleet} robots")
+        r = real_run(world, robot, fleet)
+        say(
+            f"B {world.name}: {r['wall_s']:.1f} s (trees {r['tree_stage_s']:.1f} s), "
+            f"CPU {r['cpu_s']:.1f} s, parent {r['parent_peak_mb']:.0f} MB, "
+            f"worker {r['worker_peak_mb']:.0f} MB"
         )
+        out.append(r)
     return out
 
 
@@ -221,12 +245,16 @@ def exponents(a: list[dict], b: list[dict]) -> dict[str, float]:
         out["A_tree_stage_planned_trees"] = exponent(
             [r["planned_trees_apples"] for r in ok], [r["planned_trees_s_sum"] for r in ok]
         )
-    for k, f in enumerate(FLEETS):
-        pts = [(r["apples"], r["fleets"][k]) for r in b if "skipped" not in r["fleets"][k]]
-        if len(pts) >= 2:
-            out[f"B_fleet_stage_{f}_robots"] = exponent(
-                [a for a, _ in pts], [x["fleet_stage_s"] for _, x in pts]
-            )
+    if len(b) >= 2:
+        apples = [r["apples"] for r in b]
+        out["B_wall"] = exponent(apples, [r["wall_s"] for r in b])
+        out["B_cpu"] = exponent(apples, [r["cpu_s"] for r in b])
+        out["B_tree_stage"] = exponent(apples, [r["tree_stage_s"] for r in b])
+        out["B_parent_peak_mb"] = exponent(apples, [r["parent_peak_mb"] for r in b])
+        out["B_parent_growth_mb"] = exponent(
+            apples, [max(r["parent_peak_mb"] - r["parent_start_mb"], 1.0) for r in b]
+        )
+        out["B_worker_peak_mb"] = exponent(apples, [r["worker_peak_mb"] for r in b])
     return out
 
 
@@ -272,30 +300,27 @@ def markdown(data: dict[str, Any]) -> str:
         )
     lines += [
         "",
-        "## B. Fleet stage at scale (copies of part A's 8-tree row)",
+        f"## B. Real planning at every size up to the farm (LocalEngine({WORKERS}))",
         "",
-        f"Prototype tree plans: {', '.join(data['B'][0]['prototypes'])} of part A's 1x8 row "
-        "(the trees that planned without error), copied onto every position.",
-        "Fleet stage = `fleet_result` (split over robots, safety waits, route expansion) + "
-        "`plan_metrics`, measured. Est. pipeline = part A's mean per-tree time x trees / "
-        f"{WORKERS} workers + the measured fleet stage: an **estimate**, not a run. Peak "
-        "memory = this process's maximum resident set so far.",
+        "Blocks of benchmarks/farm.py's farm (each the corner of the next), every tree "
+        f"planned; {FARM_FLEET} robots where the block has room for them. Wall = whole "
+        "`plan_world`; trees = when the last tree arrived; after = fleet stage and metrics; "
+        "CPU = this process + its pool workers; parent = this process's peak resident "
+        "memory during the run (at its start in brackets), worker = the largest pool "
+        "worker's (both sampled from /proc every 50 ms).",
         "",
-        "| orchard | trees | apples | zones | robots | fleet stage | makespan | lower bound "
-        "| efficiency | old bound | old efficiency | est. pipeline | peak MB |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| orchard | trees | apples | robots | wall | trees | after | CPU | cores used "
+        "| parent MB (start) | worker MB | zones | unreachable | efficiency |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in data["B"]:
-        for f in r["fleets"]:
-            if "skipped" in f:
-                continue
-            lines.append(
-                f"| {r['layout']} | {r['trees']} | {r['apples']:,} | {r['zones']:,} | "
-                f"{f['fleet']} | {f['fleet_stage_s']:.2f} s | {f['makespan_s']:,.0f} s | "
-                f"{f['makespan_lower_bound_s']:,.0f} s | {f['efficiency']:.3f} | "
-                f"{f['old_lower_bound_s']:,.0f} s | {f['old_efficiency']:.3f} | "
-                f"{_duration(f['estimated_pipeline_wall_s'])} | {f['peak_rss_mb']:.0f} |"
-            )
+        lines.append(
+            f"| {r['layout']} | {r['trees']} | {r['apples']:,} | {r['robots']} | "
+            f"{_duration(r['wall_s'])} | {r['tree_stage_s']:.1f} s | {r['after_trees_s']:.1f} s "
+            f"| {r['cpu_s']:.0f} s | {r['cores_used']:.2f} | {r['parent_peak_mb']:.0f} "
+            f"({r['parent_start_mb']:.0f}) | {r['worker_peak_mb']:.0f} | {r['zones']:,} | "
+            f"{r['unreachable']} | {r['efficiency']:.3f} |"
+        )
     e = data["exponents"]
     lines += [
         "",
@@ -310,14 +335,15 @@ def markdown(data: dict[str, Any]) -> str:
             "- A, per-tree stage summed over the trees that planned without error, against "
             f"their apples: e = {e['A_tree_stage_planned_trees']:.2f}"
         )
-    for f in FLEETS:
-        key = f"B_fleet_stage_{f}_robots"
-        n = sum("skipped" not in x for r in data["B"] for x in r["fleets"] if x["fleet"] == f)
-        if key in e:
-            lines.append(
-                f"- B, fleet stage with {f} robot{'s' if f > 1 else ''} ({n} sizes): "
-                f"e = {e[key]:.2f}"
-            )
+    if "B_wall" in e:
+        n = len(data["B"])
+        lines += [
+            f"- B, wall time in apples ({n} sizes, target at most 1.05): e = {e['B_wall']:.2f}",
+            f"- B, CPU: e = {e['B_cpu']:.2f}; per-tree stage's wall: e = {e['B_tree_stage']:.2f}",
+            f"- B, parent peak memory: e = {e['B_parent_peak_mb']:.2f}; its growth over the "
+            f"start of each run: e = {e['B_parent_growth_mb']:.2f}",
+            f"- B, largest worker's peak memory: e = {e['B_worker_peak_mb']:.2f}",
+        ]
     lines += [
         "",
         "n/a: `orchard.fleet.headland_depots` starts at most 2 robots per aisle "
@@ -337,16 +363,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     ap.add_argument("--quick", action="store_true", help="fewer and smaller orchards")
     args = ap.parse_args()
-    layouts_a = ((1, 1), (1, PROTOTYPES)) if args.quick else PART_A
-    layouts_b = PART_B[:3] if args.quick else PART_B
+    layouts_a = ((1, 1), (1, 8)) if args.quick else PART_A
+    layouts_b = PART_B_QUICK if args.quick else PART_B
     start = machine()
     t0 = time.perf_counter()
     robot = load_robot("ur5-lift")
-    a, protos = part_a(robot, layouts_a)
-    proto_world = block(1, PROTOTYPES)
-    proto_trees = {t.id: t for t in proto_world.trees}
-    mean = float(np.mean([r["per_tree_s_mean"] for r in a if r["trees"] == PROTOTYPES]))
-    b = part_b(robot, protos, proto_trees, layouts_b, mean)
+    a = part_a(robot, layouts_a)
+    b = part_b(robot, layouts_b)
     end = machine()
     data = {
         "benchmark": "scaling",
