@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict
+from json.encoder import encode_basestring_ascii as _string  # json.dumps's own (C)
 from pathlib import Path
 from typing import IO, Any
 
@@ -171,10 +172,52 @@ def _holds_lazy(value: Any) -> bool:
     return isinstance(value, dict) and any(isinstance(v, _Lazy) for v in value.values())
 
 
+_INF = float("inf")
+
+
+def _text(value: Any, level: int) -> str:
+    """``json.dumps(value, indent=1)`` written ``level`` deep, for the plan's kinds of data
+    (str keys; str, float, int, bool, None, lists and dicts), without the encoder's
+    generators: about 1.5x faster. Anything else goes through ``json.dumps`` itself."""
+    kind = type(value)
+    if kind is str:
+        return _string(value)
+    if kind is float:
+        if value != value:
+            return "NaN"
+        if value in (_INF, -_INF):
+            return "Infinity" if value > 0 else "-Infinity"
+        return float.__repr__(value)
+    if kind is int:
+        return int.__repr__(value)
+    if kind is list:
+        if not value:
+            return "[]"
+        pad = "\n" + " " * (level + 1)
+        inner = ("," + pad).join([_text(v, level + 1) for v in value])
+        return "[" + pad + inner + "\n" + " " * level + "]"
+    if kind is dict and all(type(k) is str for k in value):
+        if not value:
+            return "{}"
+        pad = "\n" + " " * (level + 1)
+        inner = ("," + pad).join(
+            [_string(k) + ": " + _text(v, level + 1) for k, v in value.items()]
+        )
+        return "{" + pad + inner + "\n" + " " * level + "}"
+    if value is True:
+        return "true"
+    if value is False:
+        return "false"
+    if value is None:
+        return "null"
+    return json.dumps(value, indent=1).replace("\n", "\n" + " " * level)
+
+
 def _items_text(items: list[Any], level: int) -> str:
-    """The items of a list ``level`` deep, each on its own lines, without the brackets."""
-    text = json.dumps(items, indent=1)  # "[\n item,\n item\n]"
-    return text[1:-2].replace("\n", "\n" + " " * level)
+    """The items of a list ``level`` deep, each on its own lines, without the brackets
+    (each item is preceded by its line break and indent)."""
+    pad = "\n" + " " * (level + 1)
+    return pad + ("," + pad).join([_text(item, level + 1) for item in items])
 
 
 def _chunks(value: Any, level: int) -> Iterator[str]:
@@ -211,7 +254,7 @@ def _chunks(value: Any, level: int) -> Iterator[str]:
             sep = ","
         yield "[]" if sep == "[" else "\n" + " " * level + "]"
     else:  # a small value: the encoder's text, indented to this depth
-        yield json.dumps(value, indent=1).replace("\n", "\n" + " " * level)
+        yield _text(value, level)
 
 
 def plan_chunks(plan: Plan) -> Iterator[str]:

@@ -7,6 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from plan_worlds import stick_block
 
 from orchard.params import PlanParams
@@ -58,3 +60,28 @@ def test_plan_chunks_are_generated_not_joined(odd_plan):
     first = next(chunks)
     assert first.startswith('{\n "format": ')
     assert len(first) < 100
+
+
+_json = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=6),
+    lambda inner: (
+        st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=4), inner, max_size=4)
+    ),
+    max_leaves=20,
+)
+
+
+@given(_json, st.integers(0, 3))
+def test_text_is_the_encoders_text_at_any_depth(value, level):
+    expected = json.dumps(value, indent=1).replace("\n", "\n" + " " * level)
+    assert planfile._text(value, level) == expected
+
+
+def test_other_kinds_go_through_the_encoder():
+    assert planfile._text(np.float64(0.5), 1) == "0.5"
+    assert planfile._text({"a": (1, 2)}, 0) == json.dumps({"a": (1, 2)}, indent=1)
+    assert planfile._text({1: "x"}, 0) == json.dumps({1: "x"}, indent=1)
