@@ -21,7 +21,8 @@ def draw_pictures(plan: Plan, folder: Path) -> list[Path]:
     from orchard.report.pictures import write_pictures
     from orchard.report.wood import WorldWood
 
-    index = index_plan(read_plan(folder))  # the plan's dict lives only while indexing
+    # The dict lives only while indexing; its structure is the writer's own, not re-checked.
+    index = index_plan(read_plan(folder), check=False)
     return write_pictures({}, WorldWood(plan.world), folder, index=index)
 
 

@@ -126,9 +126,12 @@ def _robots(plan: Mapping[str, Any], zone_of: dict[str, int]) -> tuple[RobotView
     return tuple(robots)
 
 
-def index_plan(plan: Mapping[str, Any]) -> PlanIndex:
-    """Build the :class:`PlanIndex` of a plan dict (InputError on a structural problem)."""
-    require_structure(plan, full=False)
+def index_plan(plan: Mapping[str, Any], *, check: bool = True) -> PlanIndex:
+    """Build the :class:`PlanIndex` of a plan dict (InputError on a structural problem).
+    ``check=False`` skips the structure check, for a plan orchard has just written
+    itself (``orchard plan``'s own pictures); any plan read from elsewhere is checked."""
+    if check:
+        require_structure(plan, full=False)
     apples = _get(plan, "apples", "")
     zones = _get(plan, "zones", "")
     world = _get(plan, "world", "")
