@@ -59,9 +59,13 @@ def previous_figures() -> dict[str, Any] | None:
     if text is None and (RESULTS / "farm.json").is_file():
         text = (RESULTS / "farm.json").read_text(encoding="utf-8")
     try:
-        return json.loads(text) if text else None
+        data = json.loads(text) if text else None
     except json.JSONDecodeError:
         return None
+    if isinstance(data, dict):
+        data.pop("previous", None)  # one run back, not a chain
+        return data
+    return None
 
 
 def phase(name: str, run: Callable[[], Any]) -> tuple[Any, dict[str, Any]]:
@@ -221,8 +225,10 @@ def main() -> int:
             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
             *rows,
             "",
-            "Phase memory: the peak resident set of this process / of the largest worker while "
-            "the phase ran (sampled from /proc every 50 ms); peak MB: the whole run's "
+            "Phase memory: the peak resident set of this process / of the largest child "
+            "process while the phase ran (sampled from /proc every 50 ms; with no pool running "
+            "the largest child is multiprocessing's resource tracker, about 12 MB); peak MB: "
+            "the whole run's "
             "(`getrusage`). The previous run's file has no phase figures where it shows '-'. "
             "Load: 1-minute load average at the start.",
             "",
