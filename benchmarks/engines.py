@@ -277,16 +277,14 @@ def run_dask(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any
 
 
 def pool_run(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any]:
-    """``timed_plan`` with the pool, and its workers' peak memory (reaped children)."""
+    """``timed_plan`` with the pool, and its largest worker's peak memory (sampled)."""
+    from _common import MemorySampler
+
     from orchard.engine.local import LocalEngine
 
-    r = timed_plan(world, robot, params, LocalEngine(workers))
-    return {**r, "worker_peak_mb": [round(peak_children_mb())]}
-
-
-def peak_children_mb() -> float:
-    """Largest peak resident memory of any reaped child process, in MB."""
-    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+    with MemorySampler() as mem:
+        r = timed_plan(world, robot, params, LocalEngine(workers))
+    return {**r, "worker_peak_mb": [round(mem.worker_mb)]}
 
 
 def measure(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
@@ -394,8 +392,9 @@ def markdown(report: dict[str, Any], command: str) -> str:
         "command's own start, writing the plan folder (pictures too) and the workers'",
         "imports; the command alone took "
         + ", ".join(f"{r['command_s']:.1f} s" for _, r in runs if r.get("command_s") is not None)
-        + ". Worker peak memory: the pool's largest worker (reaped children's peak), the",
-        "cluster workers' VmHWM read before they are stopped.",
+        + ". Worker peak memory: the pool's largest worker (resident set sampled from /proc",
+        "every 50 ms; `getrusage`'s children figure would count the parent's pages at fork),",
+        "the cluster workers' VmHWM read before they are stopped.",
         "",
         "Earlier versions of this table showed the pool superlinear (2.62x on 2 cores): the",
         "serial run came first on a fresh snapshot without a numba cache and paid ~9 s of",

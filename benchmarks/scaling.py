@@ -41,7 +41,6 @@ from _common import (
     cpu_s,
     load_note,
     machine,
-    peak_children_rss_mb,
     peak_rss_mb,
     rows_world,
     say,
@@ -129,7 +128,8 @@ def part_a(robot: Robot, layouts: tuple[tuple[int, int], ...]) -> list[dict[str,
         say(f"A {world.name}: {len(world.trees)} trees, {world.n_apples} apples")
         engine = TimedEngine(LocalEngine(WORKERS), label=lambda t: f"tree {t.tree.id}")
         t0 = time.perf_counter()
-        plan = plan_world(world, robot, PlanParams(fleet=1), engine=engine)
+        with MemorySampler() as mem:
+            plan = plan_world(world, robot, PlanParams(fleet=1), engine=engine)
         total = time.perf_counter() - t0
         per_tree = np.array(list(engine.seconds.values()))
         tasks_ok = [i for i, t in enumerate(world.trees) if t.id not in engine.errors]
@@ -153,7 +153,7 @@ def part_a(robot: Robot, layouts: tuple[tuple[int, int], ...]) -> list[dict[str,
                 "unreachable": plan.metrics.unreachable,
                 "failed_trees": engine.errors,
                 "peak_rss_parent_mb": peak_rss_mb(),
-                "peak_rss_child_mb": peak_children_rss_mb(),
+                "peak_rss_child_mb": mem.worker_mb,
                 "fleets": fleets,
             }
         )
@@ -276,7 +276,8 @@ def markdown(data: dict[str, Any]) -> str:
         "",
         "Wall = whole `plan_world` with 1 robot; per tree = one tree's stage as timed inside "
         "its worker (2 workers share 2 loaded cores); peak memory = max resident set of the "
-        "parent / of any pool worker (`getrusage`, cumulative over the run, sizes ascending). "
+        "parent (`getrusage`, cumulative over the run, sizes ascending) / of the largest pool "
+        "worker during this size's run (sampled from /proc every 50 ms). "
         "Makespan (efficiency = certified lower bound / makespan, then the same with the old "
         "bound, which ignores the safety rules: docs/fleet.md) from the fleet stage run again "
         "on the same tree plans for each fleet size.",
