@@ -410,7 +410,7 @@ def markdown(report: dict[str, Any], command: str) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--world", default="fruiting-wall-block")
     ap.add_argument("--rows", type=int)
@@ -435,7 +435,8 @@ def main() -> None:
     )
     (RESULTS / "engines.md").write_text(markdown(report, command), encoding="utf-8")
     print(f"identical: {report['identical_plan_json']}; wrote {RESULTS / 'engines.md'}")
+    return 0 if report["identical_plan_json"] else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
