@@ -5,8 +5,8 @@ Unlike scaling.py's small blocks, this is the farm itself: tile_orchard -> plan_
 into the per-tree stage and what follows it) with its CPU time (this process and its
 workers) and its peak memory: this process's and the largest worker's resident set,
 sampled from /proc while the phase runs, with the parent's resident set at the
-phase's start. The validator gets the same number of workers when it takes a
-``workers`` argument.
+phase's start. The validator runs on a pool of the same number of workers when it
+takes an ``engine`` (or ``workers``) argument.
 
 The previous figures are read from the committed results file (``git show
 HEAD:benchmarks/results/farm.json``, else the file on disk) before it is
@@ -90,8 +90,12 @@ def phase(name: str, run: Callable[[], Any]) -> tuple[Any, dict[str, Any]]:
 
 
 def validate(out: Path, workers: int) -> list[Any]:
-    """``validate_plan`` of the folder, with ``workers`` if the validator takes them."""
-    if "workers" in inspect.signature(validate_plan).parameters:
+    """``validate_plan`` of the folder, on a pool of ``workers`` when the validator takes
+    an ``engine`` (or ``workers``), else as it runs by default."""
+    params = inspect.signature(validate_plan).parameters
+    if "engine" in params:
+        return list(validate_plan(out, engine=LocalEngine(workers)))  # type: ignore[call-arg]
+    if "workers" in params:
         return list(validate_plan(out, workers=workers))  # type: ignore[call-arg]
     return list(validate_plan(out))
 
