@@ -188,10 +188,36 @@ def stop(procs: list[subprocess.Popen[bytes]]) -> None:
             p.wait()
 
 
-def run_cluster(args: argparse.Namespace, workers: int, tmp: Path) -> dict[str, Any]:
-    """``orchard plan --scheduler`` on a scheduler and ``workers`` worker processes that
-    this function starts on 127.0.0.1 and stops; the plan's text and the workers' peaks."""
+def proc_cpu_s(pid: int) -> float:
+    """User + system CPU seconds of the running process ``pid`` so far (0 if gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def self_cpu_s() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
+
+
+def children_cpu_s() -> float:
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return kids.ru_utime + kids.ru_stime
+
+
+def run_cluster(
+    args: argparse.Namespace, world: Any, robot: Any, params: Any, workers: int, tmp: Path
+) -> dict[str, Any]:
+    """A scheduler and ``workers`` worker processes started on 127.0.0.1 (and stopped
+    after): first ``DaskEngine("tcp://...")`` from this process (cold workers, timed like
+    the other rows), then the ``orchard plan --scheduler`` command on the same cluster
+    (its row under ``"command"``). CPU: this process, the command and the workers
+    (read from /proc), per run; the workers' peaks."""
     import distributed
+
+    from orchard.engine.dask_engine import DaskEngine
 
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
@@ -238,27 +264,40 @@ def run_cluster(args: argparse.Namespace, workers: int, tmp: Path) -> dict[str, 
         import orchard
 
         assert where == {orchard.__file__}, f"cluster workers import orchard from {where}"
+        pids = [p.pid for p in worker_procs]
+        c0, s0 = sum(proc_cpu_s(pid) for pid in pids), self_cpu_s()
+        with DaskEngine(address) as engine:
+            direct = timed_plan(world, robot, params, engine)
+        c1, s1 = sum(proc_cpu_s(pid) for pid in pids), self_cpu_s()
+        direct["cpu_s"] = (c1 - c0) + (s1 - s0)
         out = tmp / "cluster-plan"
         command = [sys.executable, "-m", "orchard.cli", "plan",
                    world_toml(args.world, args.rows, args.trees, tmp),
                    "--robot", args.robot, "--fleet", str(args.fleet), "--engine", "dask",
                    "--scheduler", address, "--out", str(out), "--quiet"]  # fmt: skip
-        t0 = time.perf_counter()
+        t0, k0 = time.perf_counter(), children_cpu_s()
         done = subprocess.run(command, cwd=tmp, capture_output=True, text=True)
         plan_s = time.perf_counter() - t0
         if done.returncode != 0:
             raise SystemExit(f"orchard plan --scheduler failed: {done.stderr.strip()}")
-        worker_mb = [peak_mb(p.pid) for p in worker_procs]
+        c2 = sum(proc_cpu_s(pid) for pid in pids)
+        command_cpu_s = (children_cpu_s() - k0) + (c2 - c1)
+        worker_mb = [round(peak_mb(pid)) for pid in pids]
         text = (out / "plan.json").read_text(encoding="utf-8")
     finally:
         stop(procs)
         shutil.rmtree(logs, ignore_errors=True)
     return {
-        "wall_s": time.perf_counter() - start,
+        **direct,
+        "external": True,
         "cluster_start_s": startup_s,
-        "command_s": plan_s,
-        "worker_peak_mb": [round(m) for m in worker_mb],
-        "text": text,
+        "worker_peak_mb": worker_mb,
+        "command": {
+            "wall_s": plan_s,
+            "cpu_s": command_cpu_s,
+            "worker_peak_mb": worker_mb,
+            "text": text,
+        },
     }
 
 
@@ -301,23 +340,31 @@ def measure(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
         f"local pool (LocalEngine({n}))": lambda: pool_run(world, robot, params, n),
         f"Dask LocalCluster (DaskEngine(workers={n}))": lambda: run_dask(world, robot, params, n),
     }
+    cluster_label = f"Dask cluster on 127.0.0.1 ({n} `dask worker`s, DaskEngine(tcp://...))"
+    command_label = "same cluster, `orchard plan --engine dask --scheduler` (workers warm)"
     if args.cluster:
-        label = f"Dask cluster on 127.0.0.1 (`orchard plan --scheduler`, {n} `dask worker`s)"
-        runs[label] = lambda: run_cluster(args, n, tmp)
+        runs[cluster_label] = lambda: run_cluster(args, world, robot, params, n, tmp)
     load_before = os.getloadavg()
     print("warm-up (numba kernels compiled into the snapshot's cache) ...", flush=True)
     warm_up_s = warm_up(args.world, robot, params, n)
     print(f"  {warm_up_s:.1f} s", flush=True)
     results = {}
+
+    def keep(label: str, r: dict[str, Any]) -> None:
+        r["sha256"] = hashlib.sha256(r.pop("text").encode()).hexdigest()
+        results[label] = {k: (round(v, 2) if isinstance(v, float) else v) for k, v in r.items()}
+        trees = f" (trees {r['trees_s']:.1f} s)" if "trees_s" in r else ""
+        print(f"  {label}: {r['wall_s']:.1f} s{trees}  {r['sha256'][:16]}", flush=True)
+
     for label, run in runs.items():
         print(f"{label} ...", flush=True)
         cpu_before = cpu_s()
         r = run()
-        r["cpu_s"] = cpu_s() - cpu_before
-        r["sha256"] = hashlib.sha256(r.pop("text").encode()).hexdigest()
-        results[label] = {k: (round(v, 2) if isinstance(v, float) else v) for k, v in r.items()}
-        trees = f" (trees {r['trees_s']:.1f} s)" if "trees_s" in r else ""
-        print(f"  {r['wall_s']:.1f} s{trees}  {r['sha256'][:16]}", flush=True)
+        command = r.pop("command", None)
+        r.setdefault("cpu_s", cpu_s() - cpu_before)
+        keep(label, r)
+        if command is not None:
+            keep(command_label, command)
     return {
         "warm_up_s": round(warm_up_s, 2),
         "world": world.name,
@@ -337,7 +384,10 @@ def measure(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
 
 def _row(label: str, r: dict[str, Any], serial: dict[str, Any]) -> str:
     start = r.get("cluster_start_s")
-    extra = f" (incl. cluster start {start:.1f} s)" if start is not None else ""
+    if r.get("external"):
+        extra = f" (cluster start {start:.1f} s before, not included)"
+    else:
+        extra = f" (incl. cluster start {start:.1f} s)" if start is not None else ""
     trees = r.get("trees_s")
     tree_cell = f"{trees:.1f}" if trees is not None else "-"
     tree_gain = f"{serial['trees_s'] / trees:.2f}x" if trees else "-"
@@ -385,16 +435,18 @@ def markdown(report: dict[str, Any], command: str) -> str:
         'jobs, "cores used" shows how much of the 2 cores each run actually got, which',
         "bounds its speed-up.",
         "",
-        "The 127.0.0.1 cluster row is the `orchard plan WORLD --engine dask --scheduler",
-        "tcp://127.0.0.1:PORT` command run against a `dask scheduler` and `dask worker`",
-        "processes (one thread, no nanny) the benchmark started on random free ports; its",
-        "wall time runs from starting the scheduler to the command's end, so it includes the",
-        "command's own start, writing the plan folder (pictures too) and the workers'",
-        "imports; the command alone took "
-        + ", ".join(f"{r['command_s']:.1f} s" for _, r in runs if r.get("command_s") is not None)
-        + ". Worker peak memory: the pool's largest worker (resident set sampled from /proc",
-        "every 50 ms; `getrusage`'s children figure would count the parent's pages at fork),",
-        "the cluster workers' VmHWM read before they are stopped.",
+        "The 127.0.0.1 cluster rows run against a `dask scheduler` and `dask worker`",
+        "processes (one thread each, no nanny) that the benchmark starts on random free",
+        "ports and stops afterwards: first `DaskEngine('tcp://127.0.0.1:PORT')` from the",
+        "benchmark's process (cold workers: they import orchard on their first tree, as",
+        "pool workers do; the cluster's start is not in its wall time, as with any",
+        "existing cluster), then the `orchard plan WORLD --engine dask --scheduler",
+        "tcp://127.0.0.1:PORT --out DIR` command on the same, now warm, workers: its wall",
+        "time is the whole command (its own start, the plan, writing the plan folder with",
+        "its pictures). Their CPU is the benchmark's or the command's plus the workers'",
+        "(read from /proc). Worker peak memory: the pool's largest worker (resident set",
+        "sampled from /proc every 50 ms; `getrusage`'s children figure would count the",
+        "parent's pages at fork), the cluster workers' VmHWM read before they are stopped.",
         "",
         "Earlier versions of this table showed the pool superlinear (2.62x on 2 cores): the",
         "serial run came first on a fresh snapshot without a numba cache and paid ~9 s of",
