@@ -6,11 +6,11 @@ plan never depends on the engine. Workers receive plain arrays (pickled
 :class:`~orchard.plan.tasks.TreeTask`) and build their own FCL scenes and OMPL
 planners.
 
-Ctrl-C is the parent's alone: workers are spawned with SIGINT ignored (and
-blocked in the parent meanwhile, so an early Ctrl-C is not lost but raised as
-soon as the workers exist), so a worker still importing never prints a
-traceback. On an interrupt or any error the parent cancels what is queued and
-terminates its workers. Workers also exit when the parent dies (Linux
+Ctrl-C is the parent's alone: workers are spawned with SIGINT blocked (held
+in the parent meanwhile, so an early Ctrl-C is not lost but raised as soon as
+the workers exist) and ignore it from their initializer on, so a worker still
+importing never prints a traceback. On an interrupt or any error the parent
+cancels what is queued and terminates its workers. Workers also exit when the parent dies (Linux
 parent-death signal, plus a check of the parent's pid).
 """
 
@@ -73,17 +73,23 @@ def _worker_start(parent_pid: int) -> None:
 
 @contextlib.contextmanager
 def _children_ignore_sigint() -> Iterator[None]:
-    """Processes started inside inherit an ignored SIGINT; the parent's own Ctrl-C is
-    held (blocked) meanwhile and raised when the block ends."""
+    """Processes started inside start with SIGINT blocked (a child inherits its parent's
+    signal mask across fork and exec); a pool worker's initializer then ignores it, which
+    also drops one that came meanwhile. The parent's own Ctrl-C is held (blocked in this
+    thread) and raised when the block ends.
+
+    Only the mask changes, never the process-wide handler: setting SIGINT to SIG_IGN here
+    would drop a Ctrl-C that arrives meanwhile, because a signal sent to the process goes
+    to any thread that does not block it (threads started by libraries while SIGINT was
+    not blocked), and an ignored signal is discarded there (the run then ended with exit
+    code 0, about one time in eight under load)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    old_handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old_handler)
         signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
 
