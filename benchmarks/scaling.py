@@ -1,7 +1,6 @@
 """How planning time, memory and makespan grow with the orchard and the fleet.
 
-Two parts, because the per-tree stage (zones, reach, collision-aware moves)
-costs seconds per tree on 2 shared cores while the fleet stage is global:
+Two parts, both planning every tree for real:
 
 A. Measured end to end: ``plan_world`` on rows of tall-spindle trees (1 m
    apart, rows 3.5 m apart, APPLES apples per tree, default PlanParams, robot
