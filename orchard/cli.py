@@ -101,6 +101,20 @@ def _parser() -> argparse.ArgumentParser:
         help="robot TOML (or catalog name) the plan's robot figures must match "
         "(default: each robot's model in the catalog)",
     )
+    validate.add_argument(
+        "--workers",
+        type=int,
+        help="processes for the geometry checks (default: 1, this process; same findings)",
+    )
+    validate.add_argument(
+        "--engine",
+        choices=("local", "dask"),
+        default="local",
+        help="where the geometry checks run: local processes or a Dask cluster (default: local)",
+    )
+    validate.add_argument(
+        "--scheduler", metavar="ADDRESS", help="Dask scheduler to use (with --engine dask)"
+    )
 
     show = sub.add_parser("show", help="draw one tree of a written plan")
     show.add_argument("plan_dir", metavar="PLAN_DIR")
@@ -278,8 +292,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     from orchard.validate import check_plan_folder
+    from orchard.validate.engine import validation_engine
 
-    report = check_plan_folder(args.plan_dir, robot_file=args.robot, parent_dir=args.parent)
+    engine = validation_engine(args.workers, args.engine, args.scheduler)
+    report = check_plan_folder(
+        args.plan_dir, robot_file=args.robot, parent_dir=args.parent, engine=engine
+    )
     for finding in report.findings:
         print(finding)
     if report.findings:

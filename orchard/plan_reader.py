@@ -2,7 +2,8 @@
 
 :func:`read_plan` loads a plan folder's ``plan.json`` (one-line
 :class:`~orchard.errors.InputError` when it is missing, not JSON or not an
-object) and :func:`read_plan_obstacles` the obstacle mesh the plan names.
+object), :func:`read_plan_obstacles` the obstacle mesh the plan names and
+:func:`plan_obstacles_file` where it is (to read it piece by piece).
 :func:`structure_problems` checks the plan's *shape*: every key that is needed
 is there, lists are lists, ids are strings, numbers are numbers (not bools) and
 points are ``[x, y, z]``, numbers of known fields are within ``MAX_MAGNITUDE``;
@@ -72,14 +73,21 @@ def obstacles_path(plan_dir: str | Path, plan: Mapping[str, Any]) -> Path:
     return Path(plan_dir) / name
 
 
+def plan_obstacles_file(plan_dir: str | Path, plan: Mapping[str, Any]) -> Path:
+    """The obstacle file the plan names, which must exist; :class:`InputError` otherwise.
+    Read it whole with :func:`read_plan_obstacles` or piece by piece
+    (:func:`orchard.world.obstacle_file.read_layout`)."""
+    path = obstacles_path(plan_dir, plan)
+    if not path.is_file():
+        raise InputError("obstacle mesh named by the plan is missing", path)
+    return path
+
+
 def read_plan_obstacles(plan_dir: str | Path, plan: Mapping[str, Any]) -> trimesh.Trimesh:
     """The obstacle mesh the plan names; :class:`InputError` naming the file otherwise."""
     from orchard.world.export import read_obstacles
 
-    path = obstacles_path(plan_dir, plan)
-    if not path.is_file():
-        raise InputError("obstacle mesh named by the plan is missing", path)
-    return read_obstacles(path)
+    return read_obstacles(plan_obstacles_file(plan_dir, plan))
 
 
 # --- the schema --------------------------------------------------------------------------

@@ -5,8 +5,8 @@ zone centre (the shoulder) straight towards the apple's centre, stopping
 ``stem_allowance_m + radius_m`` short of it (the plan's recorded allowance, measured
 from the apple's surface; an apple without ``radius_m`` counts as a point, which
 checks a longer sweep). The validator measures the distance from that segment to the
-mesh surface with python-fcl (one reused query object against one BVH of the whole
-mesh); the arm's clearance is that distance minus ``arm_radius_m``.
+mesh surface with python-fcl (against the pieces of the mesh that can be nearest,
+:mod:`orchard.validate.wood`); the arm's clearance is that distance minus ``arm_radius_m``.
 
 Clearance. The plan records each robot's ``arm_clearance_m``: the margin every
 planned approach keeps from the wood beyond the arm's radius. The obstacle file's
@@ -21,12 +21,13 @@ crosses the wood surface (clearance ``-arm_radius_m``) always is. A plan without
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from orchard.validate.findings import Finding
-from orchard.validate.sweep import MeshSweeper
+from orchard.validate.queries import Later, Pending, QueryBook
 
 ARM_TOLERANCE_M = 1e-6  # numerical tolerance of the distance queries
 
@@ -64,13 +65,51 @@ def approach_segment(
     return center, end
 
 
+def _approach(
+    where: str, apple_id: str, arm_r: float, required: float, tolerance_m: float, distance: float
+) -> Finding | None:
+    clearance = distance - arm_r
+    if clearance >= required - tolerance_m:
+        return None
+    if distance <= 0.0:
+        problem = f"{where} goes through wood"
+    elif clearance < 0.0:
+        problem = f"{where} reaches {-clearance:.4f} m into wood"
+    else:
+        problem = (
+            f"{where} passes {clearance:.4f} m from wood, closer than the "
+            f"robot's arm clearance {required} m"
+        )
+    return Finding("arm", apple_id, problem)
+
+
+@dataclass(frozen=True)
+class ArmQuestions:
+    """Which distance questions are approaches, the arm radius of each (``arm_r``), and
+    the smallest ``arm_clearance_m`` of the robots (inf without robots)."""
+
+    indices: np.ndarray
+    arm_r: np.ndarray
+    required_min: float
+
+    def summary(self, distances: np.ndarray) -> ArmSummary:
+        n = len(self.indices)
+        if n == 0:
+            return ArmSummary(0, float("inf"), 0.0)
+        smallest = float(np.min(distances[self.indices] - self.arm_r))
+        return ArmSummary(n, smallest, self.required_min)
+
+
 def check_arm(
-    plan: dict[str, Any], sweeper: MeshSweeper, tolerance_m: float = ARM_TOLERANCE_M
-) -> tuple[list[Finding], ArmSummary]:
-    findings: list[Finding] = []
+    plan: dict[str, Any], book: QueryBook, tolerance_m: float = ARM_TOLERANCE_M
+) -> tuple[list[Pending], ArmQuestions]:
+    """Every pick's approach asked of ``book``; its findings once answered."""
+    findings: list[Pending] = []
     apples = {a["id"]: a for a in plan["apples"]}
     centers = {z["id"]: np.asarray(z["center"], dtype=np.float64) for z in plan["zones"]}
-    n, smallest, required_min = 0, float("inf"), float("inf")
+    indices: list[int] = []
+    radii: list[float] = []
+    required_min = float("inf")
     for robot in plan["robots"]:
         arm_r = float(robot["arm_radius_m"])
         stem = float(robot["stem_allowance_m"])
@@ -80,27 +119,17 @@ def check_arm(
             center = centers.get(step["zone"])
             if center is None:
                 continue
+            where = f"approach from {step['zone']} ({robot['id']})"
             for apple_id in step["picks"]:
                 apple = apples.get(apple_id)
                 if apple is None:
                     continue
                 xyz = np.asarray(apple["xyz"], dtype=np.float64)
                 a, b = approach_segment(center, xyz, float(apple.get("radius_m", 0.0)), stem)
-                distance = sweeper.segment_distance(a, b)
-                clearance = distance - arm_r
-                n += 1
-                smallest = min(smallest, clearance)
-                if clearance >= required - tolerance_m:
-                    continue
-                where = f"approach from {step['zone']} ({robot['id']})"
-                if distance <= 0.0:
-                    problem = f"{where} goes through wood"
-                elif clearance < 0.0:
-                    problem = f"{where} reaches {-clearance:.4f} m into wood"
-                else:
-                    problem = (
-                        f"{where} passes {clearance:.4f} m from wood, closer than the "
-                        f"robot's arm clearance {required} m"
-                    )
-                findings.append(Finding("arm", apple_id, problem))
-    return findings, ArmSummary(n, smallest, 0.0 if n == 0 else required_min)
+                index = book.ask_distance(a, b)
+                indices.append(index)
+                radii.append(arm_r)
+                make = partial(_approach, where, apple_id, arm_r, required, tolerance_m)
+                findings.append(Later("distance", index, make))
+    questions = ArmQuestions(np.array(indices, dtype=np.int64), np.array(radii), required_min)
+    return findings, questions

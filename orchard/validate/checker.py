@@ -2,7 +2,9 @@
 
 First the plan's structure (:mod:`orchard.plan_reader`: keys, types, finite
 numbers); a plan with structural problems gets only those findings, since the
-rules cannot be checked on it. Then every rule.
+rules cannot be checked on it. Then every rule; the geometry questions of the
+moves and arm approaches are answered together (:mod:`orchard.validate.queries`),
+in this process or, given an ``engine``, on its workers: the findings are the same.
 """
 
 from __future__ import annotations
@@ -13,21 +15,23 @@ from typing import Any
 
 import trimesh
 
+from orchard.engine import Engine
 from orchard.errors import InputError
-from orchard.plan_reader import read_plan, read_plan_obstacles, structure_problems
+from orchard.plan_reader import plan_obstacles_file, read_plan, structure_problems
 from orchard.validate.arm import ArmSummary, check_arm
 from orchard.validate.continuation import check_continuation, is_continuation
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.moves import check_moves, check_rows
+from orchard.validate.queries import QueryBook, answer, resolve
 from orchard.validate.robots import (
     check_figures,
     check_pick_reach,
     reference_robots,
 )
 from orchard.validate.safety import check_safety
-from orchard.validate.sweep import MeshSweeper
 from orchard.validate.timing import check_timing
+from orchard.validate.wood import WoodIndex, survey_file, survey_mesh
 
 
 @dataclass(frozen=True)
@@ -57,28 +61,42 @@ def _check_metrics(plan: dict[str, Any]) -> list[Finding]:
 
 
 def check_plan(
-    plan: Any, obstacles: trimesh.Trimesh, *, robot_file: str | Path | None = None
+    plan: Any,
+    obstacles: trimesh.Trimesh | WoodIndex,
+    *,
+    robot_file: str | Path | None = None,
+    engine: Engine | None = None,
 ) -> Report:
-    """The :class:`Report` for a plan (as loaded from JSON) against its obstacle mesh.
+    """The :class:`Report` for a plan (as loaded from JSON) against its obstacle mesh
+    (a mesh, or the pieces of an obstacle file: :func:`orchard.validate.wood.survey_file`).
     ``robot_file`` (a path or catalog name): the robot every plan robot must match;
-    by default each robot's ``model`` is looked up in the catalog."""
+    by default each robot's ``model`` is looked up in the catalog. ``engine``: where the
+    geometry questions run (default: this process)."""
     problems = structure_problems(plan, full=True)
     if problems:
         return Report([Finding(p.kind, p.where, p.message) for p in problems])
-    return _check_rules(plan, obstacles, robot_file)
+    return _check_rules(plan, obstacles, robot_file, engine)
 
 
 def _check_rules(
-    plan: dict[str, Any], obstacles: trimesh.Trimesh, robot_file: str | Path | None
+    plan: dict[str, Any],
+    obstacles: trimesh.Trimesh | WoodIndex,
+    robot_file: str | Path | None,
+    engine: Engine | None,
 ) -> Report:
     findings = check_figures(plan, reference_robots(plan, robot_file))
     findings += check_coverage(plan)
     findings += check_reach(plan)
     findings += check_pick_reach(plan)
-    sweeper = MeshSweeper(obstacles)
-    findings += check_moves(plan, sweeper)
-    arm_findings, arm = check_arm(plan, sweeper)
-    findings += arm_findings
+    book = QueryBook()
+    moves = check_moves(plan, book)
+    arm_pending, arm_questions = check_arm(plan, book)
+    if not isinstance(obstacles, WoodIndex):
+        obstacles = survey_mesh(obstacles.vertices, obstacles.faces)
+    answers = answer(book.queries(), obstacles, engine)
+    findings += resolve(moves, answers)
+    findings += resolve(arm_pending, answers)
+    arm = arm_questions.summary(answers.distances)
     findings += check_rows(plan)
     findings += check_timing(plan)
     findings += check_safety(plan)
@@ -87,10 +105,23 @@ def _check_rules(
 
 
 def validate_plan_data(
-    plan: Any, obstacles: trimesh.Trimesh, *, robot_file: str | Path | None = None
+    plan: Any, obstacles: trimesh.Trimesh | WoodIndex, *, robot_file: str | Path | None = None
 ) -> list[Finding]:
     """Every finding for a plan (as loaded from JSON) against its obstacle mesh."""
     return check_plan(plan, obstacles, robot_file=robot_file).findings
+
+
+def read_wood(plan_dir: str | Path, plan: dict[str, Any], *, pieces: bool = True) -> WoodIndex:
+    """The wood of the obstacle file the plan names: its pieces (``pieces=False``: the
+    whole file as one piece); a file of another kind than orchard's PLY is read whole."""
+    path = plan_obstacles_file(plan_dir, plan)
+    wood = survey_file(path, pieces=pieces)
+    if wood is not None:
+        return wood
+    from orchard.world.export import read_obstacles
+
+    mesh = read_obstacles(path)
+    return survey_mesh(mesh.vertices, mesh.faces)
 
 
 def check_plan_folder(
@@ -98,9 +129,13 @@ def check_plan_folder(
     *,
     robot_file: str | Path | None = None,
     parent_dir: str | Path | None = None,
+    engine: Engine | None = None,
+    pieces: bool = True,
 ) -> Report:
     """Re-check ``plan_dir/plan.json`` against the obstacle file it names, and a
     continuation's own rules (against ``parent_dir``, or its parent folder beside it).
+    ``engine``: where the geometry questions run (default: this process); ``pieces``:
+    ask the obstacle file's per-tree pieces (False: the whole file; the same findings).
     A folder without a readable plan or obstacle file raises
     :class:`~orchard.errors.InputError`."""
     plan = read_plan(plan_dir)
@@ -109,7 +144,8 @@ def check_plan_folder(
     problems = structure_problems(plan, full=True)
     if problems:  # do not read a mesh the plan may not even name
         return Report([Finding(p.kind, p.where, p.message) for p in problems])
-    report = _check_rules(plan, read_plan_obstacles(plan_dir, plan), robot_file)
+    wood = read_wood(plan_dir, plan, pieces=pieces)
+    report = _check_rules(plan, wood, robot_file, engine)
     if is_continuation(plan):
         more = check_continuation(
             plan, Path(plan_dir), None if parent_dir is None else Path(parent_dir)

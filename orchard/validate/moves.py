@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from orchard.validate.findings import Finding
-from orchard.validate.sweep import MeshSweeper
+from orchard.validate.queries import Later, Pending, QueryBook
 
 POS_TOL_M = 1e-6
 
@@ -16,8 +17,18 @@ def _polyline_m(path: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) > 1 else 0.0
 
 
-def check_moves(plan: dict[str, Any], sweeper: MeshSweeper) -> list[Finding]:
-    findings: list[Finding] = []
+def _segment_hit(where: str, k: int, a: np.ndarray, b: np.ndarray, hit: bool) -> Finding | None:
+    return Finding("collision", where, f"segment {k} {a} -> {b} hits wood") if hit else None
+
+
+def _waypoint_inside(p: np.ndarray, inside: bool) -> Finding | None:
+    return Finding("collision", "waypoint", f"{p.tolist()} lies inside wood") if inside else None
+
+
+def check_moves(plan: dict[str, Any], book: QueryBook) -> list[Pending]:
+    """Each move's start, end and length; its shoulder sweeps and waypoints are asked
+    of ``book`` (findings once answered, :func:`orchard.validate.queries.resolve`)."""
+    findings: list[Pending] = []
     centers = {z["id"]: np.asarray(z["center"], dtype=float) for z in plan["zones"]}
     waypoints: list[np.ndarray] = []
     for robot in plan["robots"]:
@@ -41,19 +52,13 @@ def check_moves(plan: dict[str, Any], sweeper: MeshSweeper) -> list[Finding]:
                     Finding("move", where, f"length_m {stated:.6f} but path is {length:.6f} m")
                 )
             for k in range(len(path) - 1):
-                if sweeper.segment_hits(path[k], path[k + 1], radius):
-                    findings.append(
-                        Finding(
-                            "collision", where, f"segment {k} {path[k]} -> {path[k + 1]} hits wood"
-                        )
-                    )
+                a, b = path[k], path[k + 1]
+                index = book.ask_hit(a, b, radius)
+                findings.append(Later("hit", index, partial(_segment_hit, where, k, a, b)))
             waypoints.append(path)
             here = path[-1] if target is None else target
-    if waypoints:
-        pts = np.vstack(waypoints)
-        inside = sweeper.inside(pts)
-        for p in pts[inside]:
-            findings.append(Finding("collision", "waypoint", f"{p.tolist()} lies inside wood"))
+    for p in np.vstack(waypoints) if waypoints else []:
+        findings.append(Later("inside", book.ask_inside(p), partial(_waypoint_inside, p)))
     return findings
 
 

@@ -23,6 +23,7 @@ import numpy as np
 import trimesh
 
 from orchard.errors import InputError
+from orchard.world.obstacle_file import read_layout, write_pieces
 from orchard.world.tree import Tree, World
 
 SECTORS = 8  # polygon sides around the capsule axis
@@ -89,16 +90,8 @@ def capsule_mesh_arrays(
 
 
 def _mesh(parts: list[tuple[np.ndarray, np.ndarray]]) -> trimesh.Trimesh:
-    verts, faces, offset = [], [], 0
-    for v, f in parts:
-        if len(f) == 0:
-            continue
-        verts.append(v)
-        faces.append(f + offset)
-        offset += len(v)
-    if not faces:
-        return trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), process=False)
-    return trimesh.Trimesh(np.vstack(verts), np.vstack(faces), process=False)
+    verts, faces = _concat(parts)
+    return trimesh.Trimesh(verts, faces, process=False)
 
 
 def _wood_parts(tree: Tree) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -123,42 +116,74 @@ def apples_mesh(tree: Tree, subdivisions: int = 1) -> trimesh.Trimesh:
     return _mesh([(v.reshape(-1, 3), f.reshape(-1, 3))])
 
 
+def wood_arrays(tree: Tree) -> tuple[np.ndarray, np.ndarray]:
+    """All wood of one tree as arrays ``(vertices (n, 3), faces (m, 3))``: its inscribed
+    capsule meshes, then its loaded mesh (the order of :func:`wood_mesh`)."""
+    return _concat(_wood_parts(tree))
+
+
+def wood_counts(tree: Tree) -> tuple[int, int]:
+    """``(vertices, faces)`` of :func:`wood_arrays` without building them."""
+    tv, _, tf = _capsule_template(SECTORS, RINGS)
+    n = len(tree.branch_p0)
+    nv, nf = n * len(tv), n * len(tf)
+    if len(tree.wood_faces):  # a part without faces adds nothing (see _concat)
+        nv, nf = nv + len(tree.wood_vertices), nf + len(tree.wood_faces)
+    return nv, nf
+
+
+def _concat(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    verts, faces, offset = [], [], 0
+    for v, f in parts:
+        if len(f) == 0:
+            continue
+        verts.append(v)
+        faces.append(f + offset)
+        offset += len(v)
+    if not faces:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+    return np.vstack(verts), np.vstack(faces)
+
+
 def obstacles_mesh(world: World) -> trimesh.Trimesh:
-    """All wood of all trees of a world as one mesh."""
-    parts: list[tuple[np.ndarray, np.ndarray]] = []
-    trees = world.trees
-    if trees:
-        p0 = np.vstack([t.branch_p0 for t in trees])
-        p1 = np.vstack([t.branch_p1 for t in trees])
-        r = np.concatenate([t.branch_radius_m for t in trees])
-        parts.append(capsule_mesh_arrays(p0, p1, r))
-        parts += [(t.wood_vertices, t.wood_faces) for t in trees]
-    return _mesh(parts)
+    """All wood of all trees of a world as one mesh, tree after tree (each tree's
+    vertices and faces one run, as in the obstacle file's pieces)."""
+    return _mesh([wood_arrays(t) for t in world.trees])
 
 
 def write_obstacles(world: World, path: str | Path) -> Path:
-    """Write :func:`obstacles_mesh` as binary PLY (or GLB when ``path`` ends in .glb)."""
+    """Write the world's wood as binary PLY with one piece per tree
+    (:mod:`orchard.world.obstacle_file`; one tree in memory at a time), or as GLB (one
+    mesh, no pieces) when ``path`` ends in .glb. The triangles are those of
+    :func:`obstacles_mesh`, in its order, vertices rounded to float32."""
     path = Path(path)
-    mesh = obstacles_mesh(world)
     kind = path.suffix.lower().lstrip(".")
     if kind not in ("ply", "glb"):
         raise InputError(f"obstacle files are .ply or .glb, got {path.suffix!r}", path)
+    trees = world.trees
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         if kind == "ply":
-            data = mesh.export(file_type="ply", encoding="binary")
+            counts = [wood_counts(t) for t in trees]
+            write_pieces(path, [t.id for t in trees], counts, lambda k: wood_arrays(trees[k]))
         else:
-            data = mesh.export(file_type="glb")
-        assert isinstance(data, bytes)
-        path.write_bytes(data)
+            data = obstacles_mesh(world).export(file_type="glb")
+            assert isinstance(data, bytes)
+            path.write_bytes(data)
     except OSError as exc:
         raise InputError(f"cannot write obstacle mesh: {exc.strerror}", path) from None
     return path
 
 
 def read_obstacles(path: str | Path) -> trimesh.Trimesh:
-    """Read an obstacle mesh written by :func:`write_obstacles` (any format trimesh reads)."""
+    """Read a whole obstacle mesh written by :func:`write_obstacles` (any format trimesh
+    reads; orchard's binary PLY directly, the same values trimesh would give)."""
     path = Path(path)
+    layout = read_layout(path)
+    if layout is not None:
+        with layout.open() as handle:
+            verts, faces = layout.whole().read_piece(0, handle)
+        return trimesh.Trimesh(verts, faces, process=False)
     try:
         mesh = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds

@@ -21,8 +21,9 @@ from validate_world import GoodPlan
 from orchard.catalog import catalog_dir
 from orchard.fleet.robot import Robot
 from orchard.validate import Finding, check_plan, validate_plan, validate_plan_data
-from orchard.validate.arm import check_arm
-from orchard.validate.sweep import MeshSweeper
+from orchard.validate.arm import ArmSummary, check_arm
+from orchard.validate.queries import QueryBook, answer, resolve
+from orchard.validate.wood import survey_mesh
 
 Plan = dict[str, Any]
 
@@ -321,6 +322,14 @@ def _one_approach(wall_y: float, *, arm_r: float = 0.045, clearance_m: float | N
     }
 
 
+def arm_check(plan: Plan, mesh: trimesh.Trimesh) -> tuple[list[Finding], ArmSummary]:
+    """The arm rule alone: its questions answered against ``mesh``."""
+    book = QueryBook()
+    pending, questions = check_arm(plan, book)
+    answers = answer(book.queries(), survey_mesh(mesh.vertices, mesh.faces))
+    return resolve(pending, answers), questions.summary(answers.distances)
+
+
 def slab(y_near: float) -> trimesh.Trimesh:
     """A box from x 0.2..0.5 whose face nearest the arm's path is at y = y_near."""
     box = trimesh.creation.box(extents=[0.3, 0.2, 0.2])
@@ -342,7 +351,7 @@ def test_an_approach_within_the_arm_clearance_is_rejected(
     y_near: float, clearance_m: float | None, expect: str
 ) -> None:
     plan = _one_approach(y_near, clearance_m=clearance_m)
-    found, summary = check_arm(plan, MeshSweeper(slab(y_near)))
+    found, summary = arm_check(plan, slab(y_near))
     assert summary.approaches == 1
     # a path through the wood has distance 0 to it: clearance minus the arm radius
     assert summary.min_clearance_m == pytest.approx(max(y_near, 0.0) - 0.045, abs=1e-6)
@@ -360,5 +369,5 @@ def test_arm_sweep_stops_the_recorded_allowance_short() -> None:
     for x_wall, hit in ((stop + 0.045 + 0.002, False), (stop + 0.045 - 0.02, True)):
         wall = trimesh.creation.box(extents=[0.01, 0.4, 0.4])
         wall.apply_translation([x_wall + 0.005, 0.0, 0.0])
-        found, _ = check_arm(plan, MeshSweeper(wall))
+        found, _ = arm_check(plan, wall)
         assert bool(found) == hit, x_wall

@@ -1,0 +1,119 @@
+"""The validator's own inside test: crossings of the upward vertical ray from a point.
+
+A mesh BVH only sees surfaces, so a waypoint wholly inside a trunk touches nothing.
+The ray ``x, y = const, z -> +inf`` (shifted by a fixed sub-nanometre offset so it
+does not run through shared edges) crosses the mesh's faces above the point; each
+crossed face counts once (``count``) and with the sign of its normal's z (``signed``).
+For a watertight mesh with consistent winding, the point is inside when the signed
+sum, turned by the mesh's orientation (the sign of its volume), is positive (this
+holds for overlapping closed shells too); otherwise when the count is odd.
+
+Both sums add over disjoint parts of a mesh, face by face, so the wood can be tested
+piece by piece (:class:`Crossings` per piece) and give exactly the whole mesh's
+answer: a piece whose box does not lie above the point adds nothing, and the mesh is
+watertight and consistent exactly when every piece is (pieces share no vertex).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+RAY_SHIFT_XY = np.array([3.14159e-10, 2.71828e-10])
+GRID_FACES = 20000  # meshes with more faces bin them on an xy grid; fewer are scanned
+
+
+def closed_and_consistent(faces: np.ndarray) -> bool:
+    """Every edge in exactly two faces, once each way (an empty mesh is not closed)."""
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if len(f) == 0:
+        return False
+    n = int(f.max()) + 1
+    a, b = f.reshape(-1), np.roll(f, -1, axis=1).reshape(-1)
+    undirected = np.sort(np.minimum(a, b) * n + np.maximum(a, b))
+    starts = np.flatnonzero(np.r_[True, undirected[1:] != undirected[:-1], True])
+    if not np.all(np.diff(starts) == 2):
+        return False
+    directed = np.sort(a * n + b)
+    return bool(np.all(directed[1:] != directed[:-1]))
+
+
+def volume6(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Six times the signed volume the faces enclose (positive: outward normals)."""
+    if len(faces) == 0:
+        return 0.0
+    tri = np.asarray(vertices, dtype=np.float64)[np.asarray(faces, dtype=np.int64)]
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum())
+
+
+class Crossings:
+    """Ray crossings of one mesh (a piece of the wood). A face can be crossed only when
+    its xy box holds the ray and it reaches above the point; those faces are found by
+    an xy grid (large meshes) or a scan (small ones), then tested exactly, so the answer
+    does not depend on the grid."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray) -> None:
+        v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+        tri = v[np.asarray(faces, dtype=np.int64).reshape(-1, 3)]
+        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+        area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (
+            c[:, 0] - a[:, 0]
+        )
+        keep = area2 != 0.0  # faces seen edge-on are never crossed by a vertical ray
+        self._a, self._b, self._c = a[keep], b[keep], c[keep]
+        self._sign = np.sign(area2[keep]).astype(np.int64)
+        lo, hi = tri[keep].min(axis=1), tri[keep].max(axis=1)
+        self._box = np.ascontiguousarray(np.column_stack([lo[:, :2], hi[:, :2], hi[:, 2]]).T)
+        self._grid = len(lo) > GRID_FACES
+        if not self._grid:
+            return
+        ext = hi[:, :2] - lo[:, :2]
+        span = float(np.max(lo[:, :2].max(axis=0) - lo[:, :2].min(axis=0))) + 1e-9
+        self._cell = max(2.0 * float(np.median(ext.max(axis=1))), span / 1024.0, 1e-6)
+        self._origin = lo[:, :2].min(axis=0)
+        i0 = np.floor((lo[:, :2] - self._origin) / self._cell).astype(np.int64)
+        i1 = np.floor((hi[:, :2] - self._origin) / self._cell).astype(np.int64)
+        nx, ny = int(i1[:, 0].max()) + 1, int(i1[:, 1].max()) + 1
+        self._shape = (nx, ny)
+        cx, cy = i1[:, 0] - i0[:, 0] + 1, i1[:, 1] - i0[:, 1] + 1
+        counts = cx * cy
+        tid = np.repeat(np.arange(len(lo)), counts)  # every (face, cell) of each face's box
+        local = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        cell = (i0[tid, 0] + local % cx[tid]) * ny + (i0[tid, 1] + local // cx[tid])
+        order = np.argsort(cell, kind="stable")
+        self._ids = tid[order]
+        self._start = np.searchsorted(cell[order], np.arange(nx * ny + 1))
+
+    def crossings(self, xyz: np.ndarray) -> tuple[int, int]:
+        """``(signed, count)`` of the faces the upward ray from ``xyz`` crosses."""
+        p = np.asarray(xyz, dtype=np.float64).reshape(3)
+        xy = p[:2] + RAY_SHIFT_XY
+        box = self._box  # rows: x lo, y lo, x hi, y hi, z hi
+        if self._grid:
+            g = np.floor((xy - self._origin) / self._cell).astype(np.int64)
+            if g[0] < 0 or g[1] < 0 or g[0] >= self._shape[0] or g[1] >= self._shape[1]:
+                return 0, 0
+            k = int(g[0]) * self._shape[1] + int(g[1])
+            ids = self._ids[self._start[k] : self._start[k + 1]]
+            box = box[:, ids]
+        x, y = float(xy[0]), float(xy[1])
+        near = (box[4] > p[2]) & (box[0] <= x) & (box[2] >= x) & (box[1] <= y) & (box[3] >= y)
+        ids = np.flatnonzero(near) if not self._grid else ids[near]
+        if len(ids) == 0:
+            return 0, 0
+        a, b, c = self._a[ids], self._b[ids], self._c[ids]
+        w0 = (b[:, 0] - xy[0]) * (c[:, 1] - xy[1]) - (b[:, 1] - xy[1]) * (c[:, 0] - xy[0])
+        w1 = (c[:, 0] - xy[0]) * (a[:, 1] - xy[1]) - (c[:, 1] - xy[1]) * (a[:, 0] - xy[0])
+        w2 = (a[:, 0] - xy[0]) * (b[:, 1] - xy[1]) - (a[:, 1] - xy[1]) * (b[:, 0] - xy[0])
+        hit = ((w0 > 0) & (w1 > 0) & (w2 > 0)) | ((w0 < 0) & (w1 < 0) & (w2 < 0))
+        if not np.any(hit):
+            return 0, 0
+        w = np.stack([w0, w1, w2], axis=1)[hit]
+        bary = w / w.sum(axis=1, keepdims=True)
+        z = bary[:, 0] * a[hit, 2] + bary[:, 1] * b[hit, 2] + bary[:, 2] * c[hit, 2]
+        above = z > p[2]
+        return int(self._sign[ids][hit][above].sum()), int(np.count_nonzero(above))
+
+
+def is_inside(signed: int, count: int, closed: bool, orientation: float) -> bool:
+    """The whole mesh's answer from its summed crossings (see the module docstring)."""
+    return signed * orientation > 0 if closed else count % 2 == 1

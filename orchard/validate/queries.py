@@ -1,0 +1,227 @@
+"""The geometry questions of a plan, asked all at once: serially or on an engine.
+
+The rules that need the wood (shoulder moves, arm approaches, waypoints) first write
+their questions into a :class:`QueryBook` and leave a :class:`Later` in their list of
+findings for each; :func:`answer` answers every question, and :func:`resolve` turns
+the list into findings, in the order the rules wrote them. Each answer depends only on
+its question and the wood (:mod:`orchard.validate.wood`), so it is the same however
+the questions are grouped and wherever they run. Serially they are one task in this
+process. With an engine (``orchard.engine``: a local pool or Dask) they are sorted by
+place (the piece of wood nearest their middle) and cut into tasks of
+``TASK_QUERIES``; each task reads the pieces it needs from the obstacle file itself,
+so the file must be at the same path for the workers (as it is on one machine). A
+mesh held in memory, or an obstacle file without pieces, is always one task in this
+process.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from orchard.engine import Engine
+from orchard.validate.findings import Finding
+from orchard.validate.wood import WoodIndex, WoodQueries
+
+TASK_QUERIES = 2000  # questions per engine task
+
+
+@dataclass(frozen=True)
+class Later:
+    """A finding that waits for the answer to question ``index`` of kind ``kind``:
+    ``make(answer)`` is the finding, or None when the answer shows no problem."""
+
+    kind: str
+    index: int
+    make: Callable[[Any], Finding | None]
+
+
+Pending = Finding | Later
+
+
+@dataclass
+class QueryBook:
+    """Collects questions: swept spheres (``hit``), segment distances (``distance``)
+    and points (``inside``); each ``ask_*`` returns the question's index."""
+
+    _hit: list[tuple[np.ndarray, np.ndarray, float]] = field(default_factory=list)
+    _distance: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    _inside: list[np.ndarray] = field(default_factory=list)
+
+    def ask_hit(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> int:
+        self._hit.append((a, b, float(radius_m)))
+        return len(self._hit) - 1
+
+    def ask_distance(self, a: np.ndarray, b: np.ndarray) -> int:
+        self._distance.append((a, b))
+        return len(self._distance) - 1
+
+    def ask_inside(self, xyz: np.ndarray) -> int:
+        self._inside.append(xyz)
+        return len(self._inside) - 1
+
+    def queries(self) -> Queries:
+        def points(rows: list[Any], j: int) -> np.ndarray:
+            return np.array([r[j] for r in rows], dtype=np.float64).reshape(-1, 3)
+
+        return Queries(
+            points(self._hit, 0),
+            points(self._hit, 1),
+            np.array([h[2] for h in self._hit], dtype=np.float64),
+            points(self._distance, 0),
+            points(self._distance, 1),
+            np.array(self._inside, dtype=np.float64).reshape(-1, 3),
+        )
+
+
+@dataclass(frozen=True)
+class Queries:
+    """Every question as arrays: swept spheres ``hit_a -> hit_b`` of ``hit_r``, segments
+    ``dist_a -> dist_b``, points ``points``."""
+
+    hit_a: np.ndarray
+    hit_b: np.ndarray
+    hit_r: np.ndarray
+    dist_a: np.ndarray
+    dist_b: np.ndarray
+    points: np.ndarray
+
+    def sizes(self) -> tuple[int, int, int]:
+        return len(self.hit_a), len(self.dist_a), len(self.points)
+
+    def middles(self) -> np.ndarray:
+        """One point per question, hits then distances then points."""
+        return np.vstack(
+            [(self.hit_a + self.hit_b) / 2, (self.dist_a + self.dist_b) / 2, self.points]
+        )
+
+    def take(self, hit: np.ndarray, dist: np.ndarray, inside: np.ndarray) -> Queries:
+        return Queries(
+            self.hit_a[hit],
+            self.hit_b[hit],
+            self.hit_r[hit],
+            self.dist_a[dist],
+            self.dist_b[dist],
+            self.points[inside],
+        )
+
+
+@dataclass(frozen=True)
+class Answers:
+    """One answer per question: touches wood, distance to wood (m), inside wood."""
+
+    hits: np.ndarray
+    distances: np.ndarray
+    inside: np.ndarray
+
+    def value(self, kind: str, index: int) -> Any:
+        if kind == "hit":
+            return bool(self.hits[index])
+        if kind == "distance":
+            return float(self.distances[index])
+        return bool(self.inside[index])
+
+
+@dataclass(frozen=True)
+class Task:
+    """Some questions (``queries``) and where they are in the whole (``hit``, ``dist``,
+    ``inside``: their indices), against the wood ``wood``; ``kinds`` is the order to
+    ask them in (0 hit, 1 distance, 2 inside: the next question of that kind)."""
+
+    wood: WoodIndex
+    queries: Queries
+    hit: np.ndarray
+    dist: np.ndarray
+    inside: np.ndarray
+    kinds: np.ndarray
+
+
+def answer_task(task: Task) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The answers to one task's questions (runs on the engine's workers)."""
+    q = task.queries
+    hits = np.zeros(len(q.hit_a), dtype=bool)
+    dists = np.full(len(q.dist_a), np.inf)
+    inside = np.zeros(len(q.points), dtype=bool)
+    nxt = [0, 0, 0]
+    every = np.vstack([q.hit_a, q.hit_b, q.dist_a, q.dist_b, q.points])
+    within = (every.min(axis=0), every.max(axis=0)) if len(every) else None
+    reach_m = float(q.hit_r.max()) if len(q.hit_r) else 0.0
+    with WoodQueries(task.wood, within, reach_m) as wood:
+        for kind in task.kinds.tolist():
+            i = nxt[kind]
+            nxt[kind] += 1
+            if kind == 0:
+                hits[i] = wood.hits(q.hit_a[i], q.hit_b[i], float(q.hit_r[i]))
+            elif kind == 1:
+                dists[i] = wood.distance(q.dist_a[i], q.dist_b[i])
+            else:
+                inside[i] = wood.inside(q.points[i])
+    return hits, dists, inside
+
+
+def _home(points: np.ndarray, wood: WoodIndex) -> np.ndarray:
+    """The piece whose box centre is nearest (in x, y) to each point (pieces with faces)."""
+    live = np.flatnonzero(np.isfinite(wood.lo[:, 0]))
+    if len(live) < 2:
+        return np.zeros(len(points), dtype=np.int64)
+    centres = (wood.lo[live, :2] + wood.hi[live, :2]) / 2.0
+    _, nearest = cKDTree(centres).query(points[:, :2])
+    return np.asarray(live[nearest], dtype=np.int64)
+
+
+def make_tasks(queries: Queries, wood: WoodIndex, *, split: bool) -> list[Task]:
+    """The questions sorted by the piece nearest their middle (so that a task, and the
+    pieces it keeps built, stay in one place) and, with ``split``, cut into tasks of
+    ``TASK_QUERIES`` (one task for wood of one piece)."""
+    n_hit, n_dist, n_inside = queries.sizes()
+    total = n_hit + n_dist + n_inside
+    if total == 0:
+        return []
+    order = np.lexsort((np.arange(total), _home(queries.middles(), wood)))
+    size = TASK_QUERIES if split and wood.n_pieces > 1 and wood.mesh is None else total
+    tasks = []
+    for start in range(0, total, size):
+        chunk = order[start : start + size]
+        hit = chunk[chunk < n_hit]
+        dist = chunk[(chunk >= n_hit) & (chunk < n_hit + n_dist)] - n_hit
+        inside = chunk[chunk >= n_hit + n_dist] - n_hit - n_dist
+        kinds = (chunk >= n_hit).astype(np.int8) + (chunk >= n_hit + n_dist)
+        tasks.append(Task(wood, queries.take(hit, dist, inside), hit, dist, inside, kinds))
+    return tasks
+
+
+def answer(queries: Queries, wood: WoodIndex, engine: Engine | None = None) -> Answers:
+    """Every answer: in this process without ``engine`` (or when there is one task),
+    else on ``engine``."""
+    n_hit, n_dist, n_inside = queries.sizes()
+    out = Answers(
+        np.zeros(n_hit, dtype=bool), np.full(n_dist, np.inf), np.zeros(n_inside, dtype=bool)
+    )
+    tasks = make_tasks(queries, wood, split=engine is not None)
+    if engine is None or len(tasks) <= 1:
+        results: Iterator[tuple[int, Any]] = ((i, answer_task(t)) for i, t in enumerate(tasks))
+    else:
+        results = engine(answer_task, tasks)
+    for i, (hits, dists, inside) in results:
+        task = tasks[i]
+        out.hits[task.hit] = hits
+        out.distances[task.dist] = dists
+        out.inside[task.inside] = inside
+    return out
+
+
+def resolve(pending: list[Pending], answers: Answers) -> list[Finding]:
+    """The findings of ``pending``, in order, each :class:`Later` given its answer."""
+    found = []
+    for item in pending:
+        if isinstance(item, Later):
+            made = item.make(answers.value(item.kind, item.index))
+            if made is not None:
+                found.append(made)
+        else:
+            found.append(item)
+    return found

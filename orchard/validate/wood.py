@@ -1,0 +1,210 @@
+"""The obstacle mesh as pieces with boxes: each query asks only the wood that can matter.
+
+The obstacle file of a plan folder lists its per-tree pieces in its header
+(:mod:`orchard.world.obstacle_file`); a file without them, or a mesh in memory, is one
+piece. The validator surveys the pieces once (:func:`survey_file`: each one's bounding
+box, whether it is closed, its orientation; and that its faces stay inside it) and then
+answers each query from the pieces its box allows, loading them on demand
+(:class:`WoodQueries`). Only geometry decides which pieces are asked, never which tree
+a move belongs to, and the answers are exactly those of the whole mesh:
+
+- a swept sphere touches the mesh when it touches a piece; a piece whose box lies
+  farther than the radius from the segment's box cannot be touched;
+- the distance from a segment to the mesh is the smallest over the pieces; pieces are
+  asked nearest box first, and one whose box lies farther than the best distance so
+  far (plus ``SLACK_M``) cannot be nearer;
+- a point's ray crossings add over pieces (:mod:`orchard.validate.crossings`); a piece
+  whose box is not above the point has none.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+
+from orchard.validate.crossings import RAY_SHIFT_XY, closed_and_consistent, is_inside, volume6
+from orchard.validate.sweep import MeshSweeper
+from orchard.world.obstacle_file import ObstacleLayout, read_layout
+
+SLACK_M = 1e-6  # box tests reach this much farther: more pieces asked, never fewer
+NEAR_M = 1.0  # the distance search first asks the pieces whose boxes lie this near
+MAX_CACHED = 32  # pieces kept built (FCL model, crossings) per WoodQueries, least recent out
+
+
+@dataclass(frozen=True, eq=False)
+class WoodIndex:
+    """What a query needs to know of the wood: per piece its box (``lo``, ``hi``:
+    ``(p, 3)``; ``+inf``/``-inf`` for a piece without faces), and of the whole mesh
+    whether it is closed (watertight, consistently wound) and its orientation (+1: the
+    normals point out). The pieces are read from ``layout`` or are the one in-memory
+    mesh ``mesh``."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    closed: bool
+    orientation: float
+    layout: ObstacleLayout | None = None
+    mesh: tuple[np.ndarray, np.ndarray] | None = None
+
+    @property
+    def n_pieces(self) -> int:
+        return len(self.lo)
+
+
+def _box(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if len(faces) == 0:
+        return np.full(3, np.inf), np.full(3, -np.inf)
+    used = vertices[np.unique(faces)]
+    return used.min(axis=0), used.max(axis=0)
+
+
+def _index(
+    boxes: list[tuple[np.ndarray, np.ndarray]],
+    closed: list[bool],
+    volume: float,
+    layout: ObstacleLayout | None = None,
+    mesh: tuple[np.ndarray, np.ndarray] | None = None,
+) -> WoodIndex:
+    """``closed``: one flag per piece with faces (the mesh is closed when all are)."""
+    lo = np.array([b[0] for b in boxes], dtype=np.float64).reshape(-1, 3)
+    hi = np.array([b[1] for b in boxes], dtype=np.float64).reshape(-1, 3)
+    orientation = 1.0 if volume >= 0.0 else -1.0
+    return WoodIndex(lo, hi, bool(closed) and all(closed), orientation, layout, mesh)
+
+
+def survey_mesh(vertices: np.ndarray, faces: np.ndarray) -> WoodIndex:
+    """One in-memory mesh as one piece."""
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    closed = [closed_and_consistent(f)] if len(f) else []
+    return _index([_box(v, f)], closed, volume6(v, f), mesh=(v, f))
+
+
+def survey_file(path: str | Path, *, pieces: bool = True) -> WoodIndex | None:
+    """The pieces of an obstacle file of orchard's PLY layout (read one at a time), or
+    None for a file of any other kind. ``pieces=False`` takes the file as one piece
+    whatever its header says (the whole-file check)."""
+    layout = read_layout(path)
+    if layout is None:
+        return None
+    if not pieces:
+        layout = layout.whole()
+    boxes, closed, volume = [], [], 0.0
+    with layout.open() as handle:
+        for k in range(layout.n_pieces):
+            v, f = layout.read_piece(k, handle)
+            boxes.append(_box(v, f))
+            if len(f):  # a piece without faces adds nothing to the mesh
+                closed.append(closed_and_consistent(f))
+                volume += volume6(v, f)
+    return _index(boxes, closed, volume, layout=layout)
+
+
+def _box_gaps(lo: np.ndarray, hi: np.ndarray, qlo: np.ndarray, qhi: np.ndarray) -> np.ndarray:
+    """Distance from the box ``qlo..qhi`` to each box ``lo[k]..hi[k]``."""
+    gap = np.maximum(np.maximum(lo - qhi, qlo - hi), 0.0)
+    return np.sqrt((gap * gap).sum(axis=1))
+
+
+class WoodQueries:
+    """Answers queries against a :class:`WoodIndex`, building the pieces it needs (at
+    most ``MAX_CACHED`` at once). ``within``: a box ``(lo, hi)`` holding every query to
+    come and ``reach_m`` at least their largest radius; the pieces farther from it are
+    left out of the box tests except when a distance search gets that far. Use as a
+    context manager: it holds the file open."""
+
+    def __init__(
+        self, index: WoodIndex, within: tuple[np.ndarray, np.ndarray] | None = None,
+        reach_m: float = 0.0,
+    ) -> None:  # fmt: skip
+        self.index = index
+        self._cache: OrderedDict[int, MeshSweeper] = OrderedDict()
+        self._handle: BinaryIO | None = None
+        self._live = np.flatnonzero(np.isfinite(index.lo[:, 0]))
+        self._near = self._live
+        self._reach_m = math.inf
+        if within is not None:
+            gap = _box_gaps(index.lo[self._live], index.hi[self._live], *within)
+            self._reach_m = max(float(reach_m), NEAR_M) + SLACK_M
+            self._near = self._live[gap <= self._reach_m]
+        self._lo, self._hi = index.lo[self._near], index.hi[self._near]
+
+    def __enter__(self) -> WoodQueries:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._handle is not None:
+            self._handle.close()
+            self._handle = None
+
+    def _piece(self, k: int) -> MeshSweeper:
+        sweeper = self._cache.get(k)
+        if sweeper is not None:
+            self._cache.move_to_end(k)
+            return sweeper
+        if self.index.mesh is not None:
+            sweeper = MeshSweeper(*self.index.mesh)
+        else:
+            layout = self.index.layout
+            assert layout is not None
+            if self._handle is None:
+                self._handle = layout.open()
+            sweeper = MeshSweeper(*layout.read_piece(k, self._handle))
+        self._cache[k] = sweeper
+        if len(self._cache) > MAX_CACHED:
+            self._cache.popitem(last=False)
+        return sweeper
+
+    def hits(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
+        """A sphere of ``radius_m`` swept from ``a`` to ``b`` touches the wood."""
+        if radius_m + SLACK_M > self._reach_m:
+            raise ValueError(f"radius {radius_m} m beyond the reach {self._reach_m} m")
+        gap = _box_gaps(self._lo, self._hi, np.minimum(a, b), np.maximum(a, b))
+        return any(
+            self._piece(int(k)).segment_hits(a, b, radius_m)
+            for k in self._near[gap <= radius_m + SLACK_M]
+        )
+
+    def _nearest(self, a: np.ndarray, b: np.ndarray, ks: np.ndarray, gap: np.ndarray,
+                 best: float) -> float:  # fmt: skip
+        for j in np.argsort(gap, kind="stable"):
+            if gap[j] > best + SLACK_M or best <= 0.0:
+                break
+            best = min(best, self._piece(int(ks[j])).segment_distance(a, b))
+        return best
+
+    def distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Distance from the segment ``a -> b`` to the wood (0 when it crosses it, inf
+        without wood)."""
+        qlo, qhi = np.minimum(a, b), np.maximum(a, b)
+        gap = _box_gaps(self._lo, self._hi, qlo, qhi)
+        near = gap <= NEAR_M
+        best = self._nearest(a, b, self._near[near], gap[near], math.inf)
+        if best + SLACK_M > NEAR_M:  # a piece beyond NEAR_M may still be nearer
+            gap = _box_gaps(self.index.lo[self._live], self.index.hi[self._live], qlo, qhi)
+            far = gap > NEAR_M
+            best = self._nearest(a, b, self._live[far], gap[far], best)
+        return best
+
+    def inside(self, xyz: np.ndarray) -> bool:
+        """``xyz`` lies inside the wood (the whole mesh's ray-crossing rule)."""
+        p = np.asarray(xyz, dtype=np.float64)
+        xy = p[:2] + RAY_SHIFT_XY
+        lo, hi = self._lo, self._hi
+        above = (
+            (lo[:, 0] <= xy[0] + SLACK_M)
+            & (hi[:, 0] >= xy[0] - SLACK_M)
+            & (lo[:, 1] <= xy[1] + SLACK_M)
+            & (hi[:, 1] >= xy[1] - SLACK_M)
+            & (hi[:, 2] >= p[2] - SLACK_M)
+        )
+        signed = count = 0
+        for k in self._near[above]:
+            s, c = self._piece(int(k)).crossings(p)
+            signed, count = signed + s, count + c
+        return is_inside(signed, count, self.index.closed, self.index.orientation)
