@@ -76,3 +76,29 @@ def test_missing_obstacle_file_exits_2(
     run = cli("validate", str(folder))
     assert run.code == 2 and run.out == ""
     assert len(run.err_lines) == 1 and "obstacles.ply" in run.err
+
+
+def test_workers_give_the_same_lines(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path, monkeypatch: Any
+) -> None:
+    import orchard.validate.queries as queries
+
+    monkeypatch.setattr(queries, "TASK_QUERIES", 8)  # several tasks for the two workers
+    plan = copy.deepcopy(good.data)
+    plan["robots"][0]["route"][0]["picks"].pop()  # coverage
+    folder = plan_folder(good, tmp_path / "broken", plan)
+    serial, pooled = cli("validate", str(folder)), cli("validate", str(folder), "--workers", "2")
+    assert serial.code == pooled.code == 1
+    assert pooled.out_lines == serial.out_lines and pooled.err_lines == serial.err_lines
+    clean = cli("validate", str(good.folder), "--workers", "2")
+    assert clean.code == 0 and clean.out == cli("validate", str(good.folder)).out
+
+
+def test_bad_workers_or_scheduler_exit_2(good: GoodPlan, cli: Callable[..., Any]) -> None:
+    for args, message in (
+        (("--workers", "0"), "--workers must be a positive integer, got 0"),
+        (("--scheduler", "tcp://127.0.0.1:1"), "needs --engine dask"),
+    ):
+        run = cli("validate", str(good.folder), *args)
+        assert run.code == 2 and run.out == "", args
+        assert run.err_lines == [message] or (len(run.err_lines) == 1 and message in run.err)
