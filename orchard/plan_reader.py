@@ -76,7 +76,7 @@ def obstacles_path(plan_dir: str | Path, plan: Mapping[str, Any]) -> Path:
 def plan_obstacles_file(plan_dir: str | Path, plan: Mapping[str, Any]) -> Path:
     """The obstacle file the plan names, which must exist; :class:`InputError` otherwise.
     Read it whole with :func:`read_plan_obstacles` or piece by piece
-    (:func:`orchard.world.obstacle_file.read_layout`)."""
+    (:func:`orchard.obstacle_file.read_layout`)."""
     path = obstacles_path(plan_dir, plan)
     if not path.is_file():
         raise InputError("obstacle mesh named by the plan is missing", path)

@@ -105,10 +105,14 @@ def _check_rules(
 
 
 def validate_plan_data(
-    plan: Any, obstacles: trimesh.Trimesh | WoodIndex, *, robot_file: str | Path | None = None
+    plan: Any,
+    obstacles: trimesh.Trimesh | WoodIndex,
+    *,
+    robot_file: str | Path | None = None,
+    engine: Engine | None = None,
 ) -> list[Finding]:
     """Every finding for a plan (as loaded from JSON) against its obstacle mesh."""
-    return check_plan(plan, obstacles, robot_file=robot_file).findings
+    return check_plan(plan, obstacles, robot_file=robot_file, engine=engine).findings
 
 
 def read_wood(plan_dir: str | Path, plan: dict[str, Any], *, pieces: bool = True) -> WoodIndex:
@@ -159,6 +163,8 @@ def check_plan_folder(
     return report
 
 
-def validate_plan(plan_dir: str | Path, *, robot_file: str | Path | None = None) -> list[Finding]:
-    """Every finding for ``plan_dir/plan.json``."""
-    return check_plan_folder(plan_dir, robot_file=robot_file).findings
+def validate_plan(
+    plan_dir: str | Path, *, robot_file: str | Path | None = None, engine: Engine | None = None
+) -> list[Finding]:
+    """Every finding for ``plan_dir/plan.json`` (``engine``: see :func:`check_plan_folder`)."""
+    return check_plan_folder(plan_dir, robot_file=robot_file, engine=engine).findings

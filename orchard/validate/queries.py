@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from orchard.engine import Engine
 from orchard.validate.findings import Finding
@@ -165,6 +164,8 @@ def answer_task(task: Task) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _home(points: np.ndarray, wood: WoodIndex) -> np.ndarray:
     """The piece whose box centre is nearest (in x, y) to each point (pieces with faces)."""
+    from scipy.spatial import cKDTree  # here: the workers need not import it
+
     live = np.flatnonzero(np.isfinite(wood.lo[:, 0]))
     if len(live) < 2:
         return np.zeros(len(points), dtype=np.int64)

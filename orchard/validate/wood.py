@@ -1,7 +1,7 @@
 """The obstacle mesh as pieces with boxes: each query asks only the wood that can matter.
 
 The obstacle file of a plan folder lists its per-tree pieces in its header
-(:mod:`orchard.world.obstacle_file`); a file without them, or a mesh in memory, is one
+(:mod:`orchard.obstacle_file`); a file without them, or a mesh in memory, is one
 piece. The validator surveys the pieces once (:func:`survey_file`: each one's bounding
 box, whether it is closed, its orientation; and that its faces stay inside it) and then
 answers each query from the pieces its box allows, loading them on demand
@@ -27,9 +27,9 @@ from typing import BinaryIO
 
 import numpy as np
 
+from orchard.obstacle_file import ObstacleLayout, read_layout
 from orchard.validate.crossings import RAY_SHIFT_XY, closed_and_consistent, is_inside, volume6
 from orchard.validate.sweep import MeshSweeper
-from orchard.world.obstacle_file import ObstacleLayout, read_layout
 
 SLACK_M = 1e-6  # box tests reach this much farther: more pieces asked, never fewer
 NEAR_M = 1.0  # the distance search first asks the pieces whose boxes lie this near

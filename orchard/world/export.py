@@ -23,7 +23,7 @@ import numpy as np
 import trimesh
 
 from orchard.errors import InputError
-from orchard.world.obstacle_file import read_layout, write_pieces
+from orchard.obstacle_file import read_layout, write_pieces
 from orchard.world.tree import Tree, World
 
 SECTORS = 8  # polygon sides around the capsule axis
@@ -153,7 +153,7 @@ def obstacles_mesh(world: World) -> trimesh.Trimesh:
 
 def write_obstacles(world: World, path: str | Path) -> Path:
     """Write the world's wood as binary PLY with one piece per tree
-    (:mod:`orchard.world.obstacle_file`; one tree in memory at a time), or as GLB (one
+    (:mod:`orchard.obstacle_file`; one tree in memory at a time), or as GLB (one
     mesh, no pieces) when ``path`` ends in .glb. The triangles are those of
     :func:`obstacles_mesh`, in its order, vertices rounded to float32."""
     path = Path(path)

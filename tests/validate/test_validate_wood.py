@@ -22,11 +22,11 @@ from validate_world import GoodPlan
 
 import orchard.validate.queries as queries
 from orchard.engine import DaskEngine, LocalEngine
+from orchard.obstacle_file import read_layout
 from orchard.plan.planfile import dumps_plan
 from orchard.validate import Report, check_plan, check_plan_folder
 from orchard.validate.queries import QueryBook, make_tasks
 from orchard.validate.wood import WoodQueries, survey_file
-from orchard.world.obstacle_file import read_layout
 
 Plan = dict[str, Any]
 PLANTED = {"collision", "arm", "reach", "timing", "safety", "robot", "coverage"}

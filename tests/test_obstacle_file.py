@@ -9,9 +9,9 @@ import pytest
 import trimesh
 
 from orchard.errors import InputError
+from orchard.obstacle_file import read_layout
 from orchard.world import Tree, World, obstacles_mesh, tile_orchard, write_obstacles
 from orchard.world.export import read_obstacles, wood_arrays, wood_counts
-from orchard.world.obstacle_file import read_layout
 
 
 def block() -> World:
