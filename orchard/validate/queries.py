@@ -26,7 +26,7 @@ from orchard.engine import Engine
 from orchard.validate.findings import Finding
 from orchard.validate.wood import WoodIndex, WoodQueries
 
-TASK_QUERIES = 2000  # questions per engine task
+TASK_QUERIES = 5000  # questions per engine task
 
 
 @dataclass(frozen=True)

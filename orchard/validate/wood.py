@@ -33,7 +33,7 @@ from orchard.validate.sweep import MeshSweeper
 
 SLACK_M = 1e-6  # box tests reach this much farther: more pieces asked, never fewer
 NEAR_M = 1.0  # the distance search first asks the pieces whose boxes lie this near
-MAX_CACHED = 32  # pieces kept built (FCL model, crossings) per WoodQueries, least recent out
+MAX_CACHED = 16  # pieces kept built (FCL model, crossings) per WoodQueries, least recent out
 
 
 @dataclass(frozen=True, eq=False)
