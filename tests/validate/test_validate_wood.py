@@ -27,6 +27,7 @@ from orchard.plan.planfile import dumps_plan
 from orchard.validate import Report, check_plan, check_plan_folder
 from orchard.validate.queries import QueryBook, make_tasks
 from orchard.validate.wood import WoodQueries, survey_file
+from orchard.world import write_obstacles
 
 Plan = dict[str, Any]
 PLANTED = {"collision", "arm", "reach", "timing", "safety", "robot", "coverage"}
@@ -168,3 +169,14 @@ def test_every_answer_is_the_whole_meshs(good: GoodPlan) -> None:
     assert 0 < sum(hits) < len(hits)
     assert any(d == 0.0 for d in dists) and any(0.0 < d < np.inf for d in dists)
     assert all(inside[len(a) :]) and not all(inside)
+
+
+def test_an_obstacle_file_of_another_kind_is_read_whole(
+    good: GoodPlan, folders: tuple[Path, Path, Plan], tmp_path: Path
+) -> None:
+    pieces, _, plan = folders
+    glb = dict(plan, obstacles="obstacles.glb")
+    (tmp_path / "plan.json").write_text(dumps_plan(glb), encoding="utf-8")
+    write_obstacles(good.world, tmp_path / "obstacles.glb")
+    assert survey_file(tmp_path / "obstacles.glb") is None  # not orchard's PLY: no pieces
+    _same({"pieces": check_plan_folder(pieces), "glb": check_plan_folder(tmp_path)})
