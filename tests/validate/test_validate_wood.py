@@ -20,6 +20,7 @@ import trimesh
 from mutate import move_apple, set_path
 from validate_world import GoodPlan
 
+import orchard.validate.crossings as crossings
 import orchard.validate.queries as queries
 from orchard.engine import DaskEngine, LocalEngine
 from orchard.obstacle_file import read_layout
@@ -28,6 +29,7 @@ from orchard.validate import Report, check_plan, check_plan_folder
 from orchard.validate.queries import QueryBook, make_tasks
 from orchard.validate.wood import WoodQueries, survey_file
 from orchard.world import write_obstacles
+from orchard.world.export import wood_arrays
 
 Plan = dict[str, Any]
 PLANTED = {"collision", "arm", "reach", "timing", "safety", "robot", "coverage"}
@@ -138,9 +140,13 @@ def _questions(plan: Plan, book: QueryBook) -> queries.Queries:
     return book.queries()
 
 
-def test_every_answer_is_the_whole_meshs(good: GoodPlan) -> None:
+def test_every_answer_is_the_whole_meshs(good: GoodPlan, monkeypatch: pytest.MonkeyPatch) -> None:
     """Random sweeps, segments and points around the block, answered from the pieces and
-    from the whole file: equal, to the last bit."""
+    from the whole file: equal, to the last bit (the whole file's ray crossings found
+    through an xy grid, each piece's by a scan)."""
+    per_tree = max(len(wood_arrays(t)[1]) for t in good.world.trees)
+    monkeypatch.setattr(crossings, "GRID_FACES", 2 * per_tree)
+    assert len(good.mesh.faces) > crossings.GRID_FACES  # the whole file: a grid
     path = good.folder / "obstacles.ply"
     by_piece, by_whole = survey_file(path), survey_file(path, pieces=False)
     assert by_piece is not None and by_whole is not None
