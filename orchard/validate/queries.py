@@ -17,7 +17,7 @@ process.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -183,7 +183,10 @@ def make_tasks(queries: Queries, wood: WoodIndex, *, split: bool) -> list[Task]:
     if total == 0:
         return []
     order = np.lexsort((np.arange(total), _home(queries.middles(), wood)))
-    size = TASK_QUERIES if split and wood.n_pieces > 1 and wood.mesh is None else total
+    size = total
+    if split and wood.n_pieces > 1 and wood.layout is not None:
+        size = TASK_QUERIES  # workers elsewhere (another cwd) find the file by its full path
+        wood = replace(wood, layout=replace(wood.layout, path=wood.layout.path.absolute()))
     tasks = []
     for start in range(0, total, size):
         chunk = order[start : start + size]
