@@ -84,24 +84,28 @@ def _check_rules(
     robot_file: str | Path | None,
     engine: Engine | None,
 ) -> Report:
-    findings = check_figures(plan, reference_robots(plan, robot_file))
-    findings += check_coverage(plan)
-    findings += check_reach(plan)
-    findings += check_pick_reach(plan)
+    references = reference_robots(plan, robot_file)  # a bad robot file: before any work
     book = QueryBook()
     moves = check_moves(plan, book)
     arm_pending, arm_questions = check_arm(plan, book)
     if not isinstance(obstacles, WoodIndex):
         obstacles = survey_mesh(obstacles.vertices, obstacles.faces)
-    answers = answer(book.queries(), obstacles, engine)
-    findings += resolve(moves, answers)
-    findings += resolve(arm_pending, answers)
-    arm = arm_questions.summary(answers.distances)
-    findings += check_rows(plan)
-    findings += check_timing(plan)
-    findings += check_safety(plan)
-    findings += _check_metrics(plan)
-    return Report(findings, arm)
+    before: list[Finding] = []
+    after: list[Finding] = []
+
+    def other_rules() -> None:  # the rules without wood, while the workers answer
+        before.extend(check_figures(plan, references))
+        before.extend(check_coverage(plan))
+        before.extend(check_reach(plan))
+        before.extend(check_pick_reach(plan))
+        after.extend(check_rows(plan))
+        after.extend(check_timing(plan))
+        after.extend(check_safety(plan))
+        after.extend(_check_metrics(plan))
+
+    answers = answer(book.queries(), obstacles, engine, meanwhile=other_rules)
+    findings = before + resolve(moves, answers) + resolve(arm_pending, answers) + after
+    return Report(findings, arm_questions.summary(answers.distances))
 
 
 def validate_plan_data(

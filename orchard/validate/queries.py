@@ -198,9 +198,17 @@ def make_tasks(queries: Queries, wood: WoodIndex, *, split: bool) -> list[Task]:
     return tasks
 
 
-def answer(queries: Queries, wood: WoodIndex, engine: Engine | None = None) -> Answers:
+def answer(
+    queries: Queries,
+    wood: WoodIndex,
+    engine: Engine | None = None,
+    *,
+    meanwhile: Callable[[], object] | None = None,
+) -> Answers:
     """Every answer: in this process without ``engine`` (or when there is one task),
-    else on ``engine``."""
+    else on ``engine``. ``meanwhile``: other work of this process, done while the
+    engine's workers answer (once the first answers are back, when every task has been
+    handed out), or after the answers without an engine."""
     n_hit, n_dist, n_inside = queries.sizes()
     out = Answers(
         np.zeros(n_hit, dtype=bool), np.full(n_dist, np.inf), np.zeros(n_inside, dtype=bool)
@@ -210,11 +218,21 @@ def answer(queries: Queries, wood: WoodIndex, engine: Engine | None = None) -> A
         results: Iterator[tuple[int, Any]] = ((i, answer_task(t)) for i, t in enumerate(tasks))
     else:
         results = engine(answer_task, tasks)
-    for i, (hits, dists, inside) in results:
-        task = tasks[i]
-        out.hits[task.hit] = hits
-        out.distances[task.dist] = dists
-        out.inside[task.inside] = inside
+    try:
+        for n, (i, (hits, dists, inside)) in enumerate(results):
+            task = tasks[i]
+            out.hits[task.hit] = hits
+            out.distances[task.dist] = dists
+            out.inside[task.inside] = inside
+            if n == 0 and meanwhile is not None and engine is not None:
+                meanwhile()
+                meanwhile = None
+    finally:  # an error (or Ctrl-C) here stops the engine's work
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()
+    if meanwhile is not None:
+        meanwhile()
     return out
 
 
