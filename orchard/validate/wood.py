@@ -57,10 +57,10 @@ class WoodIndex:
 
 
 def _box(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box of a piece's vertices (of all of them: a larger box only asks more)."""
     if len(faces) == 0:
         return np.full(3, np.inf), np.full(3, -np.inf)
-    used = vertices[np.unique(faces)]
-    return used.min(axis=0), used.max(axis=0)
+    return vertices.min(axis=0), vertices.max(axis=0)
 
 
 def _index(
