@@ -119,9 +119,11 @@ class WoodQueries:
     context manager: it holds the file open."""
 
     def __init__(
-        self, index: WoodIndex, within: tuple[np.ndarray, np.ndarray] | None = None,
+        self,
+        index: WoodIndex,
+        within: tuple[np.ndarray, np.ndarray] | None = None,
         reach_m: float = 0.0,
-    ) -> None:  # fmt: skip
+    ) -> None:
         self.index = index
         self._cache: OrderedDict[int, MeshSweeper] = OrderedDict()
         self._handle: BinaryIO | None = None
@@ -170,8 +172,10 @@ class WoodQueries:
             for k in self._near[gap <= radius_m + SLACK_M]
         )
 
-    def _nearest(self, a: np.ndarray, b: np.ndarray, ks: np.ndarray, gap: np.ndarray,
-                 best: float) -> float:  # fmt: skip
+    def _nearest(
+        self, a: np.ndarray, b: np.ndarray, ks: np.ndarray, gap: np.ndarray, best: float
+    ) -> float:
+        """``best`` lowered by the pieces ``ks`` (box gaps ``gap``), nearest box first."""
         for j in np.argsort(gap, kind="stable"):
             if gap[j] > best + SLACK_M or best <= 0.0:
                 break
