@@ -12,9 +12,9 @@ moment instead of dying inside a heavy import.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from orchard._lazy import lazy_attributes
 from orchard._version import __version__
 from orchard.errors import InputError, OrchardError, PlanningError
 
@@ -48,12 +48,7 @@ _WHERE = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        value = getattr(importlib.import_module(_WHERE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'orchard' has no attribute {name!r}")
+__getattr__ = lazy_attributes(__name__, _WHERE, globals())
 
 
 __all__ = [

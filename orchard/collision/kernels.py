@@ -19,6 +19,55 @@ _PARALLEL_EPS = 1e-12
 
 
 @numba.njit(cache=True, nogil=True)
+def _from_shoulder_dist2(
+    ux: float,
+    uy: float,
+    uz: float,
+    a: float,
+    rx: float,
+    ry: float,
+    rz: float,
+    d2x: float,
+    d2y: float,
+    d2z: float,
+    e: float,
+    f: float,
+) -> float:
+    """Squared distance between the segment ``s -> s + u`` (``a = u.u``) and the segment
+    ``p0 -> p0 + d2`` (``r = s - p0``, ``e = d2.d2``, ``f = d2.r``), given the terms
+    that depend on one segment only (Ericson 5.1.9): :func:`reach_matrix` computes those
+    once per shoulder and capsule, :func:`_seg_seg_dist2` per call."""
+    if a <= 0.0 and e <= 0.0:
+        return rx * rx + ry * ry + rz * rz
+    if a <= 0.0:
+        s = 0.0
+        t = min(max(f / e, 0.0), 1.0)
+    else:
+        c = ux * rx + uy * ry + uz * rz
+        if e <= 0.0:
+            t = 0.0
+            s = min(max(-c / a, 0.0), 1.0)
+        else:
+            b = ux * d2x + uy * d2y + uz * d2z
+            denom = a * e - b * b
+            if denom > _PARALLEL_EPS * a * e:
+                s = min(max((b * f - c * e) / denom, 0.0), 1.0)
+            else:
+                s = 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-c / a, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((b - c) / a, 0.0), 1.0)
+    qx = rx + s * ux - t * d2x
+    qy = ry + s * uy - t * d2y
+    qz = rz + s * uz - t * d2z
+    return qx * qx + qy * qy + qz * qz
+
+
+@numba.njit(cache=True, nogil=True)
 def _seg_seg_dist2(
     ax: float,
     ay: float,
@@ -40,34 +89,7 @@ def _seg_seg_dist2(
     a = d1x * d1x + d1y * d1y + d1z * d1z
     e = d2x * d2x + d2y * d2y + d2z * d2z
     f = d2x * rx + d2y * ry + d2z * rz
-    if a <= 0.0 and e <= 0.0:
-        return rx * rx + ry * ry + rz * rz
-    if a <= 0.0:
-        s = 0.0
-        t = min(max(f / e, 0.0), 1.0)
-    else:
-        c = d1x * rx + d1y * ry + d1z * rz
-        if e <= 0.0:
-            t = 0.0
-            s = min(max(-c / a, 0.0), 1.0)
-        else:
-            b = d1x * d2x + d1y * d2y + d1z * d2z
-            denom = a * e - b * b
-            if denom > _PARALLEL_EPS * a * e:
-                s = min(max((b * f - c * e) / denom, 0.0), 1.0)
-            else:
-                s = 0.0
-            t = (b * s + f) / e
-            if t < 0.0:
-                t = 0.0
-                s = min(max(-c / a, 0.0), 1.0)
-            elif t > 1.0:
-                t = 1.0
-                s = min(max((b - c) / a, 0.0), 1.0)
-    qx = rx + s * d1x - t * d2x
-    qy = ry + s * d1y - t * d2y
-    qz = rz + s * d1z - t * d2z
-    return qx * qx + qy * qy + qz * qz
+    return _from_shoulder_dist2(d1x, d1y, d1z, a, rx, ry, rz, d2x, d2y, d2z, e, f)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -139,55 +161,6 @@ def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.nda
     lo = np.minimum(p0, p1) - r[:, None]
     hi = np.maximum(p0, p1) + r[:, None]
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
-
-
-@numba.njit(cache=True, nogil=True)
-def _from_shoulder_dist2(
-    ux: float,
-    uy: float,
-    uz: float,
-    a: float,
-    rx: float,
-    ry: float,
-    rz: float,
-    d2x: float,
-    d2y: float,
-    d2z: float,
-    e: float,
-    f: float,
-) -> float:
-    """:func:`_seg_seg_dist2` for the segment ``s -> s + u`` (``a = u.u``) and the capsule
-    axis ``p0 -> p0 + d2`` (``r = s - p0``, ``e = d2.d2``, ``f = d2.r``), with the terms
-    that depend on one side only computed once by the caller: the same operations in the
-    same order, so the same bits."""
-    if a <= 0.0 and e <= 0.0:
-        return rx * rx + ry * ry + rz * rz
-    if a <= 0.0:
-        s = 0.0
-        t = min(max(f / e, 0.0), 1.0)
-    else:
-        c = ux * rx + uy * ry + uz * rz
-        if e <= 0.0:
-            t = 0.0
-            s = min(max(-c / a, 0.0), 1.0)
-        else:
-            b = ux * d2x + uy * d2y + uz * d2z
-            denom = a * e - b * b
-            if denom > _PARALLEL_EPS * a * e:
-                s = min(max((b * f - c * e) / denom, 0.0), 1.0)
-            else:
-                s = 0.0
-            t = (b * s + f) / e
-            if t < 0.0:
-                t = 0.0
-                s = min(max(-c / a, 0.0), 1.0)
-            elif t > 1.0:
-                t = 1.0
-                s = min(max((b - c) / a, 0.0), 1.0)
-    qx = rx + s * ux - t * d2x
-    qy = ry + s * uy - t * d2y
-    qz = rz + s * uz - t * d2z
-    return qx * qx + qy * qy + qz * qz
 
 
 @numba.njit(cache=True, nogil=True)

@@ -6,8 +6,9 @@ The names are imported on first use (PEP 562): ``orchard.report.progress`` and
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from orchard._lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from orchard.report.pictures import (
@@ -30,12 +31,7 @@ _WHERE = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        value = getattr(importlib.import_module(_WHERE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'orchard.report' has no attribute {name!r}")
+__getattr__ = lazy_attributes(__name__, _WHERE, globals())
 
 
 __all__ = [

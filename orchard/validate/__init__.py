@@ -13,8 +13,9 @@ needs only :mod:`orchard.validate.queries`, does not import the rest.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from orchard._lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from orchard.validate.checker import (
@@ -36,12 +37,7 @@ _WHERE = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        value = getattr(importlib.import_module(_WHERE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'orchard.validate' has no attribute {name!r}")
+__getattr__ = lazy_attributes(__name__, _WHERE, globals())
 
 
 __all__ = [

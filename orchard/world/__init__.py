@@ -8,8 +8,9 @@ tile_orchard`` imports what it names.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from orchard._lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from orchard.world.catalog import list_worlds, load_world, world_from_toml
@@ -57,12 +58,9 @@ _WHERE = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        value = getattr(importlib.import_module(f"orchard.world.{_WHERE[name]}"), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'orchard.world' has no attribute {name!r}")
+__getattr__ = lazy_attributes(
+    __name__, {k: f"orchard.world.{m}" for k, m in _WHERE.items()}, globals()
+)
 
 
 __all__ = [
