@@ -346,8 +346,9 @@ def markdown(data: dict[str, Any]) -> str:
         ]
     lines += [
         "",
-        "n/a: `orchard.fleet.headland_depots` starts at most 2 robots per aisle "
-        "(2 x (rows + 1)); larger fleets on fewer rows are not run.",
+        "n/a: the block has no room for that many robots "
+        "(`orchard.fleet.layout.fleet_capacity`: per aisle as many as stand along it at the "
+        "safety distance, and at least its two headland ends).",
     ]
     lines += ["", "Trees whose planning failed in part A (apples counted unreachable):", ""]
     lines += [
