@@ -97,15 +97,18 @@ class MeshKernelChecker(KernelChecker):
         )  # fmt: skip
         v = np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3)
         f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
-        self.grid = triangle_grid(v[f], float(sphere_radius_m) + margin_m)
+        self.triangles = v[f]
+        self.grid = triangle_grid(self.triangles, float(sphere_radius_m) + margin_m)
+        self._grids = {float(sphere_radius_m): self.grid}  # one per sweep radius asked
         self.scene = scene
 
     def _free(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         if not super()._free(a, b, radius_m):
             return False
-        if radius_m > self.grid.grow_m:  # wider than the grid files for: FCL decides
-            return self.scene.segment_free_radius(a, b, radius_m)
-        state = int(sweep_states(self.grid, a, b, radius_m, self.margin_m)[0])
+        grid = self._grids.get(radius_m)
+        if grid is None:
+            grid = self._grids[radius_m] = triangle_grid(self.triangles, radius_m + self.margin_m)
+        state = int(sweep_states(grid, a, b, radius_m, self.margin_m)[0])
         if state == -1:
             return self.scene.segment_free_radius(a, b, radius_m)
         if state == 0:

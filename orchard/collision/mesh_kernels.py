@@ -25,7 +25,7 @@ import numpy as np
 
 from orchard.collision.kernels import _seg_seg_dist2
 
-CELL_M = 0.1  # grid cell edge (at least the largest radius asked about)
+MIN_CELL_M = 0.02  # smallest grid cell edge
 BORDER_M = 1e-6  # extra growth of each triangle's box against rounding at cell borders
 MAX_CELLS = 8_000_000  # a larger grid gets larger cells
 
@@ -150,15 +150,20 @@ class TriangleGrid:
     grow_m: float  # the radius the filing allows for
 
 
-def triangle_grid(tri: np.ndarray, grow_m: float, cell_m: float = CELL_M) -> TriangleGrid:
-    """File ``tri`` ``(f, 3, 3)`` in a grid for queries of radius up to ``grow_m``."""
+def triangle_grid(tri: np.ndarray, grow_m: float, cell_m: float | None = None) -> TriangleGrid:
+    """File ``tri`` ``(f, 3, 3)`` in a grid for queries of radius up to ``grow_m``.
+
+    Cells default to ``grow_m`` a side (at least :data:`MIN_CELL_M`): a query walks about
+    ``length / cell`` cells, each holding the triangles within ``grow_m`` of it, and
+    for small triangles that work is least near a cell of half the grown box, which
+    is about ``grow_m``. So a grid serves one radius best: keep one per radius asked."""
     tri = np.ascontiguousarray(np.asarray(tri, dtype=np.float64).reshape(-1, 3, 3))
     pad = float(grow_m) + BORDER_M
     lo = tri.min(axis=1) - pad
     hi = tri.max(axis=1) + pad
     origin = lo.min(axis=0) if len(tri) else np.zeros(3)
     top = hi.max(axis=0) if len(tri) else np.ones(3)
-    h = max(float(cell_m), pad)
+    h = max(MIN_CELL_M, pad if cell_m is None else float(cell_m))
     while np.prod(np.floor((top - origin) / h) + 1) > MAX_CELLS:
         h *= 1.25
     shape = (np.floor((top - origin) / h) + 1).astype(np.int64)

@@ -59,12 +59,12 @@ class ReachOracle:
         self.arm_radius_m = float(arm_radius_m)
         self.stop_m = float(stop_m)
         has_mesh = mesh_faces is not None and len(mesh_faces) > 0
-        self.surface: TriangleGrid | None = None
+        self.surface: np.ndarray | None = None  # the mesh's triangles (f, 3, 3)
+        self._grids: dict[float, TriangleGrid] = {}  # one per sweep radius asked
         if has_mesh:
             v = np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3)
             f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
-            grow = max(self.shoulder_radius_m, self.arm_radius_m) + MARGIN_M
-            self.surface = triangle_grid(v[f], grow)
+            self.surface = v[f]
         self.inside = (
             MeshInside(mesh_vertices, mesh_faces)  # type: ignore[arg-type]
             if has_mesh and scene.mesh_inside_test
@@ -106,7 +106,10 @@ class ReachOracle:
     def _mesh_state(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
         """Per sweep: 1 clear, 0 blocked, -1 uncertain (within the margin of touching)."""
         assert self.surface is not None
-        return sweep_states(self.surface, a, b, radius_m, MARGIN_M)
+        grid = self._grids.get(radius_m)
+        if grid is None:
+            grid = self._grids[radius_m] = triangle_grid(self.surface, radius_m + MARGIN_M)
+        return sweep_states(grid, a, b, radius_m, MARGIN_M)
 
     # -- public ---------------------------------------------------------------------
     def free_points(self, xyz: np.ndarray) -> np.ndarray:
