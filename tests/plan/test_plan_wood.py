@@ -104,3 +104,38 @@ def test_centre_inside_trunk_is_moved_out(trunk_plan: tuple[dict, Path]) -> None
     centres = np.array([z["center"] for z in plan["zones"]])
     assert wood_distance(centres, tree).min() >= radius
     assert validate_plan(folder) == []
+
+
+@pytest.fixture(scope="module")
+def mesh_detour_plan(ur5: Robot, tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
+    # the detour tree's wood given as a triangle mesh (as loaded trees come): the
+    # reach oracle and OMPL's checks answer from the compiled triangle kernel
+    from dataclasses import replace
+
+    from orchard.world.export import wood_mesh
+
+    tree = detour_tree()
+    mesh = wood_mesh(tree)
+    empty = np.zeros((0, 3))
+    meshed = replace(
+        tree, branch_p0=empty, branch_p1=empty, branch_radius_m=np.zeros(0),
+        wood_vertices=np.asarray(mesh.vertices), wood_faces=np.asarray(mesh.faces),
+    )  # fmt: skip
+    folder = tmp_path_factory.mktemp("mesh-detour")
+    return planned(meshed, ur5, folder), folder
+
+
+def test_mesh_wood_blocked_move_becomes_a_detour_that_validates(
+    mesh_detour_plan: tuple[dict, Path],
+) -> None:
+    plan, folder = mesh_detour_plan
+    detours = [
+        s["move"] for r in plan["robots"] for s in r["route"] if s["move"]["status"] == "detour"
+    ]
+    assert detours and plan["metrics"]["unreachable"] == 0
+    tree = detour_tree()  # the same wood as capsules: the mesh is inscribed in them
+    for robot in plan["robots"]:
+        for step in robot["route"]:
+            clearance = wood_distance(densify(np.array(step["move"]["path"])), tree)
+            assert clearance.min() >= robot["shoulder_radius_m"] - 0.01, step["zone"]
+    assert validate_plan(folder) == []
