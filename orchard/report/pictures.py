@@ -14,13 +14,14 @@ from typing import Any
 
 import trimesh
 
-from orchard.plan_reader import read_plan, read_plan_obstacles
+from orchard.obstacle_file import read_layout
+from orchard.plan_reader import plan_obstacles_file, read_plan, read_plan_obstacles
 from orchard.report.draw_data import PlanIndex, default_tree, index_plan
 from orchard.report.gantt import draw_gantt
 from orchard.report.scene import write_scene_glb
 from orchard.report.topview import draw_top_view
 from orchard.report.treeview import draw_tree_view
-from orchard.report.wood import Wood, as_wood
+from orchard.report.wood import PieceWood, Wood, as_wood
 
 TOP_VIEW = "top_view.png"
 GANTT = "gantt.png"
@@ -69,6 +70,10 @@ def draw_tree_from_folder(plan_dir: Path, tree_id: str, out: str | None) -> Path
     plan = load_plan(plan_dir)
     index = index_plan(plan)
     index.tree_index(tree_id)  # fail on a bad id before loading a big mesh
-    obstacles = load_plan_obstacles(plan_dir, plan)
     target = Path(out) if out is not None else Path(plan_dir) / tree_picture_name(tree_id)
+    # a file with per-tree pieces gives the tree its own piece, read alone
+    layout = read_layout(plan_obstacles_file(plan_dir, plan))
+    if layout is not None and layout.has_pieces and tree_id in layout.names:
+        return draw_tree_view(plan, PieceWood(layout), tree_id, target, index=index)
+    obstacles = load_plan_obstacles(plan_dir, plan)
     return draw_tree_view(plan, obstacles, tree_id, target, index=index)

@@ -2,7 +2,8 @@
 
 A :class:`Wood` answers two questions: the triangles of one tree (for its 3D
 picture) and a mesh of all wood for the scene. :class:`MeshWood` answers them
-from an obstacle mesh read from a plan folder (``orchard show``, continuations);
+from an obstacle mesh read from a plan folder (continuations), :class:`PieceWood` from
+the per-tree pieces of a plan folder's obstacle file (``orchard show``);
 :class:`WorldWood` from the planned world itself, tree by tree, so ``orchard
 plan`` never builds the block's whole obstacle mesh for its pictures: a tree's
 picture gets exactly that tree's wood (the same triangles the obstacle file
@@ -19,6 +20,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
+from orchard.obstacle_file import ObstacleLayout
 from orchard.report.draw_data import PlanIndex
 from orchard.world.export import capsule_mesh_arrays, wood_mesh
 from orchard.world.tree import World
@@ -109,6 +111,29 @@ class WorldWood:
         if not faces:
             return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
         return np.vstack(verts), np.vstack(faces)
+
+
+class PieceWood:
+    """Wood from an obstacle file with per-tree pieces (:mod:`orchard.obstacle_file`): a
+    tree's wood is exactly its piece, read alone, so drawing one tree of a farm's plan
+    reads that tree's triangles, not the whole file; the scene reads the whole file."""
+
+    def __init__(self, layout: ObstacleLayout) -> None:
+        self.layout = layout
+        self._piece = {name: k for k, name in enumerate(layout.names)}
+
+    def tree_triangles(self, index: PlanIndex, tree: int) -> np.ndarray:
+        k = self._piece.get(index.tree_ids[tree])
+        if k is None:
+            return np.zeros((0, 3, 3))
+        with self.layout.open() as handle:
+            v, f = self.layout.read_piece(k, handle)
+        return thin(v[f])
+
+    def display_mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        whole = self.layout.whole()
+        with whole.open() as handle:
+            return whole.read_piece(0, handle)
 
 
 def as_wood(wood: Wood | trimesh.Trimesh) -> Wood:

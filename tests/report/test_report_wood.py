@@ -74,3 +74,25 @@ def test_thin_keeps_the_first_and_last_and_at_most_the_limit():
     out = thin(tri, 4)
     assert len(out) == 4 and (out[0] == tri[0]).all() and (out[-1] == tri[-1]).all()
     assert thin(tri, 20) is tri
+
+
+def test_piece_wood_of_a_tree_is_its_piece_of_the_plan_folders_file(demo, tmp_path):
+    # orchard show draws a tree from its own piece of obstacles.ply: the same triangles
+    # as the world's wood of that tree (float32 in the file), the whole file for the scene
+    from orchard.obstacle_file import read_layout
+    from orchard.report.wood import PieceWood
+    from orchard.world import write_obstacles
+
+    plan, mesh = demo
+    world = load_world("demo")
+    path = write_obstacles(world, tmp_path / "obstacles.ply")
+    layout = read_layout(path)
+    assert layout is not None and layout.has_pieces
+    index = index_plan(plan)
+    pieces, whole = PieceWood(layout), WorldWood(world)
+    for tree in world.trees:
+        t = index.tree_ids.index(tree.id)
+        got, want = pieces.tree_triangles(index, t), whole.tree_triangles(index, t)
+        assert got.shape == want.shape and np.allclose(got, want, atol=1e-5)
+    verts, faces = pieces.display_mesh()
+    assert len(faces) == len(mesh.faces)
