@@ -18,6 +18,7 @@ from orchard.reach.confirm import confirm_zones
 from orchard.reach.cover import cover_tree, tree_coverage
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.sides import Side
+from orchard.reach.windows import cover_windows, split
 from orchard.reach.zone_fix import WorkZone
 from orchard.world.tree import Tree
 from orchard.zones import zone_lower_bound
@@ -46,7 +47,12 @@ def reach_aware_zones(
     """Zone the tree's apples by a set cover of free, clear-approach shoulder positions."""
     reach_m = beta_m / 2.0
     xyz, radius = tree.apple_xyz, tree.apple_radius_m
-    chosen = cover_tree(tree_coverage(oracle, sides, xyz, radius, reach_m), xyz, seed)
+    windows = split(xyz, sides, beta_m)  # a long tree (a whole row) window by window
+    chosen = (
+        cover_windows(oracle, windows, xyz, radius, reach_m, seed)
+        if windows
+        else cover_tree(tree_coverage(oracle, sides, xyz, radius, reach_m), xyz, seed)
+    )
     by_side: list[list[WorkZone]] = []
     lost = list(chosen.unreachable)
     rejected = 0
