@@ -15,7 +15,7 @@ import numpy as np
 
 from orchard.collision.capsules import CapsuleChecker
 from orchard.collision.kernels import capsule_boxes, segment_clear, segments_clear
-from orchard.collision.mesh_kernels import sweep_states, triangle_grid
+from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.collision.scene import FclScene
 
 DEFAULT_MARGIN_M = 1e-5
@@ -77,7 +77,9 @@ class MeshKernelChecker(KernelChecker):
     within the margin of touching goes to ``scene`` (FCL, the same wood). A sphere
     wholly inside closed wood touches no triangle, so a sweep clear of every triangle
     counts as free only if its start is not inside (``scene``'s inside test: a sweep
-    that crosses no surface lies all on one side of it)."""
+    that crosses no surface lies all on one side of it). ``grids``: the mesh's triangle
+    grids if already built (shared with the tree's reach oracle); their margin is the
+    mesh's."""
 
     def __init__(
         self,
@@ -90,25 +92,21 @@ class MeshKernelChecker(KernelChecker):
         *,
         sphere_radius_m: float,
         margin_m: float = DEFAULT_MARGIN_M,
+        grids: TriangleGrids | None = None,
     ) -> None:
         super().__init__(
             capsule_p0, capsule_p1, capsule_radius_m,
             sphere_radius_m=sphere_radius_m, margin_m=margin_m,
         )  # fmt: skip
-        v = np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3)
-        f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
-        self.triangles = v[f]
-        self.grid = triangle_grid(self.triangles, float(sphere_radius_m) + margin_m)
-        self._grids = {float(sphere_radius_m): self.grid}  # one per sweep radius asked
+        self.grids = (
+            TriangleGrids.of_mesh(mesh_vertices, mesh_faces, margin_m) if grids is None else grids
+        )
         self.scene = scene
 
     def _free(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         if not super()._free(a, b, radius_m):
             return False
-        grid = self._grids.get(radius_m)
-        if grid is None:
-            grid = self._grids[radius_m] = triangle_grid(self.triangles, radius_m + self.margin_m)
-        state = int(sweep_states(grid, a, b, radius_m, self.margin_m)[0])
+        state = int(self.grids.states(a, b, radius_m)[0])
         if state == -1:
             return self.scene.segment_free_radius(a, b, radius_m)
         if state == 0:

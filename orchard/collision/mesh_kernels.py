@@ -346,3 +346,29 @@ def sweep_states(
         a, b, float(radius_m), float(margin_m), grid.tri, grid.centre, grid.radius,
         grid.origin, grid.cell_m, grid.shape, grid.start, grid.items,
     )  # fmt: skip
+
+
+class TriangleGrids:
+    """One mesh's triangles with a grid per sweep radius asked (built on first use), so
+    every radius walks a grid filed for it; one instance serves every checker of a tree.
+    ``states(a, b, radius_m)``: :func:`sweep_states` with this object's margin."""
+
+    def __init__(self, triangles: np.ndarray, margin_m: float) -> None:
+        self.triangles = np.ascontiguousarray(
+            np.asarray(triangles, dtype=np.float64).reshape(-1, 3, 3)
+        )
+        self.margin_m = float(margin_m)
+        self._grids: dict[float, TriangleGrid] = {}
+
+    @classmethod
+    def of_mesh(cls, vertices: np.ndarray, faces: np.ndarray, margin_m: float) -> TriangleGrids:
+        v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+        f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+        return cls(v[f], margin_m)
+
+    def states(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
+        r = float(radius_m)
+        grid = self._grids.get(r)
+        if grid is None:
+            grid = self._grids[r] = triangle_grid(self.triangles, r + self.margin_m)
+        return sweep_states(grid, a, b, r, self.margin_m)

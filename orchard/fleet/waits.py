@@ -138,6 +138,13 @@ STEAL_EVALUATIONS = 48  # schedules tried by steal_tails
 STEAL_HELPERS = 3  # earliest-finishing robots offered the critical robot's last unit
 
 
+def _slowest(plan: Scheduled) -> tuple[int, tuple, list[int]]:
+    """The robot finishing last, its route, and the others from the earliest to finish."""
+    critical = int(np.argmax(plan.finish_s))
+    helpers = [int(j) for j in np.argsort(plan.finish_s, kind="stable") if j != critical]
+    return critical, plan.routes[critical], helpers
+
+
 def steal_tails(
     plan: Scheduled,
     evaluate: Callable[[Routes, float], Scheduled | None],
@@ -148,11 +155,9 @@ def steal_tails(
     ``STEAL_EVALUATIONS`` schedules)."""
     budget = STEAL_EVALUATIONS
     while budget > 0:
-        critical = int(np.argmax(plan.finish_s))
-        route = plan.routes[critical]
+        critical, route, helpers = _slowest(plan)
         if len(route) < 2:
             return plan
-        helpers = [int(j) for j in np.argsort(plan.finish_s, kind="stable") if j != critical]
         improved = False
         for j in helpers[:STEAL_HELPERS]:
             if budget <= 0:
@@ -183,11 +188,9 @@ def relocate_units(
     while the makespan drops (first improvement, within ``budget`` schedules). Its
     units from last to first, the others' robots from the earliest to finish."""
     while budget > 0:
-        critical = int(np.argmax(plan.finish_s))
-        route = plan.routes[critical]
+        critical, route, helpers = _slowest(plan)
         if len(route) < 2:
             return plan
-        helpers = [int(j) for j in np.argsort(plan.finish_s, kind="stable") if j != critical]
         improved = False
         for i in range(len(route) - 1, -1, -1):
             for j in helpers:

@@ -15,12 +15,13 @@ import numpy as np
 
 from orchard.collision import FclScene, MovePlanner
 from orchard.collision.fast import KernelChecker, MeshKernelChecker
+from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.reach.approach import arm_sweep
-from orchard.reach.oracle import ReachOracle
+from orchard.reach.oracle import MARGIN_M, ReachOracle
 from orchard.reach.placement import place_zones
 from orchard.reach.sides import Layout, Side, tree_sides
 from orchard.reach.zone_fix import WorkZone
@@ -79,8 +80,10 @@ def reach_oracle(
     scene: FclScene,
     robot: Robot,
     params: PlanParams,
+    grids: TriangleGrids | None = None,
 ) -> ReachOracle:
-    """The reach oracle of one tree."""
+    """The reach oracle of one tree (``grids``: mesh wood's triangle grids, if already
+    built for the tree)."""
     has_mesh = len(wood.faces) > 0
     radius_m, stop_m = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)
     return ReachOracle(
@@ -92,6 +95,7 @@ def reach_oracle(
         scene,
         arm_radius_m=radius_m,
         stop_m=stop_m,
+        grids=grids,
     )
 
 
@@ -106,6 +110,8 @@ def plan_tree(
     # OMPL's searches ask thousands of questions: the compiled kernels answer them (FCL
     # where a mesh sweep is within the margin of touching); FCL (``scene``) confirms
     # every move kept
+    # mesh wood: one set of triangle grids for the reach oracle and the search
+    grids = TriangleGrids.of_mesh(wood.vertices, wood.faces, MARGIN_M) if len(wood.faces) else None
     search = (
         MeshKernelChecker(
             wood.p0,
@@ -115,8 +121,10 @@ def plan_tree(
             wood.faces,
             scene,
             sphere_radius_m=robot.swept_radius_m,
+            margin_m=MARGIN_M,
+            grids=grids,
         )  # fmt: skip
-        if len(wood.faces)
+        if grids is not None
         else KernelChecker(wood.p0, wood.p1, wood.radius_m, sphere_radius_m=robot.swept_radius_m)
     )
     all_sides = tree_sides(tree, layout, robot, params.move_margin_m)
@@ -124,7 +132,7 @@ def plan_tree(
     sides: list[SidePlan] = []
     lp_bound = 0.0
     if params.zoning == "cover":
-        oracle = reach_oracle(wood, scene, robot, params)
+        oracle = reach_oracle(wood, scene, robot, params, grids)
         reach = reach_aware_zones(tree, all_sides, scene, oracle, beta_m, seed)
         work_by_side = reach.by_side
         bound, lp_bound, lost = reach.lower_bound, reach.candidate_lp_bound, list(reach.lost)

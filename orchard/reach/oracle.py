@@ -24,7 +24,7 @@ import numpy as np
 
 from orchard.collision import FclScene, MeshInside
 from orchard.collision.kernels import capsule_boxes, reach_matrix, segments_clear
-from orchard.collision.mesh_kernels import TriangleGrid, sweep_states, triangle_grid
+from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.collision.reach import approach_ends
 
 MARGIN_M = 1e-5  # the oracle's capsule answers keep this much more gap than FCL needs
@@ -49,6 +49,7 @@ class ReachOracle:
         *,
         arm_radius_m: float,
         stop_m: float,
+        grids: TriangleGrids | None = None,
     ) -> None:
         self.p0 = np.ascontiguousarray(np.asarray(capsule_p0, dtype=np.float64).reshape(-1, 3))
         self.p1 = np.ascontiguousarray(np.asarray(capsule_p1, dtype=np.float64).reshape(-1, 3))
@@ -59,12 +60,13 @@ class ReachOracle:
         self.arm_radius_m = float(arm_radius_m)
         self.stop_m = float(stop_m)
         has_mesh = mesh_faces is not None and len(mesh_faces) > 0
-        self.surface: np.ndarray | None = None  # the mesh's triangles (f, 3, 3)
-        self._grids: dict[float, TriangleGrid] = {}  # one per sweep radius asked
+        self.surface: TriangleGrids | None = None
         if has_mesh:
-            v = np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3)
-            f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
-            self.surface = v[f]
+            self.surface = (
+                TriangleGrids.of_mesh(mesh_vertices, mesh_faces, MARGIN_M)  # type: ignore[arg-type]
+                if grids is None
+                else grids
+            )
         self.inside = (
             MeshInside(mesh_vertices, mesh_faces)  # type: ignore[arg-type]
             if has_mesh and scene.mesh_inside_test
@@ -106,10 +108,7 @@ class ReachOracle:
     def _mesh_state(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
         """Per sweep: 1 clear, 0 blocked, -1 uncertain (within the margin of touching)."""
         assert self.surface is not None
-        grid = self._grids.get(radius_m)
-        if grid is None:
-            grid = self._grids[radius_m] = triangle_grid(self.surface, radius_m + MARGIN_M)
-        return sweep_states(grid, a, b, radius_m, MARGIN_M)
+        return self.surface.states(a, b, radius_m)
 
     # -- public ---------------------------------------------------------------------
     def free_points(self, xyz: np.ndarray) -> np.ndarray:

@@ -50,6 +50,14 @@ def test_only_a_long_tree_is_split_into_windows_wider_than_beta() -> None:
 def test_a_long_tree_is_zoned_window_by_window_within_its_bound() -> None:
     tree = _row_tree(30.0, 240)
     tp = plan_tree(tree, Wood.of([tree]), Layout(), ROBOT, PlanParams(), ROBOT.beta_m)
+    sides = tree_sides(tree, Layout(), ROBOT, PlanParams().move_margin_m)
+    windows = split(tree.apple_xyz, sides, ROBOT.beta_m)
+    assert windows is not None
+    window_of = np.empty(tree.n_apples, dtype=np.int64)
+    for k, w in enumerate(windows):
+        window_of[w.apples] = k
+    for z in tp.zones:  # zoned window by window: no zone picks apples of two windows
+        assert len(set(window_of[list(z.picks)])) == 1, z.id
     picked = sorted(a for z in tp.zones for a in z.picks)
     assert picked == list(range(tree.n_apples))  # every apple picked once
     assert not tp.unreachable
