@@ -106,12 +106,41 @@ def _children(pid: int) -> set[int]:
     return kids
 
 
+def _descendants(pid: int) -> set[int]:
+    """Pids of the live descendants of ``pid``: pool workers are the children of
+    multiprocessing's fork server, itself a child of this process."""
+    found: set[int] = set()
+    todo = [pid]
+    while todo:
+        for kid in _children(todo.pop()) - found:
+            found.add(kid)
+            todo.append(kid)
+    return found
+
+
+def stop_fork_server() -> None:
+    """Stop multiprocessing's fork server if it runs, and wait for it. The local pool's
+    workers are forked by it (``orchard.engine.local.pool_context``); a fresh ``orchard``
+    process starts its own, so a timed block starts with none, as that process would,
+    and ends with the server and its workers reaped, so their CPU time is in this
+    process's ``RUSAGE_CHILDREN``. Uses the standard library's private ``_stop`` (the
+    hook its own tests use); a no-op where it is missing."""
+    from multiprocessing import forkserver
+
+    server = getattr(forkserver, "_forkserver", None)
+    stop = getattr(server, "_stop", None)
+    if stop is not None:
+        stop()
+
+
 class MemorySampler:
-    """Peak resident memory of this process and of its child processes (pool workers)
-    while a block runs: ``with MemorySampler() as m: ...`` then ``m.parent_mb``,
-    ``m.worker_mb`` (the largest child) and ``m.workers`` (children seen). Samples
-    ``/proc`` every ``interval_s`` on a thread (Linux); a peak shorter than that can be
-    missed, so ``parent_mb`` is also at least the RSS at entry and exit."""
+    """Peak resident memory of this process and of its descendants (pool workers and
+    their fork server) while a block runs: ``with MemorySampler() as m: ...`` then
+    ``m.parent_mb``, ``m.worker_mb`` (the largest descendant) and ``m.workers``
+    (descendants seen). Samples ``/proc`` every ``interval_s`` on a thread (Linux); a
+    peak shorter than that can be missed, so ``parent_mb`` is also at least the RSS at
+    entry and exit. The block starts and ends with no fork server
+    (:func:`stop_fork_server`), so its pool pays its own start and its CPU is reaped."""
 
     def __init__(self, interval_s: float = 0.05) -> None:
         self.interval_s = interval_s
@@ -124,7 +153,7 @@ class MemorySampler:
     def _sample(self) -> None:
         me = os.getpid()
         self.parent_mb = max(self.parent_mb, _rss_mb(me))
-        for kid in _children(me):
+        for kid in _descendants(me):
             self.workers.add(kid)
             self.worker_mb = max(self.worker_mb, _rss_mb(kid))
 
@@ -133,6 +162,7 @@ class MemorySampler:
             self._sample()
 
     def __enter__(self) -> MemorySampler:
+        stop_fork_server()
         self._sample()
         self._thread.start()
         return self
@@ -141,6 +171,7 @@ class MemorySampler:
         self._stop.set()
         self._thread.join()
         self._sample()
+        stop_fork_server()
 
 
 def cpu_s() -> float:

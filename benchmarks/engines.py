@@ -327,6 +327,8 @@ def pool_run(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any
 
 
 def measure(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
+    from _common import stop_fork_server
+
     from orchard.engine.local import LocalEngine
     from orchard.fleet import load_robot
     from orchard.params import PlanParams
@@ -358,6 +360,7 @@ def measure(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
 
     for label, run in runs.items():
         print(f"{label} ...", flush=True)
+        stop_fork_server()  # an earlier pool's server: its CPU is not this run's
         cpu_before = cpu_s()
         r = run()
         command = r.pop("command", None)

@@ -37,6 +37,7 @@ from _common import (
     machine,
     peak_rss_mb,
     say,
+    stop_fork_server,
     write_results,
 )
 
@@ -71,6 +72,7 @@ def previous_figures() -> dict[str, Any] | None:
 def phase(name: str, run: Callable[[], Any]) -> tuple[Any, dict[str, Any]]:
     """Run one phase; its result and its figures (wall, CPU, memory)."""
     say(f"{name} ...")
+    stop_fork_server()  # an earlier phase's pool server: its CPU is not this phase's
     cpu0 = cpu_s()
     t0 = time.perf_counter()
     with MemorySampler() as mem:

@@ -43,6 +43,7 @@ from _common import (
     peak_rss_mb,
     rows_world,
     say,
+    stop_fork_server,
     write_results,
 )
 
@@ -183,6 +184,7 @@ def real_run(world: World, robot: Robot, fleet: int) -> dict[str, Any]:
         if done == total:
             trees_done[0] = time.perf_counter() - start
 
+    stop_fork_server()  # an earlier run's pool server: its CPU is not this run's
     cpu0 = cpu_s()
     with MemorySampler() as mem:
         base_mb = mem.parent_mb

@@ -6,12 +6,19 @@ plan never depends on the engine. Workers receive plain arrays (pickled
 :class:`~orchard.plan.tasks.TreeTask`) and build their own FCL scenes and OMPL
 planners.
 
-Ctrl-C is the parent's alone: workers are spawned with SIGINT blocked (held
+Workers are forked from a fork server that imported the tree stage once
+(``PRELOAD``), so a pool's workers start in milliseconds instead of each
+importing numpy, scipy, FCL and OMPL for most of a second; where the platform
+has no fork server they are spawned. Either way they inherit nothing of this
+process but ``sys.path``.
+
+Ctrl-C is the parent's alone: workers start with SIGINT blocked (held
 in the parent meanwhile, so an early Ctrl-C is not lost but raised as soon as
 the workers exist) and ignore it from their initializer on, so a worker still
 importing never prints a traceback. On an interrupt or any error the parent
-cancels what is queued and terminates its workers. Workers also exit when the parent dies (Linux
-parent-death signal, plus a check of the parent's pid).
+cancels what is queued and terminates its workers. Workers also exit when the parent dies
+(Linux parent-death signal, plus a check that the parent still runs; the fork
+server exits with its parent, and its workers with it).
 """
 
 from __future__ import annotations
@@ -20,14 +27,20 @@ import contextlib
 import ctypes
 import multiprocessing
 import os
+import select
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Protocol
 
 _PR_SET_PDEATHSIG = 1
+#: Modules the fork server imports once, before it forks any worker: the tree stage.
+PRELOAD = ("orchard.plan.tasks",)
+#: Seconds between checks that the pool's process still runs, where Linux has no pidfd.
+PARENT_POLL_S = 1.0
 
 # (done, total, counters): tasks done so far and running totals such as moves checked
 Progress = Callable[[int, int, dict[str, int]], None]
@@ -55,14 +68,47 @@ def serial_map(fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple
         yield i, fn(task)
 
 
+def _parent_gone(parent_pid: int) -> bool:
+    """True when the process that made the pool no longer runs."""
+    if os.getppid() == parent_pid:
+        return False
+    try:
+        os.kill(parent_pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # the pid now belongs to another user's process
+        return True
+    return False
+
+
+def _exit_when_gone(parent_pid: int) -> None:
+    """Block until the pool's process ends, then end this one (a watcher thread's body):
+    with a pid file descriptor where Linux has them, else by polling."""
+    try:
+        fd = os.pidfd_open(parent_pid)
+    except (AttributeError, OSError):
+        while not _parent_gone(parent_pid):
+            time.sleep(PARENT_POLL_S)
+    else:
+        select.select([fd], [], [])
+    os._exit(1)
+
+
 def _die_with_parent(parent_pid: int) -> None:
-    """Ask Linux to kill this process when its parent dies; exit if it already has."""
+    """End this worker when the pool's process ends. A spawned worker is its child: Linux
+    sends it SIGKILL then (parent-death signal). A worker forked by the fork server is the
+    server's child, and the server outlives the pool's process while any worker runs (each
+    holds the server's liveness pipe), so a daemon thread watches the pool's process."""
     if sys.platform.startswith("linux"):
         with contextlib.suppress(OSError, AttributeError):
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    if os.getppid() != parent_pid:
+    if _parent_gone(parent_pid):
         os._exit(1)
+    if os.getppid() != parent_pid:
+        threading.Thread(
+            target=_exit_when_gone, args=(parent_pid,), name="orchard-parent", daemon=True
+        ).start()
 
 
 def _worker_start(parent_pid: int) -> None:
@@ -105,12 +151,23 @@ def _stop(pool: ProcessPoolExecutor) -> None:
             process.join(timeout=5)
 
 
+def pool_context() -> multiprocessing.context.BaseContext:
+    """The fork server (modules of ``PRELOAD`` imported once, in the server) where the
+    platform has one, else spawn. The fork server is multiprocessing's, one per process
+    and kept for later pools; its preload list is fixed when it first starts."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(list(PRELOAD))
+        return context
+    return multiprocessing.get_context("spawn")
+
+
 def pool_map(
     fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int
 ) -> Iterator[tuple[int, Any]]:
-    """Tasks in a pool of ``workers`` fresh (spawned) processes."""
-    context = multiprocessing.get_context("spawn")
+    """Tasks in a pool of ``workers`` fresh processes (see :func:`pool_context`)."""
     with _children_ignore_sigint():
+        context = pool_context()
         pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=context,
