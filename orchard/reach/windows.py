@@ -11,12 +11,18 @@ range widened by ``beta / 2`` and :data:`SLACK_M`).
 
 The bound stays one over all the candidates. A candidate of window ``w + 2`` lies
 beyond reach of window ``w``'s apples (the window between is wider than ``beta`` plus
-the margins), so any cover's zones that reach window ``w``'s apples come from the
-candidates of windows ``w - 1``, ``w`` and ``w + 1``: at least the LP over those for
-``w``'s apples. No position reaches apples of two windows a window apart (they are
-more than ``beta`` apart), so those zone sets are disjoint over every other window:
-the larger of the sums over the odd and over the even windows bounds every cover
-from the candidates.
+the margins), so every candidate that reaches window ``w``'s apples is one of windows
+``w - 1``, ``w`` and ``w + 1``. The LP over those for ``w``'s apples gives a dual
+weight ``y_j`` per apple of ``w`` with no candidate's weight over ``w``'s apples above
+1. Joined over all windows, a candidate's weight (its *load*) is then at most 2, and
+above 1 only for candidates reaching apples of two windows. Each apple's weight is
+scaled by ``1 / load`` of the most loaded candidate that covers it (1 when none is
+above 1): every candidate's scaled weight is then at most its load divided by its
+load, so the scaled weights are a feasible dual of the whole tree's LP over all the
+candidates and their sum bounds every cover from them (:func:`joined_bound`). Only
+apples near the windows' borders lose weight. The larger of the sums over the odd
+and over the even windows is also a bound (zone sets reaching windows a window apart
+are disjoint) and is kept where it is the larger.
 """
 
 from __future__ import annotations
@@ -96,11 +102,45 @@ def cover_windows(
         zones += [(s, WorkZone(z.center, win.apples[z.apples])) for s, z in got.zones]
         lost += [(int(win.apples[j]), why) for j, why in got.unreachable]
         n_sets += got.n_candidates
-    values = [
+    parts = [
         _window_lp(oracle, covs, windows, k, xyz, radius_m, reach_m) for k in range(len(windows))
     ]
-    bound = max(sum(values[0::2]), sum(values[1::2]))
+    values = [float(y.sum()) for _, _, y in parts]
+    offsets = np.cumsum([0] + [len(c.cands) for c in covs])
+    joined = joined_bound(
+        [(offsets[owner] + idx, cov, y) for (owner, idx), cov, y in parts], int(offsets[-1])
+    )
+    bound = max(sum(values[0::2]), sum(values[1::2]), joined)
     return TreeCover(zones, sorted(lost), float(bound), n_sets)
+
+
+def joined_weights(
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_candidates: int
+) -> list[np.ndarray]:
+    """Dual weights of the whole tree's cover LP from the windows' duals.
+
+    ``parts``: per window, the global index of each candidate that reaches its apples
+    (``(m,)``), their coverage of its apples (``(m, n)`` bool) and the window's
+    certified dual weights of those apples (``(n,)``: no candidate's weight above 1).
+    Each candidate's load is its weight summed over the windows; each apple's weight is
+    divided by the largest load (at least 1) among the candidates covering it, so no
+    candidate's weight over all the apples exceeds 1 (see the module docstring). Returns
+    the scaled weights, per window."""
+    load = np.zeros(n_candidates)
+    for cand, cov, y in parts:
+        np.add.at(load, cand, cov.astype(np.float64) @ y)
+    out = []
+    for cand, cov, y in parts:
+        worst = np.where(cov, np.maximum(load[cand], 1.0)[:, None], 1.0).max(axis=0, initial=1.0)
+        out.append(y / worst)
+    return out
+
+
+def joined_bound(
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_candidates: int
+) -> float:
+    """The sum of :func:`joined_weights`: a bound on every cover from the candidates."""
+    return float(sum(w.sum() for w in joined_weights(parts, n_candidates)))
 
 
 def _window_lp(
@@ -111,18 +151,33 @@ def _window_lp(
     xyz: np.ndarray,
     radius_m: np.ndarray,
     reach_m: float,
-) -> float:
-    """The LP bound of window ``k``'s apples over the candidates of windows ``k - 1``,
-    ``k`` and ``k + 1`` (every candidate that can reach them)."""
+) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
+    """The LP of window ``k``'s apples over the candidates of windows ``k - 1``, ``k``
+    and ``k + 1`` (every candidate that can reach them): ``((window of each candidate,
+    its index there), its coverage of the apples, the certified dual weight of each
+    apple)``. Its value is the weights' sum."""
     apples = windows[k].apples
-    rows = [covs[k].cov]
-    for j in (k - 1, k + 1):
-        if 0 <= j < len(covs) and len(covs[j].cands):
-            rows.append(oracle.reach_matrix(covs[j].cands, xyz[apples], radius_m[apples], reach_m))
+    owners, index, rows = [], [], []
+    for j in (k, k - 1, k + 1):
+        if not (0 <= j < len(covs)) or len(covs[j].cands) == 0:
+            continue
+        cov_j = (
+            covs[k].cov
+            if j == k
+            else oracle.reach_matrix(covs[j].cands, xyz[apples], radius_m[apples], reach_m)
+        )
+        owners.append(np.full(len(cov_j), j, dtype=np.int64))
+        index.append(np.arange(len(cov_j), dtype=np.int64))
+        rows.append(cov_j)
+    if not rows:
+        empty = np.zeros(0, dtype=np.int64)
+        return (empty, empty), np.zeros((0, len(apples)), dtype=bool), np.zeros(len(apples))
     cov = np.vstack(rows)
+    owner, idx = np.concatenate(owners), np.concatenate(index)
+    y = np.zeros(len(apples))
     cols = np.flatnonzero(cov.any(axis=0))
-    cov = cov[:, cols]
-    cov = cov[unique_rows(cov)] if len(cols) else cov[:0]
-    if cov.shape[0] == 0:
-        return 0.0
-    return float(lp_bound(csr_matrix(cov.astype(np.float64)), fast=True).value)
+    if len(cols):
+        sub = cov[:, cols]
+        distinct = sub[unique_rows(sub)]
+        y[cols] = lp_bound(csr_matrix(distinct.astype(np.float64)), fast=True).y
+    return (owner, idx), cov, y

@@ -30,11 +30,14 @@ _EPS = 1e-7
 
 @dataclass(frozen=True, eq=False)
 class LPBound:
-    """Certified LP lower bound ``value`` with the LP solution and reduced costs."""
+    """Certified LP lower bound ``value`` with the LP solution, reduced costs and the
+    certified dual ``y`` (one weight per column, no set's weight above 1,
+    ``value == y.sum()``)."""
 
     value: float
     x: np.ndarray
     reduced_cost: np.ndarray
+    y: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +81,7 @@ def _certify(mat: csr_matrix, y: np.ndarray, x: np.ndarray) -> LPBound:
     if peak > 1.0:
         y = y / peak
         load = load / peak
-    return LPBound(value=float(y.sum()), x=x, reduced_cost=1.0 - load)
+    return LPBound(value=float(y.sum()), x=x, reduced_cost=1.0 - load, y=y)
 
 
 def lp_bound(mat: csr_matrix, fast: bool = False) -> LPBound:
