@@ -1,7 +1,10 @@
 """The obstacle file's layout: one binary PLY whose header lists its per-tree pieces.
 
 ``orchard plan`` writes the wood as binary little-endian PLY (``float x, y, z`` per
-vertex, ``list uchar int vertex_indices`` per face: 12 and 13 bytes), tree after tree:
+vertex, or ``double`` where float32 would move a vertex by more than
+:data:`FLOAT32_ERROR_M`, i.e. beyond about 4 m from the origin: a digitised orchard
+in map coordinates lies kilometres from it; ``list uchar int vertex_indices`` per
+face: 12 or 24 and 13 bytes), tree after tree:
 each tree's vertices are one run of the vertex list and its faces one run of the face
 list, indexing only that run. The header says so in comment lines, which every PLY
 reader skips::
@@ -24,20 +27,33 @@ import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 import numpy as np
 
 from orchard.errors import InputError
 
 PIECES_COMMENT = "orchard-pieces 1"
-VERTEX_DTYPE = np.dtype("<f4")  # x, y, z
+VERTEX_DTYPES: dict[str, np.dtype[Any]] = {"float": np.dtype("<f4"), "double": np.dtype("<f8")}
 FACE_DTYPE = np.dtype([("n", "u1"), ("v", "<i4", (3,))])  # packed: 13 bytes
-VERTEX_BYTES = 3 * VERTEX_DTYPE.itemsize
+#: The most float32 may move a vertex before the file is written in double precision:
+#: a quarter of the validator's distance tolerance (``validate.arm.ARM_TOLERANCE_M``).
+FLOAT32_ERROR_M = 2.5e-7
 MAX_HEADER_BYTES = 64 * 1024 * 1024  # a piece line per tree: room for a million trees
 MAX_INDEX = 2**31 - 1  # faces store int32 indices
 
-_VERTEX_PROPS = ["property float x", "property float y", "property float z"]
+
+def _vertex_props(kind: str) -> list[str]:
+    return [f"property {kind} {axis}" for axis in "xyz"]
+
+
+def vertex_kind(max_abs_m: float) -> str:
+    """``"float"`` when float32 keeps every coordinate up to ``max_abs_m`` within
+    :data:`FLOAT32_ERROR_M` (half a unit in the last place: ``|x| * 2**-24``), else
+    ``"double"``."""
+    return "float" if max_abs_m * 2.0**-24 <= FLOAT32_ERROR_M else "double"
+
+
 _FACE_PROPS = (
     ["property list uchar int vertex_indices"],
     ["property list uchar uint vertex_indices"],
@@ -56,6 +72,11 @@ class ObstacleLayout:
     vertex_start: np.ndarray
     face_start: np.ndarray
     has_pieces: bool
+    vertex_dtype: np.dtype[Any] = VERTEX_DTYPES["float"]  # of each coordinate
+
+    @property
+    def vertex_bytes(self) -> int:
+        return 3 * self.vertex_dtype.itemsize
 
     @property
     def n_pieces(self) -> int:
@@ -78,6 +99,7 @@ class ObstacleLayout:
             self.vertex_start[[0, -1]],
             self.face_start[[0, -1]],
             False,
+            self.vertex_dtype,
         )
 
     def open(self) -> BinaryIO:
@@ -87,17 +109,18 @@ class ObstacleLayout:
             raise InputError(f"cannot read obstacle mesh: {exc.strerror}", self.path) from None
 
     def read_vertices(self, k: int, handle: BinaryIO) -> np.ndarray:
-        """Piece ``k``'s vertices ``(n, 3)`` as float64 (the file's float32 values)."""
+        """Piece ``k``'s vertices ``(n, 3)`` as float64 (the file's values)."""
         v0, v1 = int(self.vertex_start[k]), int(self.vertex_start[k + 1])
-        raw = self._read(handle, self.data_offset + VERTEX_BYTES * v0, VERTEX_BYTES * (v1 - v0))
-        return np.frombuffer(raw, dtype=VERTEX_DTYPE).reshape(-1, 3).astype(np.float64)
+        size = self.vertex_bytes
+        raw = self._read(handle, self.data_offset + size * v0, size * (v1 - v0))
+        return np.frombuffer(raw, dtype=self.vertex_dtype).reshape(-1, 3).astype(np.float64)
 
     def read_faces(self, k: int, handle: BinaryIO) -> np.ndarray:
         """Piece ``k``'s faces ``(m, 3)``, indexing its own vertices (0-based in the piece);
         :class:`InputError` when a face is not a triangle or leaves the piece."""
         v0, v1 = int(self.vertex_start[k]), int(self.vertex_start[k + 1])
         f0, f1 = int(self.face_start[k]), int(self.face_start[k + 1])
-        offset = self.data_offset + VERTEX_BYTES * self.n_vertices + FACE_DTYPE.itemsize * f0
+        offset = self.data_offset + self.vertex_bytes * self.n_vertices + FACE_DTYPE.itemsize * f0
         raw = self._read(handle, offset, FACE_DTYPE.itemsize * (f1 - f0))
         rec = np.frombuffer(raw, dtype=FACE_DTYPE)
         if np.any(rec["n"] != 3):
@@ -182,15 +205,17 @@ def read_layout(path: str | Path) -> ObstacleLayout | None:
     v_el, f_el = body[1].split(), body[5].split()
     if v_el[:2] != ["element", "vertex"] or f_el[:2] != ["element", "face"] or len(v_el) != 3:
         return None
-    if body[2:5] != _VERTEX_PROPS or body[6:7] not in _FACE_PROPS or len(f_el) != 3:
+    kinds = [k for k in VERTEX_DTYPES if body[2:5] == _vertex_props(k)]
+    if not kinds or body[6:7] not in _FACE_PROPS or len(f_el) != 3:
         return None
+    vertex_dtype = VERTEX_DTYPES[kinds[0]]
     try:
         n_vertices, n_faces = int(v_el[2]), int(f_el[2])
     except ValueError:
         return None
     if n_vertices < 0 or n_faces < 0:
         return None
-    need = data_offset + VERTEX_BYTES * n_vertices + FACE_DTYPE.itemsize * n_faces
+    need = data_offset + 3 * vertex_dtype.itemsize * n_vertices + FACE_DTYPE.itemsize * n_faces
     if size < need:
         raise InputError(f"obstacle mesh is truncated ({size} of {need} bytes)", path)
     pieces = _parse_pieces(path, comments)
@@ -213,6 +238,7 @@ def read_layout(path: str | Path) -> ObstacleLayout | None:
         np.concatenate([[0], np.cumsum(nv, dtype=np.int64)]),
         np.concatenate([[0], np.cumsum(nf, dtype=np.int64)]),
         pieces is not None,
+        vertex_dtype,
     )
 
 
@@ -221,10 +247,14 @@ def write_pieces(
     names: Sequence[str],
     counts: Sequence[tuple[int, int]],
     piece: Callable[[int], tuple[np.ndarray, np.ndarray]],
+    kind: str = "float",
 ) -> Path:
     """Write a binary PLY of pieces: ``counts[k] = (vertices, faces)`` of piece ``k`` and
     ``piece(k) -> (vertices (n, 3), faces (m, 3) local to the piece)``, called once per
-    piece in order, so only one piece is in memory at a time."""
+    piece in order, so only one piece is in memory at a time. ``kind``: the vertices'
+    precision, ``"float"`` or ``"double"`` (see :func:`vertex_kind`)."""
+    vertex_dtype = VERTEX_DTYPES[kind]
+    vertex_bytes = 3 * vertex_dtype.itemsize
     path = Path(path)
     nv = np.array([c[0] for c in counts], dtype=np.int64).reshape(-1)
     nf = np.array([c[1] for c in counts], dtype=np.int64).reshape(-1)
@@ -235,11 +265,11 @@ def write_pieces(
     lines += [
         f"comment piece {a} {b} {json.dumps(str(n))}" for n, a, b in zip(names, nv, nf, strict=True)
     ]
-    lines += [f"element vertex {n_vertices}", *_VERTEX_PROPS, f"element face {n_faces}"]
+    lines += [f"element vertex {n_vertices}", *_vertex_props(kind), f"element face {n_faces}"]
     lines += [_FACE_PROPS[0][0], "end_header"]
     header = ("\n".join(lines) + "\n").encode("ascii")
     v_at = len(header)
-    f_at = v_at + VERTEX_BYTES * n_vertices
+    f_at = v_at + vertex_bytes * n_vertices
     with path.open("wb") as out:
         out.write(header)
         v0 = f0 = 0
@@ -252,8 +282,8 @@ def write_pieces(
             rec = np.empty(len(faces), dtype=FACE_DTYPE)
             rec["n"] = 3
             rec["v"] = faces + v0
-            out.seek(v_at + VERTEX_BYTES * v0)
-            out.write(verts.astype(VERTEX_DTYPE).tobytes())
+            out.seek(v_at + vertex_bytes * v0)
+            out.write(verts.astype(vertex_dtype).tobytes())
             out.seek(f_at + FACE_DTYPE.itemsize * f0)
             out.write(rec.tobytes())
             v0 += len(verts)

@@ -149,3 +149,28 @@ def test_broken_pieces_are_one_line_errors(tmp_path: Path) -> None:
     _edit_header(junk, f'"{first}"'.encode(), b"not json")
     with pytest.raises(InputError, match="bad piece line"):
         read_layout(junk)
+
+
+def test_far_from_the_origin_the_vertices_are_written_in_double_precision(tmp_path: Path) -> None:
+    """A digitised block in map coordinates lies kilometres from the origin, where
+    float32 moves a vertex by centimetres: such a file is written in double precision
+    and reads back exactly; a world near the origin stays float32."""
+    near = write_obstacles(block(), tmp_path / "near.ply")
+    assert read_layout(near).vertex_dtype == np.float32  # type: ignore[union-attr]
+    world = tile_orchard(
+        "far", rows=1, trees_per_row=2, row_spacing_m=3.5, tree_spacing_m=1.0,
+        form="tall-spindle", seed=1, headland_m=3.0, origin=(512_345.6, 5_412_345.6),
+    )  # fmt: skip
+    path = write_obstacles(world, tmp_path / "far.ply")
+    layout = read_layout(path)
+    assert layout is not None and layout.vertex_dtype == np.float64
+    with layout.open() as handle:
+        for k, tree in enumerate(world.trees):
+            verts, faces = layout.read_piece(k, handle)
+            want_v, want_f = wood_arrays(tree)
+            assert np.array_equal(verts, want_v) and np.array_equal(faces, want_f)
+    back = trimesh.load(path, process=False)  # any PLY reader reads the same
+    assert np.array_equal(back.vertices, obstacles_mesh(world).vertices)
+    # float32 would have moved the vertices by up to a quarter of a metre ulp
+    err = np.abs(back.vertices.astype(np.float32).astype(np.float64) - back.vertices).max()
+    assert err > 1e-3

@@ -57,14 +57,15 @@ def _point_triangle_dist2(px: float, py: float, pz: float, tri: np.ndarray, t: i
             qx, qy, qz = bx, by, bz
         elif d6 >= 0.0 and d5 <= d6:
             qx, qy, qz = cx, cy, cz
-        elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-            v = d1 / (d1 - d3)
+        elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:  # edge ab (a point when a == b)
+            v = d1 / (d1 - d3) if d1 != d3 else 0.0
             qx, qy, qz = ax + v * abx, ay + v * aby, az + v * abz
-        elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-            w = d2 / (d2 - d6)
+        elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:  # edge ac
+            w = d2 / (d2 - d6) if d2 != d6 else 0.0
             qx, qy, qz = ax + w * acx, ay + w * acy, az + w * acz
-        elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
-            w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:  # edge bc
+            den = (d4 - d3) + (d5 - d6)
+            w = (d4 - d3) / den if den != 0.0 else 0.0
             qx, qy, qz = bx + w * (cx - bx), by + w * (cy - by), bz + w * (cz - bz)
         else:
             denom = va + vb + vc

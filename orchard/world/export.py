@@ -23,7 +23,7 @@ import numpy as np
 import trimesh
 
 from orchard.errors import InputError
-from orchard.obstacle_file import read_layout, write_pieces
+from orchard.obstacle_file import read_layout, vertex_kind, write_pieces
 from orchard.world.tree import Tree, World
 
 SECTORS = 8  # polygon sides around the capsule axis
@@ -155,7 +155,9 @@ def write_obstacles(world: World, path: str | Path) -> Path:
     """Write the world's wood as binary PLY with one piece per tree
     (:mod:`orchard.obstacle_file`; one tree in memory at a time), or as GLB (one
     mesh, no pieces) when ``path`` ends in .glb. The triangles are those of
-    :func:`obstacles_mesh`, in its order, vertices rounded to float32."""
+    :func:`obstacles_mesh`, in its order; PLY vertices in float32 near the origin and
+    in double precision where float32 would move them (``obstacle_file.vertex_kind``),
+    GLB vertices always in float32 (glTF has no other)."""
     path = Path(path)
     kind = path.suffix.lower().lstrip(".")
     if kind not in ("ply", "glb"):
@@ -165,7 +167,14 @@ def write_obstacles(world: World, path: str | Path) -> Path:
         path.parent.mkdir(parents=True, exist_ok=True)
         if kind == "ply":
             counts = [wood_counts(t) for t in trees]
-            write_pieces(path, [t.id for t in trees], counts, lambda k: wood_arrays(trees[k]))
+            far = max((float(np.abs(t.bounds()).max()) for t in trees), default=0.0)
+            write_pieces(
+                path,
+                [t.id for t in trees],
+                counts,
+                lambda k: wood_arrays(trees[k]),
+                kind=vertex_kind(far),
+            )
         else:
             data = obstacles_mesh(world).export(file_type="glb")
             assert isinstance(data, bytes)

@@ -155,6 +155,24 @@ def test_segment_triangle_distance_by_hand() -> None:
     assert np.isclose(d2, 0.04)
 
 
+def test_degenerate_triangles_are_their_edges_or_points() -> None:
+    """Zero-area triangles (repeated vertices, as a mesh stored in float32 far from its
+    origin collapses them) are the segment or the point they span, never an error."""
+    tri = np.array(
+        [
+            [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]],  # a == b: segment a-c
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],  # b == c: segment a-b
+            [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]],  # a == c: segment a-b
+            [[0.5, 0.0, 0.0], [0.5, 0.0, 0.0], [0.5, 0.0, 0.0]],  # a point
+        ]
+    )
+    for t in range(3):  # a point 0.3 above the segment's middle, and one beyond its end
+        assert np.isclose(segment_triangle_dist2(0.5, 0.0, 0.3, 0.5, 0.0, 0.3, tri, t), 0.09)
+        assert np.isclose(segment_triangle_dist2(1.3, 0.4, 0.0, 1.3, 0.4, 0.0, tri, t), 0.25)
+    assert np.isclose(segment_triangle_dist2(0.5, 0.0, 0.3, 0.5, 0.0, 0.3, tri, 3), 0.09)
+    assert np.isclose(segment_triangle_dist2(0.0, -1.0, 0.2, 0.0, 1.0, 0.2, tri, 3), 0.29)
+
+
 @pytest.mark.parametrize("make", [_capsule_mesh, _trellis_mesh])
 def test_mesh_sweeps_agree_with_fcl(make) -> None:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(9)
