@@ -59,6 +59,12 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--units", help="length unit of --apples: m, cm, mm, ft or in (default: m)")
     plan.add_argument("--wood", metavar="MESH", help="wood mesh (OBJ/PLY/STL/GLB) for --apples")
     plan.add_argument(
+        "--ground-z",
+        type=float,
+        metavar="Z",
+        help="z of the ground in --apples and --wood, in --units (default: 0); subtracted",
+    )
+    plan.add_argument(
         "--robot", default="ur5-lift", help="catalog robot name or robot TOML (default: ur5-lift)"
     )
     plan.add_argument("--beta", type=float, help="zone diameter in m (default: 2 x arm reach)")
@@ -268,6 +274,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         world=args.world,
         apples_csv=args.apples,
         units=args.units,
+        ground_z=args.ground_z,
         wood_mesh=args.wood,
         robot=args.robot,
         params_file=args.params,

@@ -32,6 +32,7 @@ class PlanRequest:
     world: str | None = None
     apples_csv: str | None = None
     units: str | None = None  # length unit of apples_csv (None: metres)
+    ground_z: float | None = None  # the ground's z in apples_csv and wood_mesh (units)
     wood_mesh: str | None = None
     robot: str = "ur5-lift"
     params_file: str | None = None
@@ -59,6 +60,7 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
             apples_csv=request.apples_csv,
             wood_mesh=request.wood_mesh,
             units=request.units or "m",
+            ground_z=request.ground_z or 0.0,
         )
         world = single_tree_world(Path(request.apples_csv).stem, tree)
     else:
@@ -74,7 +76,11 @@ def check_request(request: PlanRequest) -> None:
     if (request.world is None) == (request.apples_csv is None):
         raise InputError("give either a WORLD or --apples FILE.csv (not both, not neither)")
     if request.world is not None:
-        for option, value in (("--wood", request.wood_mesh), ("--units", request.units)):
+        for option, value in (
+            ("--wood", request.wood_mesh),
+            ("--units", request.units),
+            ("--ground-z", request.ground_z),
+        ):
             if value is not None:
                 raise InputError(
                     f"{option} {value!r} applies to --apples only; a WORLD file names its own "

@@ -71,7 +71,8 @@ def _robot_file(text: str | None) -> Callable[[Path], list[str]]:
     def argv(folder: Path) -> list[str]:
         if text is not None:
             (folder / "robot.toml").write_text(text, encoding="utf-8")
-        return ["plan", "--apples", str(small_csv(folder)), "--robot", str(folder / "robot.toml")]
+        robot = str(folder / "robot.toml")
+        return ["plan", "--apples", str(small_csv(folder)), "--units", "cm", "--robot", robot]
 
     return argv
 

@@ -44,6 +44,14 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         ("--wood", "--apples"),
     ),
     "units with a world": (lambda f: ["plan", "demo", "--units", "cm"], ("--units", "cm")),
+    "ground with a world": (
+        lambda f: ["plan", "demo", "--ground-z", "250"],
+        ("--ground-z", "250"),
+    ),
+    "apples given as elevations": (
+        lambda f: ["plan", "--apples", str(_elevation_csv(f))],
+        ("high.csv", "above the ground", "--ground-z"),
+    ),
     "params string for a number": (
         lambda f: ["plan", "demo", *_params(f, 'beta_m = "x"\n')],
         ("params.toml", "beta_m", "'x'"),
@@ -65,6 +73,12 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         ("ids.csv", "radius 1 m"),
     ),
 }
+
+
+def _elevation_csv(folder: Path) -> Path:
+    path = folder / "high.csv"
+    path.write_text("".join(f"{0.1 * i:.1f}, 0, {251 + 0.05 * i:.2f}\n" for i in range(1, 26)))
+    return path
 
 
 def _ids_csv(folder: Path) -> Path:

@@ -24,7 +24,8 @@ Schema (every length in metres; unknown keys are errors)::
     form = "wide"            #   a procedural form, with optional n_apples = 300
     apples_csv = "a.csv"     #   files: apples_csv and/or whole_obj, optional wood_mesh,
     wood_mesh = "tree.ply"   #   units = "m" | "cm" | "mm" | "ft" | "in" (default m);
-    whole_obj = "tree.obj"   #   relative paths resolve against the TOML file's folder
+    whole_obj = "tree.obj"   #   relative paths resolve against the TOML file's folder;
+    ground_z = 0.0           #   files: the ground's z in the files (units), default 0
     id = "t0"                # optional tree id, default "t0"
 
 Every problem raises :class:`~orchard.errors.InputError` whose message starts
@@ -60,7 +61,9 @@ _ORCHARD_KEYS = {
     "origin",
 }
 _ORCHARD_REQUIRED = ("rows", "trees_per_row", "row_spacing_m", "tree_spacing_m", "form")
-_TREE_KEYS = {"preset", "form", "n_apples", "apples_csv", "wood_mesh", "whole_obj", "units", "id"}
+_TREE_KEYS = {
+    "preset", "form", "n_apples", "apples_csv", "wood_mesh", "whole_obj", "units", "ground_z", "id"
+}  # fmt: skip
 _FILE_KEYS = ("apples_csv", "wood_mesh", "whole_obj")
 _TYPE_NAMES = {
     int: "an integer",
@@ -165,8 +168,9 @@ def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
             f"wood_mesh), got {', '.join(sources) or 'none'}",
             path,
         )
-    if sources[0] != "files" and "units" in table:
-        raise InputError("[tree] units applies to files only", path)
+    for key in ("units", "ground_z"):
+        if sources[0] != "files" and key in table:
+            raise InputError(f"[tree] {key} applies to files only", path)
     if sources[0] != "form" and "n_apples" in table:
         raise InputError("[tree] n_apples applies to procedural trees (form) only", path)
     try:
@@ -184,8 +188,11 @@ def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
         units = _typed(table, "units", str, w, path) if "units" in table else "m"
         if units not in UNITS_M:
             raise InputError(f"unknown unit {units!r} (use one of: {', '.join(UNITS_M)})")
+        ground = (
+            float(_typed(table, "ground_z", (int, float), w, path)) if "ground_z" in table else 0.0
+        )
         files = {k: _file(table, k, path) for k in _FILE_KEYS}
-        return tree_from_files(tree_id, units=units, **files)
+        return tree_from_files(tree_id, units=units, ground_z=ground, **files)
     except InputError as exc:  # one "[tree]" and one file name, however deep it was raised
         if exc.source == str(path):
             problem = exc.problem if exc.problem.startswith(w) else w + exc.problem

@@ -17,8 +17,13 @@ Apple CSV format (``load_apples_csv``):
 
 Refused as implausible (the message quotes the value): a radius outside
 :data:`APPLE_RADIUS_RANGE_M` (e.g. a 4th column of ids read as radii), the
-same apple twice (same x, y, z), and apples spread wider than
-:data:`MAX_SPAN_M` horizontally or :data:`MAX_HEIGHT_SPAN_M` vertically.
+same apple twice (same x, y, z), apples spread wider than
+:data:`MAX_SPAN_M` horizontally or :data:`MAX_HEIGHT_SPAN_M` vertically, and apples
+whose heights are not heights above the ground at z = 0 (the lowest apple higher than
+:data:`MAX_LOWEST_APPLE_M`, e.g. z given as an elevation above sea level, or apples
+more than :data:`MAX_BELOW_GROUND_M` below the ground, e.g. a y-up file): the message
+names the lowest wood point, and ``ground_z`` (the ground's z in the file, subtracted
+from every z) fixes the first.
 """
 
 from __future__ import annotations
@@ -38,6 +43,9 @@ from orchard.world.units import unit_factor
 APPLE_RADIUS_RANGE_M = (0.005, 0.125)  # 1 cm to 25 cm across
 MAX_SPAN_M = 10_000.0  # no orchard block is 10 km across
 MAX_HEIGHT_SPAN_M = 100.0  # no apple tree is 100 m tall
+MAX_LOWEST_APPLE_M = 15.0  # no tree's lowest apple hangs higher above the ground
+MAX_BELOW_GROUND_M = 0.5  # scan noise below the ground, not apples under it
+MAX_GROUND_Z_M = 10_000.0  # no orchard grows 10 km above or below sea level
 
 _RADIUS_NAMES = {"r", "radius", "rad"}
 _DIAMETER_NAMES = {"d", "diameter", "diam", "dia"}
@@ -217,6 +225,30 @@ def check_apple_span(xyz: np.ndarray, source: str | Path | None = None) -> None:
             )
 
 
+def check_apple_heights(
+    xyz: np.ndarray, wood: np.ndarray, source: str | Path | None = None
+) -> None:
+    """Refuse apples whose z is not a height above the ground at z = 0 (see the module
+    docstring); ``wood``: the wood's vertices, whose lowest point the message names."""
+    low, high = float(xyz[:, 2].min()), float(xyz[:, 2].max())
+    hint = f"; the lowest wood point is at z = {float(wood[:, 2].min()):g} m" if len(wood) else ""
+    if low > MAX_LOWEST_APPLE_M:
+        raise InputError(
+            f"apples hang {low:g} to {high:g} m above the ground (z = 0), higher than any "
+            f"orchard's lowest apple ({MAX_LOWEST_APPLE_M:g} m){hint}; if z is an "
+            "elevation, give the ground's z with ground_z (--ground-z)",
+            source,
+        )
+    if low < -MAX_BELOW_GROUND_M:
+        below = int(np.count_nonzero(xyz[:, 2] < -MAX_BELOW_GROUND_M))
+        raise InputError(
+            f"{below} apple(s) lie below the ground (z = 0), the lowest at z = {low:g} m"
+            f"{hint}; orchard expects z up with the ground at z = 0 (is the file y-up, or "
+            "is the ground elsewhere? give its z with ground_z or --ground-z)",
+            source,
+        )
+
+
 def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.ndarray]:
     """Vertices (metres) and triangle faces of a wood mesh (OBJ, PLY, STL, GLB, ...).
 
@@ -267,14 +299,18 @@ def tree_from_files(
     wood_mesh: str | Path | None = None,
     whole_obj: str | Path | None = None,
     units: str = "m",
+    ground_z: float = 0.0,
 ) -> Tree:
     """A loaded tree: apples from ``apples_csv`` or ``whole_obj``, wood from the meshes.
 
     ``whole_obj`` (apples as separate parts, see :func:`split_apple_obj`)
     cannot be combined with ``apples_csv``; ``wood_mesh`` adds wood to either.
-    Coordinates are used as they are (metres after ``units``; z up, ground
-    at z = 0 expected). ``base_xyz`` is estimated from the lowest wood.
+    Coordinates are used as they are (metres after ``units``; z up), except that
+    ``ground_z`` (in ``units``) is subtracted from every z: the ground is at z = 0.
+    ``base_xyz`` is estimated from the lowest wood.
     """
+    if not np.isfinite(ground_z):
+        raise InputError(f"ground_z {ground_z!r} is not a plausible ground height")
     if whole_obj is not None and apples_csv is not None:
         raise InputError("give apples either in apples_csv or in whole_obj, not both", whole_obj)
     if whole_obj is None and apples_csv is None:
@@ -295,6 +331,13 @@ def tree_from_files(
         parts_f.append(f)
     offset = np.cumsum([0] + [len(v) for v in parts_v])
     vertices = np.vstack(parts_v) if parts_v else np.zeros((0, 3))
+    if ground_z:
+        ground_m = ground_z * unit_factor(units, None)  # units already checked by the loaders
+        if abs(ground_m) > MAX_GROUND_Z_M:
+            raise InputError(f"ground_z {ground_z!r} is not a plausible ground height")
+        shift = np.array([0.0, 0.0, ground_m])
+        xyz, vertices = xyz - shift, vertices - shift
+    check_apple_heights(xyz, vertices, apples_csv if apples_csv is not None else whole_obj)
     faces = (
         np.vstack([f + o for f, o in zip(parts_f, offset, strict=False)])
         if parts_f

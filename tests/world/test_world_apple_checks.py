@@ -89,3 +89,43 @@ def test_decimal_commas_get_a_clear_message(tmp_path: Path, text: str) -> None:
 def test_comma_separated_points_are_not_decimal_commas(tmp_path: Path) -> None:
     xyz, _ = load_apples_csv(write(tmp_path, "1.5,2.5,1.0\n1, 2, 3\n"))
     np.testing.assert_allclose(xyz, [[1.5, 2.5, 1.0], [1, 2, 3]])
+
+
+def _trunk(tmp_path: Path, ground_cm: float) -> Path:
+    import trimesh
+
+    trunk = trimesh.creation.cylinder(radius=5.0, height=200.0)
+    trunk.apply_translation([0, 0, ground_cm + 100.0])
+    path = tmp_path / "trunk.ply"
+    trunk.export(path)
+    return path
+
+
+def test_z_given_as_an_elevation_is_refused_naming_the_lowest_wood(tmp_path: Path) -> None:
+    """A digitised tree whose z is an elevation (ground 250 m above sea level): every
+    apple would be out of the lift's reach; the message says why and how to fix it."""
+    csv = write(tmp_path, "x,y,z\n10,0,25150\n-10,0,25160\n")
+    wood = _trunk(tmp_path, 25000.0)
+    with pytest.raises(InputError, match=r"251\.5 to 251\.6 m above the ground") as err:
+        tree_from_files("t0", apples_csv=csv, wood_mesh=wood, units="cm")
+    assert "lowest wood point is at z = 250 m" in str(err.value)
+    assert "ground_z" in str(err.value) and str(csv) in str(err.value)
+
+
+def test_ground_z_puts_the_ground_at_zero(tmp_path: Path) -> None:
+    csv = write(tmp_path, "x,y,z\n10,0,25150\n-10,0,25160\n")
+    tree = tree_from_files(
+        "t0", apples_csv=csv, wood_mesh=_trunk(tmp_path, 25000.0), units="cm", ground_z=25000
+    )
+    assert np.allclose(tree.apple_xyz[:, 2], [1.5, 1.6])
+    assert np.isclose(tree.wood_vertices[:, 2].min(), 0.0)
+    assert np.isclose(tree.base_xyz[2], 0.0)
+    with pytest.raises(InputError, match="ground_z nan is not a plausible"):
+        tree_from_files("t0", apples_csv=csv, ground_z=float("nan"))
+
+
+def test_apples_under_the_ground_are_refused(tmp_path: Path) -> None:
+    """A y-up file read as z-up puts half the crown under the ground."""
+    csv = write(tmp_path, "x,y,z\n0,1.5,-0.8\n0,1.6,0.7\n0,2.0,-0.2\n")
+    with pytest.raises(InputError, match=r"1 apple\(s\) lie below the ground .* -0\.8 m"):
+        tree_from_files("t0", apples_csv=csv)

@@ -132,3 +132,17 @@ def test_errors_inside_data_files_are_prefixed_by_the_world_file(tmp_path: Path)
     with pytest.raises(InputError, match="apples.csv: line 2: not a number: 'oops'") as info:
         load_world(path)
     assert str(info.value).startswith(str(path))
+
+
+def test_a_tree_file_may_name_its_ground(tmp_path: Path) -> None:
+    (tmp_path / "a.csv").write_text("x,y,z\n0.1,0,101.5\n-0.1,0,101.6\n", encoding="utf-8")
+    toml = tmp_path / "w.toml"
+    toml.write_text('[tree]\napples_csv = "a.csv"\nground_z = 100\n', encoding="utf-8")
+    tree = load_world(str(toml)).trees[0]
+    assert np.allclose(tree.apple_xyz[:, 2], [1.5, 1.6])
+    toml.write_text('[tree]\nform = "wide"\nground_z = 1.0\n', encoding="utf-8")
+    with pytest.raises(InputError, match="ground_z applies to files only"):
+        load_world(str(toml))
+    toml.write_text('[tree]\napples_csv = "a.csv"\nground_z = "low"\n', encoding="utf-8")
+    with pytest.raises(InputError, match="ground_z must be a number"):
+        load_world(str(toml))
