@@ -15,7 +15,7 @@ zones that leaves on the table: one row of each catalog block is planned
 Both plans use the default parameters and one robot in this process, and are
 written to a temporary folder and checked by the independent validator. The
 candidate bound is each plan's ``zones_candidate_bound`` (for the joined row the
-weaker bound of the windows: the larger of the sums over odd and even windows).
+bound of its windows' LPs joined, ``orchard/reach/windows.py``).
 
 Run: python benchmarks/cross_tree.py [--rows 1]
 Writes benchmarks/results/cross_tree.md and cross_tree.json.
@@ -103,7 +103,7 @@ def markdown(rows: list[dict[str, Any]], start: dict[str, Any], end: dict[str, A
         "(each tree zoned apart, its neighbours' wood included); 'joined' plans the same "
         "apples and branch capsules as one free-standing tree, so a zone may pick apples "
         "of two neighbouring trees. Candidate bound: `zones_candidate_bound` of each plan "
-        "(the joined row's is the looser bound of its windows). Findings: the independent "
+        "(the joined row's joins its windows' LPs, docs/zoning.md). Findings: the independent "
         "validator on the written plan folder.",
         "",
         "| row | trees | apples | zones apart | zones joined | joined / apart | "
