@@ -9,10 +9,14 @@ is the same as with the local engine.
 Workers receive plain arrays (pickled tasks) and build their own FCL scenes
 and OMPL planners. OMPL's random seed is process-wide, so tasks are wrapped to
 hold a per-process lock: a worker process with several threads still runs one
-tree at a time and plans stay bit-identical. Tasks are embedded in the graph
-(not scattered), so the scheduler can rerun them when a worker is lost; only
-a bounded window of tasks is in flight at once. Dask is an optional extra and
-is imported only when this engine runs.
+tree at a time and plans stay bit-identical. Tasks go to Dask a few at a time
+(:func:`chunk_size`: up to :data:`MAX_CHUNK` trees per Dask task while every
+worker still gets :data:`CHUNKS_PER_WORKER` of them), which saves Dask's
+per-task cost (measured: 118 trees of ``fruiting-wall-block`` on a local
+cluster of 2, warm workers, 9.7-9.9 s one tree per task, 8.8-9.1 s four).
+Chunks are embedded in the graph (not scattered), so the scheduler can rerun
+them when a worker is lost; only a bounded window of chunks is in flight at
+once. Dask is an optional extra and is imported only when this engine runs.
 """
 
 from __future__ import annotations
@@ -39,6 +43,10 @@ ALLOWED_FAILURES = 5
 RESUBMITS = 1
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT_S = 10
+#: Most trees in one Dask task.
+MAX_CHUNK = 4
+#: Fewest Dask tasks per worker (so that the last ones end close together).
+CHUNKS_PER_WORKER = 8
 #: Logging level for Dask while the engine runs: errors only.
 DASK_LOG_LEVEL = logging.ERROR
 _DASK_LOGGERS = ("distributed", "bokeh", "tornado")
@@ -55,13 +63,18 @@ class TaskFailure:
     error: OrchardError
 
 
-def _run_locked(fn: Callable[[Any], Any], task: Any) -> Any:
-    """``fn(task)`` while holding this process's task lock (runs on the workers)."""
+def _run_locked(fn: Callable[[Any], Any], tasks: list[Any]) -> list[Any]:
+    """``fn`` of each task, one after another, holding this process's task lock (runs on
+    the workers); a task's OrchardError ends the chunk as its :class:`TaskFailure`."""
+    out: list[Any] = []
     with _TASK_LOCK:
-        try:
-            return fn(task)
-        except OrchardError as exc:
-            return TaskFailure(exc)
+        for task in tasks:
+            try:
+                out.append(fn(task))
+            except OrchardError as exc:
+                out.append(TaskFailure(exc))
+                break
+    return out
 
 
 def dask_setup(worker: Any) -> None:
@@ -246,51 +259,66 @@ def check_worker_versions(client: Any, address: str) -> None:
 
 
 def _window(client: Any) -> int:
-    """Tasks kept in flight: two per worker process, at least four."""
+    """Chunks kept in flight: two per worker process, at least four."""
     return max(4, 2 * len(client.nthreads()))
 
 
-def stream_results(
-    client: Any, fn: Callable[[Any], Any], tasks: Sequence[Any]
-) -> Iterator[tuple[int, Any]]:
-    """Submit ``tasks`` to ``client`` a window at a time; yield ``(index, result)``.
+def chunk_size(n_tasks: int, n_workers: int) -> int:
+    """Trees per Dask task: at most :data:`MAX_CHUNK`, and small enough that each worker
+    gets at least :data:`CHUNKS_PER_WORKER` chunks (one tree per task for small runs)."""
+    return max(1, min(MAX_CHUNK, n_tasks // (CHUNKS_PER_WORKER * max(1, n_workers))))
 
-    A task whose workers kept dying (``KilledWorker``) is submitted again
+
+def _which(indices: list[int]) -> str:
+    return f"task {indices[0]}" if len(indices) == 1 else f"tasks {indices[0]}-{indices[-1]}"
+
+
+def stream_results(
+    client: Any, fn: Callable[[Any], Any], tasks: Sequence[Any], chunk: int | None = None
+) -> Iterator[tuple[int, Any]]:
+    """Submit ``tasks`` to ``client`` in chunks of ``chunk`` (default :func:`chunk_size`),
+    a window at a time; yield ``(index, result)``.
+
+    A chunk whose workers kept dying (``KilledWorker``) is submitted again
     ``RESUBMITS`` times under a new key; task errors propagate unchanged.
-    Unfinished tasks are cancelled when the caller stops early.
+    Unfinished chunks are cancelled when the caller stops early.
     """
     distributed = _distributed()
     run_id = uuid.uuid4().hex[:12]
+    size = chunk or chunk_size(len(tasks), len(client.nthreads()))
+    groups = [list(range(i, min(i + size, len(tasks)))) for i in range(0, len(tasks), size)]
     flying: dict[Any, tuple[int, int]] = {}
 
-    def submit(i: int, attempt: int) -> Any:
-        key = f"orchard-task-{run_id}-{i}-{attempt}"
-        future = client.submit(_run_locked, fn, tasks[i], key=key, pure=False)
-        flying[future] = (i, attempt)
+    def submit(g: int, attempt: int) -> Any:
+        key = f"orchard-task-{run_id}-{g}-{attempt}"
+        chunk_tasks = [tasks[i] for i in groups[g]]
+        future = client.submit(_run_locked, fn, chunk_tasks, key=key, pure=False)
+        flying[future] = (g, attempt)
         return future
 
-    todo = iter(range(len(tasks)))
-    queue = distributed.as_completed([submit(i, 0) for i in islice(todo, _window(client))])
+    todo = iter(range(len(groups)))
+    queue = distributed.as_completed([submit(g, 0) for g in islice(todo, _window(client))])
     try:
         for future in queue:
-            i, attempt = flying.pop(future)
+            g, attempt = flying.pop(future)
             try:
-                result = future.result()
+                results = future.result()
             except distributed.KilledWorker as exc:
                 if attempt >= RESUBMITS:
                     raise OrchardError(
-                        f"task {i} killed {attempt + 1} round(s) of Dask workers "
+                        f"{_which(groups[g])} killed {attempt + 1} round(s) of Dask workers "
                         f"(crash or out of memory?): {exc}"
                     ) from None
-                queue.add(submit(i, attempt + 1))
+                queue.add(submit(g, attempt + 1))
                 continue
             finally:
                 future.release()
-            if isinstance(result, TaskFailure):
-                raise result.error
+            for result in results:
+                if isinstance(result, TaskFailure):
+                    raise result.error
             for j in islice(todo, max(0, _window(client) - len(flying))):
                 queue.add(submit(j, 0))
-            yield i, result
+            yield from zip(groups[g], results, strict=True)
     finally:
         if flying:
             client.cancel(list(flying))

@@ -140,3 +140,28 @@ def test_malformed_scheduler_address_is_one_orchard_error() -> None:
     for address in ("nonsense", "foo://host:1"):
         with pytest.raises(OrchardError, match="bad Dask scheduler address"):
             list(DaskEngine(address)(square, [1]))
+
+
+def test_chunks_hold_a_few_tasks_and_keep_every_worker_busy() -> None:
+    assert dask_engine.chunk_size(12, 2) == 1  # small runs: one task per Dask task
+    assert dask_engine.chunk_size(118, 2) == dask_engine.MAX_CHUNK
+    assert dask_engine.chunk_size(40, 2) == 2  # still 8 chunks per worker
+    assert dask_engine.chunk_size(10_000, 1) == dask_engine.MAX_CHUNK
+
+
+def test_chunked_tasks_give_every_result_once_and_errors_unchanged(
+    threaded_cluster: str,
+) -> None:
+    with DaskEngine(threaded_cluster) as engine:
+        got = dict(dask_engine.stream_results(engine.client, square, list(range(11)), chunk=3))
+        assert got == {i: i * i for i in range(11)}
+        with pytest.raises(PlanningError, match="no plan for task 3"):
+            dict(dask_engine.stream_results(engine.client, fail_on_three, list(range(8)), chunk=3))
+
+
+def test_a_chunk_that_keeps_killing_workers_names_its_tasks(fragile_cluster: str) -> None:
+    with (
+        DaskEngine(fragile_cluster) as engine,
+        pytest.raises(OrchardError, match=r"tasks 0-1 killed 2 round\(s\) of Dask workers"),
+    ):
+        list(dask_engine.stream_results(engine.client, always_die, [0, 1], chunk=2))
