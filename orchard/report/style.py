@@ -6,12 +6,15 @@ pyplot: nothing global changes, and the same input gives the same PNG bytes.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter
 from PIL import Image
 
 from orchard.errors import InputError
@@ -83,6 +86,25 @@ def save_png(fig: Figure, path: str | Path) -> Path:
     except OSError as exc:
         raise InputError(f"cannot write picture: {exc.strerror}", path) from None
     return path
+
+
+def local_origin(lo: float, hi: float) -> float:
+    """A round origin for an axis that lies far from 0 (map coordinates), else 0: the
+    hundred metres at or below ``lo`` when ``lo`` or ``hi`` is 1 km or more from 0."""
+    if max(abs(lo), abs(hi)) < 1000.0:
+        return 0.0
+    return math.floor(lo / 100.0) * 100.0
+
+
+def metres_axis(axis: Any, name: str, lo: float, hi: float) -> None:
+    """Label ``axis`` "``name`` (m)"; on map coordinates, ticks count from
+    :func:`local_origin`, named in the label, instead of matplotlib's offset text."""
+    origin = local_origin(lo, hi)
+    if not origin:
+        axis.set_label_text(f"{name} (m)", fontsize=FONT)
+        return
+    axis.set_label_text(f"{name} - {origin:,.0f} (m)", fontsize=FONT)
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v - origin:g}"))
 
 
 def format_s(seconds: float) -> str:

@@ -19,6 +19,7 @@ from orchard.report.style import (
     TREE_RGBA,
     count,
     format_s,
+    metres_axis,
     new_figure,
     robot_colours,
     save_png,
@@ -150,8 +151,8 @@ def draw_top_view(
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="box", anchor="W")
-    ax.set_xlabel("x (m)", fontsize=FONT)
-    ax.set_ylabel("y (m)", fontsize=FONT)
+    metres_axis(ax.xaxis, "x", x0, x1)
+    metres_axis(ax.yaxis, "y", y0, y1)
     ax.tick_params(labelsize=FONT - 1)
     ax.grid(True, color=(0.9, 0.9, 0.9), lw=0.5, zorder=0)
     ax.set_axisbelow(True)

@@ -20,6 +20,7 @@ from orchard.report.style import (
     TITLE_FONT,
     WOOD_RGBA,
     count,
+    metres_axis,
     new_figure,
     save_png,
     zone_colours,
@@ -160,11 +161,12 @@ def draw_tree_view(
     ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect(tuple(hi - lo), zoom=0.95)
     ax.view_init(elev=18, azim=-62)
-    for name, axis in (("x", ax.xaxis), ("y", ax.yaxis), ("z", ax.zaxis)):
+    for d, (name, axis) in enumerate((("x", ax.xaxis), ("y", ax.yaxis), ("z", ax.zaxis))):
         axis.set_label_text(f"{name} (m)", fontsize=FONT)
         axis.set_tick_params(labelsize=FONT - 2)
         if name != "z":
             axis.set_major_locator(MaxNLocator(5, steps=[1, 2, 5, 10]))
+            metres_axis(axis, name, float(lo[d]), float(hi[d]))
     robots = [index.robots[k].id for k in sorted({k for k, _ in steps})]
     fig.suptitle(
         f"{index.name}: tree {tree_id}: {count(len(apples), 'apple')} "
