@@ -9,7 +9,11 @@ Apple CSV format (``load_apples_csv``):
   ``z`` and at most one of ``r`` / ``radius`` / ``rad`` (a radius) or
   ``d`` / ``diameter`` / ``diam`` / ``dia`` (a diameter); names are
   case-insensitive and may carry a unit suffix that is ignored (``x_cm``,
-  ``radius (mm)``); without a header a fourth column is a radius;
+  ``radius (mm)``); other named columns (ids, labels, colours: with ``g`` and
+  ``b`` beside it, ``r`` is red, not a radius) are skipped,
+  except a size that does not say whether it is a radius or a diameter
+  (``size``, ``width``, ``caliber``: refused); without a header a fourth
+  column is a radius;
 - ``units`` (m, cm, mm, ft, in) applies to every length, sizes included;
   apples without a size get ``default_radius_m``;
 - numbers use a decimal point; a file with decimal commas (``1,5;2,3;1,7``)
@@ -49,6 +53,7 @@ MAX_GROUND_Z_M = 10_000.0  # no orchard grows 10 km above or below sea level
 
 _RADIUS_NAMES = {"r", "radius", "rad"}
 _DIAMETER_NAMES = {"d", "diameter", "diam", "dia"}
+_AMBIGUOUS_SIZE_NAMES = {"size", "width", "caliber", "calibre"}
 _MESH_TYPES = ("obj", "ply", "stl", "glb", "gltf", "off")
 
 
@@ -83,6 +88,8 @@ def _is_number(text: str) -> bool:
 def _header_columns(fields: list[str], path: Path, line_no: int) -> tuple[list[int], str | None]:
     """Column indices of x, y, z, then the size column (if any) and its kind."""
     names = [_column_name(f) for f in fields]
+    if {"r", "g", "b"} <= set(names):  # a point cloud's colour channels, not a radius
+        names = ["red" if n == "r" else n for n in names]
     index: dict[str, int] = {}
     kind: str | None = None
     for i, (raw, name) in enumerate(zip(fields, names, strict=True)):
@@ -92,12 +99,14 @@ def _header_columns(fields: list[str], path: Path, line_no: int) -> tuple[list[i
             if kind is not None:
                 raise InputError(f"line {line_no}: more than one size column ({raw!r})", path)
             kind = "radius" if name in _RADIUS_NAMES else "diameter"
-        elif name not in ("x", "y", "z"):
+        elif name in _AMBIGUOUS_SIZE_NAMES:
             raise InputError(
-                f"line {line_no}: unknown column {raw!r} (expected x, y, z and optionally "
-                "radius or diameter)",
+                f"line {line_no}: column {raw!r}: is it a radius or a diameter? name it "
+                "radius or diameter",
                 path,
             )
+        elif name not in ("x", "y", "z"):
+            continue  # another column (an id, a label, a colour): not ours to read
         if key in index:
             raise InputError(f"line {line_no}: column {raw!r} appears twice", path)
         index[key] = i

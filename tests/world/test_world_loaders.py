@@ -53,7 +53,8 @@ def test_header_variants_order_and_diameter(tmp_path: Path) -> None:
         ("0,0,1\n1,nan,3\n", "line 2: value must be finite"),
         ("x,y,z\n1,2,inf\n", "line 2: value must be finite"),
         ("x,y,z,r\n1,2,3,-0.04\n", "line 2: radius must be > 0"),
-        ("x,y,height\n1,2,3\n", "line 1: unknown column 'height'"),
+        ("x,y,height\n1,2,3\n", r"line 1: header lacks column\(s\) z"),
+        ("x,y,z,size\n1,2,3,4\n", "line 1: column 'size': is it a radius or a diameter"),
         ("x,y\n1,2\n", "header lacks column"),
         ("x,y,z,r,d\n1,2,3,4,5\n", "more than one size column"),
     ],
@@ -134,3 +135,21 @@ def test_tree_from_files_combines_apples_and_wood(tmp_path: Path) -> None:
     assert np.allclose(tree.base_xyz, [0.0, 0.0, 0.0], atol=0.06)
     with pytest.raises(InputError, match="needs apples_csv or whole_obj"):
         tree_from_files("t0", wood_mesh=tmp_path / "trunk.ply")
+
+
+def test_other_named_columns_are_skipped(tmp_path: Path) -> None:
+    """Ids, labels and a point cloud's colours beside x, y, z are not read (r with g and
+    b beside it is red, not a radius)."""
+    path = tmp_path / "cloud.csv"
+    path.write_text(
+        "id;label;X;Y;Z;diameter_mm;r;g;b\n7;ripe;0.1;0;1.5;0.07;200;30;30\n"
+        "8;green;0.3;0.1;1.6;0.08;90;200;40\n",
+        encoding="utf-8",
+    )
+    xyz, radius = load_apples_csv(path)
+    assert np.allclose(xyz, [[0.1, 0.0, 1.5], [0.3, 0.1, 1.6]])
+    assert np.allclose(radius, [0.035, 0.04])
+    colours = tmp_path / "rgb.csv"
+    colours.write_text("x,y,z,r,g,b\n0.1,0,1.5,255,0,0\n", encoding="utf-8")
+    _, radius = load_apples_csv(colours)
+    assert np.allclose(radius, [0.0375])  # the default: no size column
