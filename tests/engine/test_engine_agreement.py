@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from distributed import Client, LocalCluster
+from distributed import LocalCluster
 from engine_reference import Reference
 
 from orchard.engine.dask_engine import DaskEngine
@@ -33,6 +33,10 @@ def test_dask_local_cluster_plan_is_byte_identical(reference: Reference) -> None
 
 
 def test_killed_worker_still_gives_the_serial_plan(reference: Reference, tmp_path: Path) -> None:
+    """The engine's own client is the only one in this process. With a second client
+    here, distributed's gather-and-reschedule after the kill sometimes waited on an
+    event of another event loop (RuntimeError): 3 failures in 8 runs once the pool's
+    workers came from a fork server (a change of timing), none in 6 runs since."""
     with (
         LocalCluster(
             n_workers=2,
@@ -42,10 +46,10 @@ def test_killed_worker_still_gives_the_serial_plan(reference: Reference, tmp_pat
             scheduler_kwargs={"dashboard_address": ":0"},
             silence_logs=logging.CRITICAL,
         ) as cluster,
-        Client(cluster) as client,
+        DaskEngine(cluster.scheduler_address) as engine,
     ):
+        client = engine.client
         pids = client.run(os.getpid)
-        engine = DaskEngine(cluster.scheduler_address)
         killed: list[int] = []
 
         def killing_engine(fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
