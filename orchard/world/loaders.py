@@ -319,7 +319,7 @@ def tree_from_files(
     ``base_xyz`` is estimated from the lowest wood.
     """
     if not np.isfinite(ground_z):
-        raise InputError(f"ground_z {ground_z!r} is not a plausible ground height")
+        raise InputError(f"ground_z (--ground-z) {ground_z!r} is not a plausible ground height")
     if whole_obj is not None and apples_csv is not None:
         raise InputError("give apples either in apples_csv or in whole_obj, not both", whole_obj)
     if whole_obj is None and apples_csv is None:
@@ -343,7 +343,7 @@ def tree_from_files(
     if ground_z:
         ground_m = ground_z * unit_factor(units, None)  # units already checked by the loaders
         if abs(ground_m) > MAX_GROUND_Z_M:
-            raise InputError(f"ground_z {ground_z!r} is not a plausible ground height")
+            raise InputError(f"ground_z (--ground-z) {ground_z!r} is not a plausible ground height")
         shift = np.array([0.0, 0.0, ground_m])
         xyz, vertices = xyz - shift, vertices - shift
     check_apple_heights(xyz, vertices, apples_csv if apples_csv is not None else whole_obj)

@@ -120,7 +120,7 @@ def test_ground_z_puts_the_ground_at_zero(tmp_path: Path) -> None:
     assert np.allclose(tree.apple_xyz[:, 2], [1.5, 1.6])
     assert np.isclose(tree.wood_vertices[:, 2].min(), 0.0)
     assert np.isclose(tree.base_xyz[2], 0.0)
-    with pytest.raises(InputError, match="ground_z nan is not a plausible"):
+    with pytest.raises(InputError, match=r"ground_z \(--ground-z\) nan is not a plausible"):
         tree_from_files("t0", apples_csv=csv, ground_z=float("nan"))
 
 
