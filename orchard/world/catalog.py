@@ -6,7 +6,7 @@ Schema (every length in metres; unknown keys are errors)::
     description = "..."      # optional one-line description (shown by list_worlds)
     seed = 7                 # optional, integer >= 0, default 0
 
-    # exactly one of [orchard] or [tree]
+    # exactly one of [orchard], [tree] or [[tree]] (a list of trees from files)
 
     [orchard]                # a block of rows of procedural trees
     rows = 2                 # required, integer >= 1
@@ -28,6 +28,15 @@ Schema (every length in metres; unknown keys are errors)::
     ground_z = 0.0           #   files: the ground's z in the files (units), default 0
     id = "t0"                # optional tree id, default "t0"
 
+    # or a block of trees from files, each in its row (rows run along x; see
+    # orchard/world/planted.py for how rows and spacings are found and checked):
+    row_spacing_m = 3.5      # optional (required for a single row)
+    headland_m = 5.0         # optional, > 0, default 5.0
+    [[tree]]
+    id = "r0t0"              # optional, default "t<k>" (k = its place in the file)
+    row = 0                  # required, integer >= 0, rows numbered south to north
+    apples_csv = "r0t0.csv"  # and the file keys of [tree]
+
 Every problem raises :class:`~orchard.errors.InputError` whose message starts
 with the TOML file's path.
 """
@@ -39,16 +48,19 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
 from orchard.world.loaders import tree_from_files
 from orchard.world.orchard import single_tree_world, tile_orchard
+from orchard.world.planted import planted_world
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
 from orchard.world.tree import Tree, World
 from orchard.world.units import UNITS_M
 
 PRESETS = ("paper-tree",)
-_TOP_KEYS = {"name", "description", "seed", "orchard", "tree"}
+_TOP_KEYS = {"name", "description", "seed", "orchard", "tree", "row_spacing_m", "headland_m"}
 _ORCHARD_KEYS = {
     "rows",
     "trees_per_row",
@@ -62,7 +74,8 @@ _ORCHARD_KEYS = {
 }
 _ORCHARD_REQUIRED = ("rows", "trees_per_row", "row_spacing_m", "tree_spacing_m", "form")
 _TREE_KEYS = {
-    "preset", "form", "n_apples", "apples_csv", "wood_mesh", "whole_obj", "units", "ground_z", "id"
+    "preset", "form", "n_apples", "apples_csv", "wood_mesh", "whole_obj", "units", "ground_z", "id",
+    "row",
 }  # fmt: skip
 _FILE_KEYS = ("apples_csv", "wood_mesh", "whole_obj")
 _TYPE_NAMES = {
@@ -217,10 +230,51 @@ def world_from_toml(path: str | Path) -> World:
         raise InputError(
             f"a world needs exactly one [orchard] or [tree] table, got {len(kinds)}", path
         )
+    if kinds[0] == "tree" and isinstance(data["tree"], list):
+        return _planted(name, seed, data, path)
+    for key in ("row_spacing_m", "headland_m"):
+        if key in data:
+            raise InputError(f"{key} at the top level applies to [[tree]] rows only", path)
     table = _typed(data, kinds[0], dict, "", path)
     if kinds[0] == "orchard":
         return replace(_orchard(name, seed, table, path), source=str(path))
+    if "row" in table:
+        raise InputError("[tree] row applies to [[tree]] rows only (a list of trees)", path)
     return single_tree_world(name, _tree(seed, table, path), source=str(path))
+
+
+def _planted(name: str, seed: int, data: dict[str, Any], path: Path) -> World:
+    """A block of given trees, one ``[[tree]]`` table each with its ``row``."""
+    trees: list[tuple[int, Tree]] = []
+    for k, table in enumerate(data["tree"]):
+        if not isinstance(table, dict):
+            raise InputError(f"[[tree]] {k + 1} must be a table, got {table!r}", path)
+        if "row" not in table:
+            raise InputError(f"[[tree]] {k + 1} lacks row (the row it stands in)", path)
+        row = _typed(table, "row", int, f"[[tree]] {k + 1} ", path)
+        if row < 0:
+            raise InputError(f"[[tree]] {k + 1} row must be >= 0, got {row}", path)
+        if any(key in table for key in ("preset", "form")):
+            raise InputError(
+                f"[[tree]] {k + 1}: trees in rows come from files (apples_csv, whole_obj), "
+                "which hold their positions; for procedural rows use [orchard]",
+                path,
+            )
+        entry = {key: v for key, v in table.items() if key != "row"}
+        entry.setdefault("id", f"t{k}")
+        trees.append((row, _tree(seed, entry, path)))
+    number = (int, float)
+    spacing = (
+        float(_typed(data, "row_spacing_m", number, "", path)) if "row_spacing_m" in data else None
+    )
+    headland = float(_typed(data, "headland_m", number, "", path)) if "headland_m" in data else 5.0
+    if not (np.isfinite(headland) and headland > 0):
+        raise InputError(f"headland_m must be > 0, got {headland!r}", path)
+    try:
+        world = planted_world(name, trees, row_spacing_m=spacing, headland_m=headland)
+    except InputError as exc:
+        raise InputError(exc.problem, path) from None
+    return replace(world, source=str(path))
 
 
 def load_world(name_or_path: str | Path) -> World:

@@ -1,0 +1,108 @@
+"""A block of given trees (scanned, each from its own files) arranged into rows.
+
+Each tree says which row it stands in. Rows run along x, as everywhere in orchard:
+a row's line is ``y = row0 + r * spacing``, with the spacing the median gap between
+the rows' median base y, and the tree spacing the median gap between neighbours'
+base x along a row (a gap of two or more spacings is a missing tree). Refused, with
+the trees named: a row whose trees do not stand on a line along x (one farther than
+a quarter of the row spacing from it), rows not evenly spaced (a gap more than 10 %
+off the spacing), and two trees of a row closer than 60 % of the tree spacing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from orchard.errors import InputError
+from orchard.world.tree import Row, Tree, World
+
+OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
+ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
+MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
+
+
+def planted_world(
+    name: str,
+    trees: list[tuple[int, Tree]],
+    row_spacing_m: float | None = None,
+    headland_m: float = 5.0,
+    source: str = "",
+) -> World:
+    """A world of ``(row index, tree)`` pairs (see the module docstring).
+    ``row_spacing_m``: the rows' spacing, needed for a single row (its aisles lie half
+    of it either side); with several rows, the rows' gaps are checked against it."""
+    ids = [t.id for _, t in trees]
+    repeated = sorted({i for i in ids if ids.count(i) > 1})
+    if repeated:
+        raise InputError(f"tree id(s) {', '.join(map(repr, repeated))} given twice", source)
+    by_row: dict[int, list[Tree]] = {}
+    for r, tree in trees:
+        by_row.setdefault(r, []).append(tree)
+    indices = sorted(by_row)
+    if indices != list(range(len(indices))):
+        raise InputError(f"rows must be numbered 0, 1, 2, ... without gaps, got {indices}", source)
+    ys = np.array([np.median([t.base_xyz[1] for t in by_row[r]]) for r in indices])
+    if row_spacing_m is not None and not (np.isfinite(row_spacing_m) and row_spacing_m > 0):
+        raise InputError(f"row_spacing_m must be > 0, got {row_spacing_m!r}", source)
+    if len(ys) == 1 and row_spacing_m is None:
+        raise InputError("a single row needs row_spacing_m (where its aisles lie)", source)
+    spacing = float(row_spacing_m) if row_spacing_m is not None else float(np.median(np.diff(ys)))
+    if len(ys) > 1:
+        if spacing <= 0:
+            raise InputError("rows must be numbered by increasing y (south to north)", source)
+        off = np.abs(np.diff(ys) - spacing) > ROW_GAP_TOLERANCE * spacing
+        if off.any():
+            raise InputError(
+                f"rows must be evenly spaced: gaps {np.diff(ys).round(3).tolist()} m "
+                f"between the rows' median tree bases",
+                source,
+            )
+    row0 = float(ys[0])
+    gaps = []
+    for r in indices:
+        row_trees = sorted(by_row[r], key=lambda t: float(t.base_xyz[0]))
+        x = np.array([t.base_xyz[0] for t in row_trees])
+        gaps += np.diff(x).tolist()
+        line = row0 + r * spacing
+        width = OFF_LINE_FRACTION * spacing
+        for t in row_trees:
+            if abs(float(t.base_xyz[1]) - line) > width:
+                raise InputError(
+                    f"tree {t.id!r} stands {abs(float(t.base_xyz[1]) - line):.2f} m from row "
+                    f"{r}'s line y = {line:.2f} m: rows must run along x",
+                    source,
+                )
+        by_row[r] = row_trees
+    tree_spacing = float(np.median(gaps)) if gaps else 0.0
+    for r in indices:
+        row_trees = by_row[r]
+        for a, b in zip(row_trees, row_trees[1:], strict=False):
+            gap = float(b.base_xyz[0] - a.base_xyz[0])
+            if gap < MIN_GAP_FRACTION * tree_spacing:
+                raise InputError(
+                    f"trees {a.id!r} and {b.id!r} of row {r} stand {gap:.2f} m apart, closer "
+                    f"than {MIN_GAP_FRACTION:g} x the {tree_spacing:.2f} m tree spacing",
+                    source,
+                )
+    rows = tuple(
+        Row(
+            index=r,
+            y_m=row0 + r * spacing,
+            x_start_m=float(by_row[r][0].base_xyz[0]),
+            x_end_m=float(by_row[r][-1].base_xyz[0]),
+            tree_ids=tuple(t.id for t in by_row[r]),
+        )
+        for r in indices
+    )
+    placed = tuple(replace(t, row=r) for r in indices for t in by_row[r])
+    return World(
+        name=name,
+        trees=placed,
+        rows=rows,
+        row_spacing_m=spacing,
+        tree_spacing_m=tree_spacing,
+        headland_m=headland_m,
+        source=source,
+    )
