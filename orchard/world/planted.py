@@ -23,6 +23,22 @@ ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fract
 MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
 
 
+def _bearing(trees: list[Tree]) -> str:
+    """ ", and row ... runs at N degrees from it (rotate the data by that)" from a line
+    through the trees' bases, or "" for fewer than two trees."""
+    if len(trees) < 2:
+        return ""
+    xy = np.array([t.base_xyz[:2] for t in trees], dtype=np.float64)
+    centred = xy - xy.mean(axis=0)
+    direction = np.linalg.svd(centred, full_matrices=False)[2][0]
+    angle = float(np.degrees(np.arctan2(direction[1], direction[0])))
+    angle = (angle + 90.0) % 180.0 - 90.0  # a line's direction: -90 to 90 degrees
+    return (
+        f"; its trees lie on a line {angle:.1f} degrees from the x axis: rotate the data "
+        f"by {-angle:.1f} degrees"
+    )
+
+
 def planted_world(
     name: str,
     trees: list[tuple[int, Tree]],
@@ -71,7 +87,7 @@ def planted_world(
             if abs(float(t.base_xyz[1]) - line) > width:
                 raise InputError(
                     f"tree {t.id!r} stands {abs(float(t.base_xyz[1]) - line):.2f} m from row "
-                    f"{r}'s line y = {line:.2f} m: rows must run along x",
+                    f"{r}'s line y = {line:.2f} m: rows must run along x{_bearing(row_trees)}",
                     source,
                 )
         by_row[r] = row_trees

@@ -84,3 +84,20 @@ def test_rows_that_are_not_rows_are_refused(tmp_path: Path) -> None:
     procedural.write_text('[[tree]]\nrow = 0\nform = "wide"\n', encoding="utf-8")
     with pytest.raises(InputError, match="trees in rows come from files"):
         load_world(str(procedural))
+
+
+def test_rows_not_along_x_are_refused_with_their_angle(tmp_path: Path) -> None:
+    """Four trees on a line 30 degrees from the x axis: the message says by how much
+    to rotate."""
+    lines = ["row_spacing_m = 3.5"]
+    for j in range(4):
+        x, y = 1.5 * j * np.cos(np.radians(30)), 1.5 * j * np.sin(np.radians(30))
+        _write_tree(tmp_path, f"t{j}", x, y, seed=j)
+        lines += ["[[tree]]", "row = 0", f'apples_csv = "t{j}.csv"', f'wood_mesh = "t{j}.ply"']
+        lines += ['units = "cm"']
+    path = tmp_path / "slanted.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(
+        InputError, match=r"30\.0 degrees from the x axis: rotate the data by -30\.0"
+    ):
+        load_world(str(path))
