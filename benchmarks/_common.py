@@ -140,13 +140,16 @@ class MemorySampler:
     (descendants seen). Samples ``/proc`` every ``interval_s`` on a thread (Linux); a
     peak shorter than that can be missed, so ``parent_mb`` is also at least the RSS at
     entry and exit. The block starts and ends with no fork server
-    (:func:`stop_fork_server`), so its pool pays its own start and its CPU is reaped."""
+    (:func:`stop_fork_server`), so its pool pays its own start and its CPU is reaped:
+    ``m.cpu_s`` is the block's CPU time, this process's and its reaped descendants'."""
 
     def __init__(self, interval_s: float = 0.05) -> None:
         self.interval_s = interval_s
         self.parent_mb = 0.0
         self.worker_mb = 0.0
         self.workers: set[int] = set()
+        self.cpu_s = 0.0
+        self._cpu0 = 0.0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
@@ -162,7 +165,8 @@ class MemorySampler:
             self._sample()
 
     def __enter__(self) -> MemorySampler:
-        stop_fork_server()
+        stop_fork_server()  # an earlier pool's server: its CPU is not this block's
+        self._cpu0 = cpu_s()
         self._sample()
         self._thread.start()
         return self
@@ -172,6 +176,7 @@ class MemorySampler:
         self._thread.join()
         self._sample()
         stop_fork_server()
+        self.cpu_s = cpu_s() - self._cpu0
 
 
 def cpu_s() -> float:

@@ -32,12 +32,10 @@ from typing import Any
 from _common import (
     RESULTS,
     MemorySampler,
-    cpu_s,
     load_note,
     machine,
     peak_rss_mb,
     say,
-    stop_fork_server,
     write_results,
 )
 
@@ -72,8 +70,6 @@ def previous_figures() -> dict[str, Any] | None:
 def phase(name: str, run: Callable[[], Any]) -> tuple[Any, dict[str, Any]]:
     """Run one phase; its result and its figures (wall, CPU, memory)."""
     say(f"{name} ...")
-    stop_fork_server()  # an earlier phase's pool server: its CPU is not this phase's
-    cpu0 = cpu_s()
     t0 = time.perf_counter()
     with MemorySampler() as mem:
         start_mb = mem.parent_mb
@@ -81,7 +77,7 @@ def phase(name: str, run: Callable[[], Any]) -> tuple[Any, dict[str, Any]]:
     wall = time.perf_counter() - t0
     figures = {
         "wall_s": round(wall, 1),
-        "cpu_s": round(cpu_s() - cpu0, 1),
+        "cpu_s": round(mem.cpu_s, 1),
         "parent_start_mb": round(start_mb),
         "parent_peak_mb": round(mem.parent_mb),
         "worker_peak_mb": round(mem.worker_mb),

@@ -37,13 +37,11 @@ import numpy as np
 from _common import (
     MemorySampler,
     TimedEngine,
-    cpu_s,
     load_note,
     machine,
     peak_rss_mb,
     rows_world,
     say,
-    stop_fork_server,
     write_results,
 )
 
@@ -184,14 +182,12 @@ def real_run(world: World, robot: Robot, fleet: int) -> dict[str, Any]:
         if done == total:
             trees_done[0] = time.perf_counter() - start
 
-    stop_fork_server()  # an earlier run's pool server: its CPU is not this run's
-    cpu0 = cpu_s()
     with MemorySampler() as mem:
         base_mb = mem.parent_mb
         engine = LocalEngine(WORKERS)
         plan = plan_world(world, robot, PlanParams(fleet=fleet), engine=engine, progress=progress)
     wall = time.perf_counter() - start
-    cpu = cpu_s() - cpu0
+    cpu = mem.cpu_s
     m = plan.metrics
     return {
         "layout": world.name,

@@ -6,11 +6,11 @@ plan never depends on the engine. Workers receive plain arrays (pickled
 :class:`~orchard.plan.tasks.TreeTask`) and build their own FCL scenes and OMPL
 planners.
 
-Workers are forked from a fork server that imported the tree stage once
-(``PRELOAD``), so a pool's workers start in milliseconds instead of each
-importing numpy, scipy, FCL and OMPL for most of a second; where the platform
-has no fork server they are spawned. Either way they inherit nothing of this
-process but ``sys.path``.
+Workers are forked from a fork server that imported the module of the mapped
+function once (for the planner, the tree stage: numpy, scipy, FCL, numba), so a
+pool's workers start in milliseconds instead of each importing it for most of a
+second; where the platform has no fork server they are spawned. Either way they
+inherit nothing of this process but ``sys.path``.
 
 Ctrl-C is the parent's alone: workers start with SIGINT blocked (held
 in the parent meanwhile, so an early Ctrl-C is not lost but raised as soon as
@@ -37,8 +37,6 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Protocol
 
 _PR_SET_PDEATHSIG = 1
-#: Modules the fork server imports once, before it forks any worker: the tree stage.
-PRELOAD = ("orchard.plan.tasks",)
 #: Seconds between checks that the pool's process still runs, where Linux has no pidfd.
 PARENT_POLL_S = 1.0
 
@@ -151,23 +149,32 @@ def _stop(pool: ProcessPoolExecutor) -> None:
             process.join(timeout=5)
 
 
-def pool_context() -> multiprocessing.context.BaseContext:
-    """The fork server (modules of ``PRELOAD`` imported once, in the server) where the
-    platform has one, else spawn. The fork server is multiprocessing's, one per process
-    and kept for later pools; its preload list is fixed when it first starts."""
+def pool_context(preload: str) -> multiprocessing.context.BaseContext:
+    """The fork server, importing module ``preload`` once before it forks any worker,
+    where the platform has one, else spawn. The fork server is multiprocessing's, one
+    per process and kept for later pools; its preload list is fixed when it first
+    starts (a later pool's workers import what else they need themselves)."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(list(PRELOAD))
+        # a script's own functions: its __main__ is re-imported by each worker anyway
+        context.set_forkserver_preload([] if preload == "__main__" else [preload])
         return context
     return multiprocessing.get_context("spawn")
+
+
+def _module_of(fn: Callable[[Any], Any]) -> str:
+    """The module a worker imports to run ``fn`` (a ``functools.partial``'s function's)."""
+    inner = getattr(fn, "func", fn)
+    return str(getattr(inner, "__module__", None) or "__main__")
 
 
 def pool_map(
     fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int
 ) -> Iterator[tuple[int, Any]]:
-    """Tasks in a pool of ``workers`` fresh processes (see :func:`pool_context`)."""
+    """Tasks in a pool of ``workers`` fresh processes, forked from a fork server that
+    imported ``fn``'s module (see :func:`pool_context`)."""
     with _children_ignore_sigint():
-        context = pool_context()
+        context = pool_context(_module_of(fn))
         pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=context,

@@ -102,14 +102,13 @@ def cover_windows(
         zones += [(s, WorkZone(z.center, win.apples[z.apples])) for s, z in got.zones]
         lost += [(int(win.apples[j]), why) for j, why in got.unreachable]
         n_sets += got.n_candidates
+    offsets = np.cumsum([0] + [len(c.cands) for c in covs])  # candidates' global indices
     parts = [
-        _window_lp(oracle, covs, windows, k, xyz, radius_m, reach_m) for k in range(len(windows))
+        _window_lp(oracle, covs, offsets, windows, k, xyz, radius_m, reach_m)
+        for k in range(len(windows))
     ]
     values = [float(y.sum()) for _, _, y in parts]
-    offsets = np.cumsum([0] + [len(c.cands) for c in covs])
-    joined = joined_bound(
-        [(offsets[owner] + idx, cov, y) for (owner, idx), cov, y in parts], int(offsets[-1])
-    )
+    joined = joined_bound(parts, int(offsets[-1]))
     bound = max(sum(values[0::2]), sum(values[1::2]), joined)
     return TreeCover(zones, sorted(lost), float(bound), n_sets)
 
@@ -146,18 +145,19 @@ def joined_bound(
 def _window_lp(
     oracle: ReachOracle,
     covs: list[Coverage],
+    offsets: np.ndarray,
     windows: list[Window],
     k: int,
     xyz: np.ndarray,
     radius_m: np.ndarray,
     reach_m: float,
-) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The LP of window ``k``'s apples over the candidates of windows ``k - 1``, ``k``
-    and ``k + 1`` (every candidate that can reach them): ``((window of each candidate,
-    its index there), its coverage of the apples, the certified dual weight of each
-    apple)``. Its value is the weights' sum."""
+    and ``k + 1`` (every candidate that can reach them): ``(the candidates' global
+    indices, window ``j``'s starting at ``offsets[j]``; their coverage of the apples;
+    the certified dual weight of each apple)``. Its value is the weights' sum."""
     apples = windows[k].apples
-    owners, index, rows = [], [], []
+    index, rows = [], []
     for j in (k, k - 1, k + 1):
         if not (0 <= j < len(covs)) or len(covs[j].cands) == 0:
             continue
@@ -166,18 +166,15 @@ def _window_lp(
             if j == k
             else oracle.reach_matrix(covs[j].cands, xyz[apples], radius_m[apples], reach_m)
         )
-        owners.append(np.full(len(cov_j), j, dtype=np.int64))
-        index.append(np.arange(len(cov_j), dtype=np.int64))
+        index.append(offsets[j] + np.arange(len(cov_j), dtype=np.int64))
         rows.append(cov_j)
     if not rows:
-        empty = np.zeros(0, dtype=np.int64)
-        return (empty, empty), np.zeros((0, len(apples)), dtype=bool), np.zeros(len(apples))
+        return np.zeros(0, dtype=np.int64), np.zeros((0, len(apples)), bool), np.zeros(len(apples))
     cov = np.vstack(rows)
-    owner, idx = np.concatenate(owners), np.concatenate(index)
     y = np.zeros(len(apples))
     cols = np.flatnonzero(cov.any(axis=0))
     if len(cols):
         sub = cov[:, cols]
         distinct = sub[unique_rows(sub)]
         y[cols] = lp_bound(csr_matrix(distinct.astype(np.float64)), fast=True).y
-    return (owner, idx), cov, y
+    return np.concatenate(index), cov, y

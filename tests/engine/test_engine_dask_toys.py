@@ -165,3 +165,24 @@ def test_a_chunk_that_keeps_killing_workers_names_its_tasks(fragile_cluster: str
         pytest.raises(OrchardError, match=r"tasks 0-1 killed 2 round\(s\) of Dask workers"),
     ):
         list(dask_engine.stream_results(engine.client, always_die, [0, 1], chunk=2))
+
+
+def test_by_default_a_run_goes_to_dask_in_chunks(threaded_cluster: str) -> None:
+    """80 tasks on a cluster of one worker process: chunks of ``MAX_CHUNK`` tasks (80 //
+    8 chunks per worker would allow 10), each Dask task holding one chunk."""
+    with DaskEngine(threaded_cluster) as engine:
+        client = engine.client
+        submitted: list[int] = []
+        submit = client.submit
+
+        def counting(func, fn, tasks, **kwargs):  # type: ignore[no-untyped-def]
+            submitted.append(len(tasks))
+            return submit(func, fn, tasks, **kwargs)
+
+        client.submit = counting  # type: ignore[method-assign]
+        try:
+            got = dict(engine(square, list(range(80))))
+        finally:
+            client.submit = submit  # type: ignore[method-assign]
+    assert got == {i: i * i for i in range(80)}
+    assert submitted == [dask_engine.MAX_CHUNK] * (80 // dask_engine.MAX_CHUNK)
