@@ -160,8 +160,9 @@ def triangle_grid(tri: np.ndarray, grow_m: float, cell_m: float | None = None) -
     is about ``grow_m``. So a grid serves one radius best: keep one per radius asked."""
     tri = np.ascontiguousarray(np.asarray(tri, dtype=np.float64).reshape(-1, 3, 3))
     pad = float(grow_m) + BORDER_M
-    lo = tri.min(axis=1) - pad
-    hi = tri.max(axis=1) + pad
+    v0, v1, v2 = tri[:, 0], tri[:, 1], tri[:, 2]  # (numpy reduces a short middle axis slowly)
+    lo = np.minimum(np.minimum(v0, v1), v2) - pad
+    hi = np.maximum(np.maximum(v0, v1), v2) + pad
     origin = lo.min(axis=0) if len(tri) else np.zeros(3)
     top = hi.max(axis=0) if len(tri) else np.ones(3)
     h = max(MIN_CELL_M, pad if cell_m is None else float(cell_m))
@@ -171,8 +172,13 @@ def triangle_grid(tri: np.ndarray, grow_m: float, cell_m: float | None = None) -
     i0 = np.floor((lo - origin) / h).astype(np.int64)
     i1 = np.minimum(np.floor((hi - origin) / h).astype(np.int64), shape - 1)
     start, items = _file(i0, i1, shape)
-    centre = tri.mean(axis=1)
-    radius = np.sqrt(((tri - centre[:, None, :]) ** 2).sum(axis=2)).max(axis=1)
+    centre = (v0 + v1 + v2) / 3.0
+
+    def dist2(v: np.ndarray) -> np.ndarray:
+        d = v - centre
+        return d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+
+    radius = np.sqrt(np.maximum(np.maximum(dist2(v0), dist2(v1)), dist2(v2)))
     return TriangleGrid(tri, centre, radius, origin, h, shape, start, items, float(grow_m))
 
 
@@ -204,16 +210,20 @@ def _cell_of(v: float, origin: float, h: float, n: int) -> int:
     return min(max(int(np.floor((v - origin) / h)), 0), n - 1)
 
 
+EARLY, EXACT = 0, 1  # what a walk along a segment computes (see _test_cell)
+
+
 @numba.njit(cache=True, nogil=True)
 def _test_cell(
     c: int,
     px: float, py: float, pz: float, qx: float, qy: float, qz: float,
-    lim2: float, seen: np.ndarray, stamp: int,
+    lim2: float, best: float, mode: int, seen: np.ndarray, stamp: int,
     tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, start: np.ndarray, items: np.ndarray,
 ) -> float:  # fmt: skip
-    """The smallest squared distance from the segment to the cell's triangles not yet
-    seen by this query, stopping at the first at most ``lim2`` (``inf`` if none)."""
-    best = np.inf
+    """``best`` lowered by the squared distances from the segment to the cell's triangles
+    not yet seen by this query. ``EARLY``: stopping at the first at most ``lim2`` and
+    skipping triangles that cannot come within ``lim2``. ``EXACT``: without stopping,
+    skipping only triangles that cannot come below ``best``."""
     ux, uy, uz = qx - px, qy - py, qz - pz
     uu = ux * ux + uy * uy + uz * uz
     for k in range(start[c], start[c + 1]):
@@ -226,13 +236,14 @@ def _test_cell(
         f = (wx * ux + wy * uy + wz * uz) / uu if uu > 0.0 else 0.0
         f = min(max(f, 0.0), 1.0)
         ex, ey, ez = wx - f * ux, wy - f * uy, wz - f * uz
-        reach = np.sqrt(lim2) + radius[t]
-        if ex * ex + ey * ey + ez * ez > reach * reach:
+        e2 = ex * ex + ey * ey + ez * ez
+        reach = np.sqrt(best if mode == EXACT else lim2) + radius[t]
+        if e2 > reach * reach:
             continue
         d2 = segment_triangle_dist2(px, py, pz, qx, qy, qz, tri, t)
         if d2 < best:
             best = d2
-            if best <= lim2:
+            if best <= lim2 and mode == EARLY:
                 return best
     return best
 
@@ -240,12 +251,13 @@ def _test_cell(
 @numba.njit(cache=True, nogil=True)
 def _segment_dist2(
     px: float, py: float, pz: float, qx: float, qy: float, qz: float,
-    lim2: float, seen: np.ndarray, stamp: int,
+    lim2: float, best: float, mode: int, seen: np.ndarray, stamp: int,
     tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, origin: np.ndarray, h: float,
     shape: np.ndarray, start: np.ndarray, items: np.ndarray,
 ) -> float:  # fmt: skip
-    """The smallest squared distance from the segment ``p -> q`` to the triangles filed
-    in the cells it passes through (stopping early once at most ``lim2``)."""
+    """``best`` lowered by the triangles filed in the cells the segment ``p -> q`` passes
+    through, as :func:`_test_cell` does in ``mode`` (``EARLY``: stopping once at most
+    ``lim2``)."""
     nx, ny, nz = shape[0], shape[1], shape[2]
     # clip the segment to the grid box; outside it there is no triangle near
     t0, t1 = 0.0, 1.0
@@ -256,14 +268,14 @@ def _segment_dist2(
     for a in range(3):
         if d[a] == 0.0:
             if p[a] < lo[a] or p[a] > hi[a]:
-                return np.inf
+                return best
         else:
             ta, tb = (lo[a] - p[a]) / d[a], (hi[a] - p[a]) / d[a]
             if ta > tb:
                 ta, tb = tb, ta
             t0, t1 = max(t0, ta), min(t1, tb)
     if t0 > t1:
-        return np.inf
+        return best
     sx, sy, sz = px + t0 * d[0], py + t0 * d[1], pz + t0 * d[2]
     ix, iy, iz = _cell_of(sx, lo[0], h, nx), _cell_of(sy, lo[1], h, ny), _cell_of(sz, lo[2], h, nz)
     # Amanatides-Woo traversal from t0 to t1
@@ -280,28 +292,27 @@ def _segment_dist2(
             step[a] = -1
             t_max[a] = (lo[a] + cell[a] * h - p[a]) / d[a]
             t_delta[a] = -h / d[a]
-    best = np.inf
     n = (nx, ny, nz)
     while True:
         c = (cell[0] * ny + cell[1]) * nz + cell[2]
-        got = _test_cell(
-            c, px, py, pz, qx, qy, qz, lim2, seen, stamp, tri, centre, radius, start, items
-        )
-        if got < best:
-            best = got
-            if best <= lim2:
-                return best
+        best = _test_cell(
+            c, px, py, pz, qx, qy, qz, lim2, best, mode, seen, stamp, tri, centre, radius,
+            start, items,
+        )  # fmt: skip
+        if best == 0.0 or (best <= lim2 and mode == EARLY):
+            break
         a = 0
         if t_max[1] < t_max[a]:
             a = 1
         if t_max[2] < t_max[a]:
             a = 2
         if t_max[a] > t1:
-            return best
+            break
         cell[a] += step[a]
         if cell[a] < 0 or cell[a] >= n[a]:
-            return best
+            break
         t_max[a] += t_delta[a]
+    return best
 
 
 @numba.njit(cache=True, nogil=True)
@@ -319,7 +330,7 @@ def _segments_dist_state(
     for i in range(n):
         d2 = _segment_dist2(
             seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], seg_b[i, 0], seg_b[i, 1], seg_b[i, 2],
-            clear2, seen, i, tri, centre, radius, origin, h, shape, start, items,
+            clear2, np.inf, EARLY, seen, i, tri, centre, radius, origin, h, shape, start, items,
         )  # fmt: skip
         if d2 > clear2:
             out[i] = 1
@@ -373,3 +384,34 @@ class TriangleGrids:
         if grid is None:
             grid = self._grids[r] = triangle_grid(self.triangles, r + self.margin_m)
         return sweep_states(grid, a, b, r, self.margin_m)
+
+
+@numba.njit(cache=True, nogil=True)
+def _segments_dist(
+    seg_a: np.ndarray, seg_b: np.ndarray, cap2: float,
+    tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, origin: np.ndarray, h: float,
+    shape: np.ndarray, start: np.ndarray, items: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    n = seg_a.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    seen = np.full(tri.shape[0], -1, dtype=np.int64)
+    for i in range(n):
+        d2 = _segment_dist2(
+            seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], seg_b[i, 0], seg_b[i, 1], seg_b[i, 2],
+            cap2, cap2, EXACT, seen, i, tri, centre, radius, origin, h, shape, start, items,
+        )  # fmt: skip
+        out[i] = np.sqrt(d2) if d2 < cap2 else np.inf
+    return out
+
+
+def segment_distances(grid: TriangleGrid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per segment ``a[i] -> b[i]``: its exact distance to the mesh (0 when it crosses a
+    triangle) when that is below the grid's ``grow_m``, else ``inf``."""
+    a = np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
+    b = np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, 3))
+    if len(grid.tri) == 0:
+        return np.full(len(a), np.inf)
+    return _segments_dist(
+        a, b, float(grid.grow_m) ** 2, grid.tri, grid.centre, grid.radius,
+        grid.origin, grid.cell_m, grid.shape, grid.start, grid.items,
+    )  # fmt: skip

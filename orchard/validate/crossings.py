@@ -61,7 +61,8 @@ class Crossings:
         keep = area2 != 0.0  # faces seen edge-on are never crossed by a vertical ray
         self._a, self._b, self._c = a[keep], b[keep], c[keep]
         self._sign = np.sign(area2[keep]).astype(np.int64)
-        lo, hi = tri[keep].min(axis=1), tri[keep].max(axis=1)
+        a, b, c = self._a, self._b, self._c  # (numpy reduces a short middle axis slowly)
+        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
         self._box = np.ascontiguousarray(np.column_stack([lo[:, :2], hi[:, :2], hi[:, 2]]).T)
         self._grid = len(lo) > GRID_FACES
         if not self._grid:

@@ -128,37 +128,24 @@ class Answers:
 @dataclass(frozen=True)
 class Task:
     """Some questions (``queries``) and where they are in the whole (``hit``, ``dist``,
-    ``inside``: their indices), against the wood ``wood``; ``kinds`` is the order to
-    ask them in (0 hit, 1 distance, 2 inside: the next question of that kind)."""
+    ``inside``: their indices), against the wood ``wood``."""
 
     wood: WoodIndex
     queries: Queries
     hit: np.ndarray
     dist: np.ndarray
     inside: np.ndarray
-    kinds: np.ndarray
 
 
 def answer_task(task: Task) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The answers to one task's questions (runs on the engine's workers)."""
     q = task.queries
-    hits = np.zeros(len(q.hit_a), dtype=bool)
-    dists = np.full(len(q.dist_a), np.inf)
-    inside = np.zeros(len(q.points), dtype=bool)
-    nxt = [0, 0, 0]
     every = np.vstack([q.hit_a, q.hit_b, q.dist_a, q.dist_b, q.points])
     within = (every.min(axis=0), every.max(axis=0)) if len(every) else None
     reach_m = float(q.hit_r.max()) if len(q.hit_r) else 0.0
     with WoodQueries(task.wood, within, reach_m) as wood:
-        for kind in task.kinds.tolist():
-            i = nxt[kind]
-            nxt[kind] += 1
-            if kind == 0:
-                hits[i] = wood.hits(q.hit_a[i], q.hit_b[i], float(q.hit_r[i]))
-            elif kind == 1:
-                dists[i] = wood.distance(q.dist_a[i], q.dist_b[i])
-            else:
-                inside[i] = wood.inside(q.points[i])
+        hits, dists = wood.sweeps(q.hit_a, q.hit_b, q.hit_r, q.dist_a, q.dist_b)
+        inside = np.array([wood.inside(p) for p in q.points], dtype=bool)
     return hits, dists, inside
 
 
@@ -193,8 +180,7 @@ def make_tasks(queries: Queries, wood: WoodIndex, *, split: bool) -> list[Task]:
         hit = chunk[chunk < n_hit]
         dist = chunk[(chunk >= n_hit) & (chunk < n_hit + n_dist)] - n_hit
         inside = chunk[chunk >= n_hit + n_dist] - n_hit - n_dist
-        kinds = (chunk >= n_hit).astype(np.int8) + (chunk >= n_hit + n_dist)
-        tasks.append(Task(wood, queries.take(hit, dist, inside), hit, dist, inside, kinds))
+        tasks.append(Task(wood, queries.take(hit, dist, inside), hit, dist, inside))
     return tasks
 
 

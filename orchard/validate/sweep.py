@@ -1,8 +1,15 @@
-"""The validator's own swept-sphere test against one triangle mesh (python-fcl).
+"""Swept spheres and segment distances against one triangle mesh.
 
-A capsule aligned with a segment is the exact volume a sphere sweeps along it. The
-mesh is one piece of the obstacle file (or the whole of it); :mod:`orchard.validate.wood`
-asks every piece that can matter and combines the answers.
+The mesh is one piece of the obstacle file (or the whole of it);
+:mod:`orchard.validate.wood` asks every piece that can matter and combines the answers.
+
+Answers come from exact segment-to-triangle distances over a grid of the triangles
+(:mod:`orchard.collision.mesh_kernels`, compiled): a sphere of radius ``r`` swept along
+a segment touches the mesh exactly when the segment's distance to some triangle is at
+most ``r``. A distance at least :data:`DISTANCE_CAP_M` is not filed in the grid; when
+it is asked for, python-fcl measures it (a capsule of radius 0 against the piece's
+BVH, built then). :class:`FclSweeper` answers everything with python-fcl: the
+reference the tests hold this class to.
 """
 
 from __future__ import annotations
@@ -12,7 +19,15 @@ import math
 import fcl
 import numpy as np
 
+from orchard.collision.mesh_kernels import (
+    TriangleGrid,
+    segment_distances,
+    sweep_states,
+    triangle_grid,
+)
 from orchard.validate.crossings import Crossings
+
+DISTANCE_CAP_M = 0.3  # distances below this come from the grid, longer ones from FCL
 
 
 def _quat_z_to(dx: float, dy: float, dz: float) -> list[float]:
@@ -25,13 +40,13 @@ def _quat_z_to(dx: float, dy: float, dz: float) -> list[float]:
     return [w / n, x / n, y / n, 0.0]
 
 
-class MeshSweeper:
-    """Sweeps spheres along segments against one triangle mesh ``(vertices, faces)``."""
+class FclSweeper:
+    """Sweeps spheres along segments against one triangle mesh ``(vertices, faces)``
+    with python-fcl (one BVH of the mesh)."""
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray) -> None:
         self._vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
         self._faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
-        self._crossings: Crossings | None = None
         self._empty = len(self._faces) == 0
         if not self._empty:
             bvh = fcl.BVHModel()
@@ -77,6 +92,65 @@ class MeshSweeper:
         result = fcl.DistanceResult()
         d = float(fcl.distance(self._query, self._wood, fcl.DistanceRequest(), result))
         return max(d, 0.0)
+
+
+class MeshSweeper:
+    """Sweeps spheres along segments against one triangle mesh ``(vertices, faces)``:
+    the compiled grid kernel, python-fcl for distances of :data:`DISTANCE_CAP_M` or more
+    (both built on first use). One grid, filed for :data:`DISTANCE_CAP_M`, serves the
+    distances and every sweep up to that radius."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray) -> None:
+        self._vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+        self._faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+        self._empty = len(self._faces) == 0
+        self._grids: dict[float, TriangleGrid] = {}
+        self._fcl: FclSweeper | None = None
+        self._crossings: Crossings | None = None
+
+    def _grid(self, grow_m: float) -> TriangleGrid:
+        grid = self._grids.get(grow_m)
+        if grid is None:
+            grid = self._grids[grow_m] = triangle_grid(self._vertices[self._faces], grow_m)
+        return grid
+
+    def segment_hits(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
+        """True when a sphere of ``radius_m`` swept from ``a`` to ``b`` touches the mesh
+        (its distance to the segment is at most ``radius_m``)."""
+        if self._empty:
+            return False
+        r = max(float(radius_m), 1e-9)
+        grid = self._grid(max(r, DISTANCE_CAP_M))
+        return bool(sweep_states(grid, a, b, r, 0.0)[0] != 1)
+
+    def hits_many(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
+        """:meth:`segment_hits` of many segments ``a[i] -> b[i]`` of one radius."""
+        if self._empty:
+            return np.zeros(len(a), dtype=bool)
+        r = max(float(radius_m), 1e-9)
+        return np.asarray(sweep_states(self._grid(max(r, DISTANCE_CAP_M)), a, b, r, 0.0) != 1)
+
+    def distances_below_cap(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Per segment ``a[i] -> b[i]``: its distance to the mesh when below
+        :data:`DISTANCE_CAP_M`, else ``inf`` (see :meth:`segment_distance`)."""
+        if self._empty:
+            return np.full(len(a), math.inf)
+        # walked from ``b``: an arm approach ends there, near the apple's wood
+        return segment_distances(self._grid(DISTANCE_CAP_M), b, a)
+
+    def segment_distance(self, a: np.ndarray, b: np.ndarray, below: float = math.inf) -> float:
+        """Distance from the segment ``a -> b`` to the mesh surface (0 when it crosses it;
+        ``inf`` for an empty mesh), when it is below ``below``; else some value at least
+        ``below``: a caller keeping the least distance over pieces passes the least so
+        far, and python-fcl is asked only when that is beyond the grid's cap."""
+        if self._empty:
+            return math.inf
+        d = float(self.distances_below_cap(a, b)[0])
+        if d < math.inf or below <= DISTANCE_CAP_M:
+            return d
+        if self._fcl is None:
+            self._fcl = FclSweeper(self._vertices, self._faces)
+        return self._fcl.segment_distance(a, b)
 
     def crossings(self, xyz: np.ndarray) -> tuple[int, int]:
         """``(signed, count)`` ray crossings above ``xyz`` (:mod:`orchard.validate.crossings`)."""

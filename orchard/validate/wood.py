@@ -29,11 +29,12 @@ import numpy as np
 
 from orchard.obstacle_file import ObstacleLayout, read_layout
 from orchard.validate.crossings import RAY_SHIFT_XY, closed_and_consistent, is_inside, volume6
-from orchard.validate.sweep import MeshSweeper
+from orchard.validate.sweep import DISTANCE_CAP_M, MeshSweeper
 
 SLACK_M = 1e-6  # box tests reach this much farther: more pieces asked, never fewer
 NEAR_M = 1.0  # the distance search first asks the pieces whose boxes lie this near
-MAX_CACHED = 16  # pieces kept built (FCL model, crossings) per WoodQueries, least recent out
+MAX_CACHED = 16  # pieces kept built (grids, FCL model, crossings) per WoodQueries, least recent out
+PAIR_BLOCK = 1024  # queries whose box gaps to the pieces are taken at once
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,6 +173,70 @@ class WoodQueries:
             for k in self._near[gap <= radius_m + SLACK_M]
         )
 
+    def _pairs(
+        self, a: np.ndarray, b: np.ndarray, reach_m: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(query, piece)`` pairs, piece-major, where the box of segment ``a[q] -> b[q]``
+        lies within ``reach_m[q]`` (plus ``SLACK_M``) of the piece's box (pieces are
+        indices into the index)."""
+        qs, ps = [], []
+        for s in range(0, len(a), PAIR_BLOCK):
+            qlo = np.minimum(a[s : s + PAIR_BLOCK], b[s : s + PAIR_BLOCK])
+            qhi = np.maximum(a[s : s + PAIR_BLOCK], b[s : s + PAIR_BLOCK])
+            gap2 = np.zeros((len(qlo), len(self._lo)))
+            for d in range(3):  # (a sum over a short last axis is slow in numpy)
+                g = np.maximum(
+                    np.maximum(
+                        self._lo[None, :, d] - qhi[:, None, d],
+                        qlo[:, None, d] - self._hi[None, :, d],
+                    ),
+                    0.0,
+                )
+                gap2 += g * g
+            near = np.sqrt(gap2) <= (reach_m[s : s + PAIR_BLOCK] + SLACK_M)[:, None]
+            q, k = np.nonzero(near)
+            qs.append(q + s)
+            ps.append(self._near[k])
+        q = np.concatenate(qs) if qs else np.zeros(0, dtype=np.int64)
+        k = np.concatenate(ps) if ps else np.zeros(0, dtype=np.int64)
+        order = np.lexsort((q, k))
+        return q[order], k[order]
+
+    def sweeps(
+        self,
+        hit_a: np.ndarray,
+        hit_b: np.ndarray,
+        hit_r: np.ndarray,
+        dist_a: np.ndarray,
+        dist_b: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`hits` of every ``hit_a[i] -> hit_b[i]`` of radius ``hit_r[i]`` and
+        :meth:`distance` of every ``dist_a[j] -> dist_b[j]``, the same answers one by one,
+        asked piece by piece: every piece a query's box allows answers all of its
+        queries at once (a distance from the grids where some piece has wood within
+        their cap of the segment, which is then the least; else one by one)."""
+        hit_r = np.asarray(hit_r, dtype=np.float64)
+        if np.any(hit_r + SLACK_M > self._reach_m):
+            raise ValueError(f"radius {hit_r.max()} m beyond the reach {self._reach_m} m")
+        hits = np.zeros(len(hit_a), dtype=bool)
+        dists = np.full(len(dist_a), math.inf)
+        hq, hk = self._pairs(hit_a, hit_b, hit_r)
+        dq, dk = self._pairs(dist_a, dist_b, np.full(len(dist_a), DISTANCE_CAP_M))
+        for k in np.union1d(hk, dk).tolist():
+            piece = self._piece(int(k))
+            mine = hq[hk == k]
+            for r in np.unique(hit_r[mine]).tolist():
+                some = mine[hit_r[mine] == r]
+                hits[some] |= piece.hits_many(hit_a[some], hit_b[some], r)
+            mine = dq[dk == k]
+            if len(mine):
+                dists[mine] = np.minimum(
+                    dists[mine], piece.distances_below_cap(dist_a[mine], dist_b[mine])
+                )
+        for j in np.flatnonzero(dists == math.inf).tolist():
+            dists[j] = self.distance(dist_a[j], dist_b[j])
+        return hits, dists
+
     def _nearest(
         self, a: np.ndarray, b: np.ndarray, ks: np.ndarray, gap: np.ndarray, best: float
     ) -> float:
@@ -179,7 +244,7 @@ class WoodQueries:
         for j in np.argsort(gap, kind="stable"):
             if gap[j] > best + SLACK_M or best <= 0.0:
                 break
-            best = min(best, self._piece(int(ks[j])).segment_distance(a, b))
+            best = min(best, self._piece(int(ks[j])).segment_distance(a, b, best))
         return best
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
