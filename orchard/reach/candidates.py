@@ -13,10 +13,7 @@ apples. Three sources, in this order (the order is the set cover's tie-break):
 3. for each spacing of ``REFINE_LEVELS_M`` in turn, the 26 lattice neighbours at that
    spacing (:func:`neighbours`) of the positions the set cover's LP over the candidates
    so far uses: the candidates are refined where the cover is decided (the LP is
-   solved in :mod:`orchard.reach.cover`);
-4. where the cover still ends above the LP's floor, the 6 axis neighbours at
-   ``GAP_STEP_M`` (:func:`axis_neighbours`) of the final LP's positions, kept only when
-   they let the cover drop a zone.
+   solved in :mod:`orchard.reach.cover`).
 
 Freedom of the shoulder and clear approaches are the oracle's business, not this
 module's.
@@ -33,7 +30,6 @@ from orchard.reach.sides import Side
 
 GRID_SPACING_M = 0.3
 REFINE_LEVELS_M: tuple[float, ...] = (0.15, 0.075)
-GAP_STEP_M = 0.0375
 REFINE_BELOW = 6
 REFINE_DIRECTIONS = 40
 REFINE_FRACTIONS = (0.35, 0.65, 0.92)
@@ -117,14 +113,6 @@ def neighbours(points: np.ndarray, spacing_m: float) -> np.ndarray:
     pts = (np.asarray(points, dtype=np.float64).reshape(-1, 1, 3) + spacing_m * steps).reshape(
         -1, 3
     )
-    return np.unique(np.round(pts, 9), axis=0)
-
-
-def axis_neighbours(points: np.ndarray, spacing_m: float) -> np.ndarray:
-    """The 6 neighbours at ``spacing_m`` along the axes of each point, duplicates
-    removed, in a fixed order."""
-    steps = np.vstack([np.eye(3), -np.eye(3)]) * spacing_m
-    pts = (np.asarray(points, dtype=np.float64).reshape(-1, 1, 3) + steps).reshape(-1, 3)
     return np.unique(np.round(pts, 9), axis=0)
 
 

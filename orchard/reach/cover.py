@@ -21,18 +21,15 @@ The LP value over the candidates is reported as ``candidate_lp_bound``: no cover
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import csr_matrix
 
 from orchard.reach.candidates import (
-    GAP_STEP_M,
     GRID_SPACING_M,
     REFINE_BELOW,
     REFINE_LEVELS_M,
-    axis_neighbours,
     base_candidates,
     in_workspace,
     neighbours,
@@ -138,25 +135,6 @@ def _lp_support(c: Coverage) -> np.ndarray:
     return rows[bound.x > 1e-9]
 
 
-def positions_coverage(
-    oracle: ReachOracle,
-    sides: list[Side],
-    pts: np.ndarray,
-    xyz: np.ndarray,
-    radius_m: np.ndarray,
-    reach_m: float,
-) -> Coverage:
-    """Coverage by the free ones of ``pts`` that lie in a side's workspace (each in the
-    first side whose workspace holds it)."""
-    parts, taken = [], np.zeros(len(pts), dtype=bool)
-    for s, side in enumerate(sides):
-        mine = in_workspace(pts, *workspace(side)) & ~taken
-        taken |= mine
-        if mine.any():
-            parts.append(_side_coverage(oracle, s, pts[mine], xyz, radius_m, reach_m))
-    return _joined(parts, len(xyz))
-
-
 def tree_coverage(
     oracle: ReachOracle,
     sides: list[Side],
@@ -205,55 +183,10 @@ def _restricted(mat: csr_matrix, bound: LPBound, incumbent: np.ndarray) -> np.nd
     return np.unique(np.r_[incumbent, np.flatnonzero(bound.x > 1e-9), order[:SEARCH_ROWS]])
 
 
-def _close_gap(
-    c: Coverage,
-    cols: np.ndarray,
-    rows: np.ndarray,
-    bound: LPBound,
-    chosen: np.ndarray,
-    seed: int,
-    more: Callable[[np.ndarray], Coverage],
-) -> tuple[Coverage, np.ndarray, float, int] | None:
-    """A last refinement where the cover (``chosen``, candidates of ``c``) ends above the
-    LP's floor: the axis neighbours at ``GAP_STEP_M`` of the LP's positions, searched
-    for a cover one zone smaller. Only when one is found are the new candidates kept,
-    with the LP over all of them for the bound: ``(coverage, cover, LP value, distinct
-    sets)``; else None (the candidates stay as they were)."""
-    extra = more(axis_neighbours(c.cands[rows[bound.x > 1e-9]], GAP_STEP_M))
-    reached = np.zeros(c.cov.shape[1], dtype=bool)
-    reached[cols] = True
-    if len(extra.cands) == 0 or extra.cov[:, ~reached].any():
-        return None  # nothing new, or apples no candidate reached before: not this step's
-    c2 = _joined([c, extra], c.cov.shape[1])
-    # the distinct sets so far (the cover's among them) and the new positions' distinct
-    # ones (a set repeated from before changes neither the LP nor the search's answer)
-    new = len(c.cands) + unique_rows(extra.cov[:, cols])
-    rows2 = np.union1d(np.union1d(rows, chosen), new)
-    sub2 = c2.cov[np.ix_(rows2, cols)]
-    # the LP's dual, scaled until no set's load exceeds 1, bounds the search
-    load = sub2 @ bound.y
-    scale = max(1.0, float(load.max()))
-    floor = int(np.ceil(float(bound.y.sum()) / scale - 1e-7))
-    order = np.lexsort((np.arange(len(rows2)), -load))
-    incumbent = np.searchsorted(rows2, chosen)
-    pool = np.unique(np.r_[incumbent, order[:SEARCH_ROWS]])
-    got = pool[shrink_cover(sub2[pool], np.searchsorted(pool, incumbent), floor, seed)]
-    if len(got) >= len(chosen):
-        return None
-    exact = lp_bound(csr_matrix(sub2.astype(np.float64)), fast=True)
-    return c2, rows2[got], float(exact.value), len(rows2)
-
-
 def cover_tree(
-    c: Coverage,
-    xyz: np.ndarray,
-    seed: int,
-    node_limit: int = DEFAULT_NODE_LIMIT,
-    more: Callable[[np.ndarray], Coverage] | None = None,
+    c: Coverage, xyz: np.ndarray, seed: int, node_limit: int = DEFAULT_NODE_LIMIT
 ) -> TreeCover:
-    """Choose the tree's zones from its coverage (see the module docstring). ``more``:
-    the coverage of further positions (:func:`positions_coverage`), for the last
-    refinement where the cover ends above the LP's floor (:func:`_close_gap`)."""
+    """Choose the tree's zones from its coverage (see the module docstring)."""
     reached = c.cov.any(axis=0)
     lost = [(int(j), NO_POSITION) for j in np.flatnonzero(~reached)]
     if not reached.any():
@@ -280,13 +213,8 @@ def cover_tree(
         if floor >= len(local) - 1
         else CoverSolution(rows=None, optimal=False, ilp_ran=False, ilp_sets=0)
     )
-    chosen = rows[local if sol.rows is None else sol.rows]
-    value, n_sets = float(bound.value), len(rows)
-    if more is not None and len(chosen) > floor:
-        closed = _close_gap(c, cols, rows, bound, chosen, seed, more)
-        if closed is not None:
-            c, chosen, value, n_sets = closed
-    labels, centres_idx = _improve(c, chosen, cols, xyz)
+    chosen = local if sol.rows is None else sol.rows
+    labels, centres_idx = _improve(c, rows[chosen], cols, xyz)
     zones = []
     for z, row in enumerate(centres_idx):
         members = cols[labels == z]
@@ -294,7 +222,7 @@ def cover_tree(
             zones.append(
                 (int(c.side_of[row]), WorkZone(c.cands[row].copy(), members.astype(np.int64)))
             )
-    return TreeCover(zones, lost, value, n_sets)
+    return TreeCover(zones, lost, float(bound.value), len(rows))
 
 
 def _assign(

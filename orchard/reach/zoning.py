@@ -10,13 +10,12 @@ bound is taken over all of the tree's apples (:func:`orchard.zones.zone_lower_bo
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 
 from orchard.collision import FclScene
 from orchard.reach.confirm import confirm_zones
-from orchard.reach.cover import cover_tree, positions_coverage, tree_coverage
+from orchard.reach.cover import cover_tree, tree_coverage
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.sides import Side
 from orchard.reach.windows import cover_windows, split
@@ -52,14 +51,7 @@ def reach_aware_zones(
     chosen = (
         cover_windows(oracle, windows, xyz, radius, reach_m, seed)
         if windows
-        else cover_tree(
-            tree_coverage(oracle, sides, xyz, radius, reach_m),
-            xyz,
-            seed,
-            more=partial(
-                positions_coverage, oracle, sides, xyz=xyz, radius_m=radius, reach_m=reach_m
-            ),
-        )
+        else cover_tree(tree_coverage(oracle, sides, xyz, radius, reach_m), xyz, seed)
     )
     by_side: list[list[WorkZone]] = []
     lost = list(chosen.unreachable)

@@ -240,38 +240,3 @@ def test_refinement_adds_lattice_neighbours_of_the_lp_support() -> None:
     lp_coarse = cover_tree(coarse, xyz, seed).candidate_lp_bound
     lp_fine = cover_tree(fine, xyz, seed).candidate_lp_bound
     assert lp_fine <= lp_coarse + 1e-6  # both certified duals of the LPs
-
-
-def test_the_last_refinement_keeps_new_candidates_only_when_a_zone_goes() -> None:
-    """fruiting-wall-tree's cover ends one zone above its LP's floor (5 zones, LP 3.43);
-    the axis neighbours of the LP's positions let it drop to 4, and the bound reported is
-    then the LP over the enlarged candidates (below the zones, and no higher than the
-    LP before, since candidates were only added). Without them the cover stays at 5."""
-    from functools import partial
-
-    from orchard.plan.tree_stage import _scene, reach_oracle
-    from orchard.reach.candidates import GAP_STEP_M, axis_neighbours
-    from orchard.reach.cover import cover_tree, positions_coverage, tree_coverage
-    from orchard.reach.sides import tree_sides
-
-    (task,) = tree_tasks(load_world("fruiting-wall-tree"), ROBOT, PlanParams())
-    scene = _scene(task.wood, ROBOT.swept_radius_m)
-    oracle = reach_oracle(task.wood, scene, ROBOT, task.params)
-    sides = tree_sides(task.tree, task.layout, ROBOT, task.params.move_margin_m)
-    xyz, r, reach = task.tree.apple_xyz, task.tree.apple_radius_m, task.beta_m / 2
-    c = tree_coverage(oracle, sides, xyz, r, reach)
-    more = partial(positions_coverage, oracle, sides, xyz=xyz, radius_m=r, reach_m=reach)
-    before = cover_tree(c, xyz, 7)
-    after = cover_tree(c, xyz, 7, more=more)
-    assert len(before.zones) == 5 and len(after.zones) == 4
-    assert after.n_candidates > before.n_candidates
-    assert after.candidate_lp_bound <= before.candidate_lp_bound + 1e-9
-    assert np.ceil(after.candidate_lp_bound - 1e-7) <= len(after.zones)
-    covered = np.concatenate([z.apples for _, z in after.zones])
-    assert np.array_equal(np.sort(covered), np.arange(task.tree.n_apples))
-    # the new positions are axis steps of GAP_STEP_M from earlier candidates
-    known = {tuple(np.round(p, 9)) for p in c.cands}
-    for _, zone in after.zones:
-        if tuple(np.round(zone.center, 9)) not in known:
-            steps = np.round(axis_neighbours(zone.center[None], GAP_STEP_M), 9)
-            assert any(tuple(s) in known for s in steps)
