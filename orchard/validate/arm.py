@@ -52,24 +52,25 @@ class ArmSummary:
         )
 
 
-def approach_segment(
-    center: np.ndarray, apple: np.ndarray, apple_radius_m: float, stem_allowance_m: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The swept sphere's centre path: from the shoulder towards the apple, stopping
-    ``stem_allowance_m + apple_radius_m`` short of its centre (at the shoulder when the
-    apple is closer than that)."""
-    d = apple - center
-    dist = float(np.linalg.norm(d))
+def approach_ends(
+    center: np.ndarray, apples: np.ndarray, apple_radius_m: np.ndarray, stem_allowance_m: float
+) -> np.ndarray:
+    """Where the swept sphere's centre path ends for each apple ``(n, 3)`` picked from the
+    shoulder at ``center``: towards the apple, ``stem_allowance_m + apple_radius_m``
+    short of its centre (at the shoulder when the apple is closer than that)."""
+    d = apples - center
+    dist = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
     keep = dist - stem_allowance_m - apple_radius_m
-    end = center + d * (keep / dist) if keep > 0.0 else center
-    return center, end
+    far = keep > 0.0
+    scale = np.where(far, keep / np.where(far, dist, 1.0), 0.0)
+    return np.where(far[:, None], center + d * scale[:, None], center)
 
 
 def _approach(
-    where: str, apple_id: str, arm_r: float, required: float, tolerance_m: float, distance: float
+    where: str, apple_id: str, distance: float, *, arm_r: float, required: float, tol: float
 ) -> Finding | None:
     clearance = distance - arm_r
-    if clearance >= required - tolerance_m:
+    if clearance >= required - tol:
         return None
     if distance <= 0.0:
         problem = f"{where} goes through wood"
@@ -120,16 +121,16 @@ def check_arm(
             if center is None:
                 continue
             where = f"approach from {step['zone']} ({robot['id']})"
-            for apple_id in step["picks"]:
-                apple = apples.get(apple_id)
-                if apple is None:
-                    continue
-                xyz = np.asarray(apple["xyz"], dtype=np.float64)
-                a, b = approach_segment(center, xyz, float(apple.get("radius_m", 0.0)), stem)
-                index = book.ask_distance(a, b)
+            picked = [apples[a] for a in step["picks"] if a in apples]
+            if not picked:
+                continue
+            xyz = np.array([a["xyz"] for a in picked], dtype=np.float64).reshape(-1, 3)
+            radius = np.array([float(a.get("radius_m", 0.0)) for a in picked])
+            make = partial(_approach, where, arm_r=arm_r, required=required, tol=tolerance_m)
+            for apple, end in zip(picked, approach_ends(center, xyz, radius, stem), strict=True):
+                index = book.ask_distance(center, end)
                 indices.append(index)
                 radii.append(arm_r)
-                make = partial(_approach, where, apple_id, arm_r, required, tolerance_m)
-                findings.append(Later("distance", index, make))
+                findings.append(Later("distance", index, partial(make, apple["id"])))
     questions = ArmQuestions(np.array(indices, dtype=np.int64), np.array(radii), required_min)
     return findings, questions
