@@ -42,6 +42,12 @@ def test_distances_agree_with_fcl(wood: tuple[np.ndarray, np.ndarray]) -> None:
     near = want < DISTANCE_CAP_M
     assert 50 < near.sum() < len(want)  # both the grid's answers and FCL's were asked
     assert (want == 0.0).sum() > 10 and np.all(got[want == 0.0] == 0.0)  # crossings
+    # below the cap the grid alone answers: python-fcl is never built for them
+    only_grid = MeshSweeper(*wood)
+    capped = only_grid.distances_below_cap(a[near], b[near])
+    assert np.all(np.abs(capped - want[near]) <= FCL_ACCURACY_M)
+    assert np.all(only_grid.distances_below_cap(a[~near], b[~near]) == math.inf)
+    assert only_grid._fcl is None  # noqa: SLF001
 
 
 def test_a_distance_beyond_the_cap_is_not_measured_when_a_nearer_one_is_known(

@@ -172,6 +172,10 @@ def test_every_answer_is_the_whole_meshs(good: GoodPlan, monkeypatch: pytest.Mon
             )
     (hits, dists, inside), whole = answers
     assert (hits, dists, inside) == whole
+    for wood in (by_piece, by_whole):  # all at once, piece by piece: the same answers
+        with WoodQueries(wood) as q:
+            many = q.sweeps(a, b, np.full(len(a), 0.05), a, b)
+        assert many[0].tolist() == hits and many[1].tolist() == dists
     assert 0 < sum(hits) < len(hits)
     assert any(d == 0.0 for d in dists) and any(0.0 < d < np.inf for d in dists)
     assert all(inside[len(a) :]) and not all(inside)
