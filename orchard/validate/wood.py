@@ -222,13 +222,13 @@ class WoodQueries:
         dists = np.full(len(dist_a), math.inf)
         hq, hk = self._pairs(hit_a, hit_b, hit_r)
         dq, dk = self._pairs(dist_a, dist_b, np.full(len(dist_a), DISTANCE_CAP_M))
-        for k in np.union1d(hk, dk).tolist():
+        for k in np.union1d(hk, dk).tolist():  # (the pairs are sorted by piece)
             piece = self._piece(int(k))
-            mine = hq[hk == k]
+            mine = hq[np.searchsorted(hk, k) : np.searchsorted(hk, k, side="right")]
             for r in np.unique(hit_r[mine]).tolist():
                 some = mine[hit_r[mine] == r]
                 hits[some] |= piece.hits_many(hit_a[some], hit_b[some], r)
-            mine = dq[dk == k]
+            mine = dq[np.searchsorted(dk, k) : np.searchsorted(dk, k, side="right")]
             if len(mine):
                 dists[mine] = np.minimum(
                     dists[mine], piece.distances_below_cap(dist_a[mine], dist_b[mine])
