@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from orchard.plan.results import Plan
+from orchard.report.warnings import plan_warnings
 
 
 def _fmt_s(seconds: float) -> str:
@@ -56,6 +57,7 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
         ("makespan", f"{m.makespan_s:.1f} s ({_fmt_s(m.makespan_s)})"),
         ("makespan lower bound", f"{m.makespan_lower_bound_s:.1f} s"),
         ("efficiency", f"{100.0 * m.efficiency:.1f} %"),
+        *[("warning", w) for w in plan_warnings(plan)],
     ]
 
 

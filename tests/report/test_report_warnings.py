@@ -1,0 +1,65 @@
+"""A free-standing tree shaped like a row is planned as it stands, and the plan says so."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from orchard import load_robot, plan_world
+from orchard.params import PlanParams
+from orchard.report.summary import summary_rows
+from orchard.report.warnings import plan_warnings
+from orchard.world import load_world
+from orchard.world.orchard import single_tree_world
+from orchard.world.tree import Tree
+
+
+def _hedge(length_m: float = 5.0, n: int = 120) -> Tree:
+    """Apples along a hedge on y = 0 with posts every metre and two wires."""
+    rng = np.random.default_rng(2)
+    parts = [
+        trimesh.creation.box(
+            [0.08, 0.08, 3.0], trimesh.transformations.translation_matrix([x, 0, 1.5])
+        )
+        for x in np.arange(0.0, length_m + 1e-9, 1.0)
+    ]
+    for z in (1.0, 2.0):
+        wire = trimesh.creation.box([length_m, 0.01, 0.01])
+        wire.apply_translation([length_m / 2, 0.0, z])
+        parts.append(wire)
+    wood = trimesh.util.concatenate(parts)
+    xyz = np.column_stack(
+        [rng.uniform(0.2, length_m - 0.2, n), rng.normal(0, 0.25, n), rng.uniform(0.6, 2.8, n)]
+    )
+    xyz[:, 1] += np.where(np.abs(xyz[:, 1]) < 0.07, np.sign(xyz[:, 1] + 1e-9) * 0.07, 0.0)
+    return Tree(
+        id="t0",
+        base_xyz=np.array([length_m / 2, 0.0, 0.0]),
+        apple_xyz=xyz,
+        apple_radius_m=np.full(n, 0.035),
+        wood_vertices=np.asarray(wood.vertices, dtype=np.float64),
+        wood_faces=np.asarray(wood.faces, dtype=np.int64),
+        form="loaded",
+    )
+
+
+@pytest.fixture(scope="module")
+def hedge_plan():
+    return plan_world(single_tree_world("hedge", _hedge()), load_robot("ur5-lift"), PlanParams())
+
+
+def test_a_hedge_standing_free_is_flagged_with_its_crossing_moves(hedge_plan) -> None:
+    (warning,) = plan_warnings(hedge_plan)
+    moves = [m for side in hedge_plan.trees[0].sides for m in side.moves]
+    crossing = [m for m in moves if np.any(np.diff(np.sign(m.path[:, 1])) != 0)]
+    assert crossing  # the free tree is worked from both faces through the trellis
+    assert f"{len(crossing)} of its {len(moves)} shoulder moves cross" in warning
+    assert ("warning", warning) in summary_rows(hedge_plan)
+
+
+@pytest.mark.parametrize("world", ["paper-tree", "demo"])
+def test_trees_and_rows_are_not_flagged(world: str) -> None:
+    plan = plan_world(load_world(world), load_robot("ur5-lift"), PlanParams())
+    assert plan_warnings(plan) == []
+    assert all(label != "warning" for label, _ in summary_rows(plan))
