@@ -20,6 +20,7 @@ from orchard.plan.store import TreeStore
 from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
+from orchard.world.planted import row_like, row_of_one
 from orchard.world.tree import World
 
 TREE_STORE = ".trees"
@@ -62,7 +63,8 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
             units=request.units or "m",
             ground_z=request.ground_z or 0.0,
         )
-        world = single_tree_world(Path(request.apples_csv).stem, tree)
+        name = Path(request.apples_csv).stem
+        world = row_of_one(name, tree) if row_like(tree) else single_tree_world(name, tree)
     else:
         world = load_world(str(request.world))
     robot = load_robot(request.robot)

@@ -65,8 +65,12 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         return [Side("all", apples, access, lo, hi)]
     row_y = float(tree.base_xyz[1])
     half_row = layout.row_spacing_m / 2.0
-    half_cell = layout.tree_spacing_m / 2.0 if layout.tree_spacing_m > 0 else 0.5
     x = float(tree.base_xyz[0])
+    if layout.tree_spacing_m > 0:
+        half_cell = layout.tree_spacing_m / 2.0
+    else:  # a row of one tree (a hedge given whole): its cell is its own length
+        reach = np.abs(tree.apple_xyz[:, 0] - x).max() if tree.n_apples else 0.0
+        half_cell = max(0.5, float(reach) + margin_m)
     sides = []
     south = tree.apple_xyz[:, 1] < row_y
     for name, mask, aisle_y in (

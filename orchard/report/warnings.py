@@ -1,11 +1,12 @@
 """What a plan's figures do not show: shapes the planner takes at face value.
 
 A free-standing tree (a world without rows) is worked from all around, and its
-shoulder moves may pass anywhere the wood leaves room. A digitised hedge row given
-as one tree is such a tree: its moves then cross the row's line between posts and
-wires, which a ground robot working from the aisles cannot do. orchard cannot yet plan
-one long tree as a row, so the plan says so (:func:`plan_warnings`) instead of staying
-silent.
+shoulder moves may pass anywhere the wood leaves room. A hedge given whole along x is
+planted as a row of its own (:func:`orchard.world.planted.row_of_one`); one that runs
+along y, or a tree made free by hand (``single_tree_world``), stays free, and its
+moves then cross the row's line between posts and wires, which a ground robot working
+from the aisles cannot do. The plan says so (:func:`plan_warnings`) instead of
+staying silent.
 """
 
 from __future__ import annotations
@@ -13,9 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.plan.results import Plan
-
-ROW_LIKE_LENGTH_M = 4.0  # a free tree at least this long along x ...
-ROW_LIKE_RATIO = 3.0  # ... and this many times longer than wide looks like a row
+from orchard.world.planted import ROW_LIKE_LENGTH_M, ROW_LIKE_RATIO
 
 
 def _crossings(path: np.ndarray, y: float, x_lo: float, x_hi: float) -> bool:
@@ -40,16 +39,25 @@ def plan_warnings(plan: Plan) -> list[str]:
         if tree.n_apples == 0 or tree.id not in planned:
             continue
         lo, hi = tree.apple_xyz.min(axis=0), tree.apple_xyz.max(axis=0)
-        length, width = float(hi[0] - lo[0]), float(hi[1] - lo[1])
+        along = 0 if hi[0] - lo[0] >= hi[1] - lo[1] else 1  # its longer horizontal axis
+        length, width = float(hi[along] - lo[along]), float(hi[1 - along] - lo[1 - along])
         if length < ROW_LIKE_LENGTH_M or length < ROW_LIKE_RATIO * width:
             continue
-        y = round(float(np.median(tree.apple_xyz[:, 1])), 3) + 0.0  # (no "-0.00")
         moves = [m for side in planned[tree.id].sides for m in side.moves]
-        crossing = sum(_crossings(m.path, y, float(lo[0]), float(hi[0])) for m in moves)
+        line = round(float(np.median(tree.apple_xyz[:, 1 - along])), 3) + 0.0  # (no -0.00)
+        crossing = sum(
+            _crossings(m.path[:, [1, 0, 2]] if along else m.path, line, lo[along], hi[along])
+            for m in moves
+        )
+        hint = (
+            "; rows run along x in orchard: turn the files by 90 degrees to plan it as a row"
+            if along
+            else ""
+        )
         out.append(
             f"tree {tree.id} is {length:.1f} m long and {width:.1f} m wide, like a row, but "
             f"stands free (the world has no rows): {crossing} of its {len(moves)} shoulder "
-            f"moves cross its long axis (y = {y:.2f} m) between its ends; orchard cannot "
-            "yet plan one long tree as a row"
+            f"moves cross its long axis ({'xy'[1 - along]} = {line:.2f} m) between its "
+            f"ends{hint}"
         )
     return out

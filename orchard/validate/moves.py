@@ -63,7 +63,8 @@ def check_moves(plan: dict[str, Any], book: QueryBook) -> list[Pending]:
 
 
 def check_rows(plan: dict[str, Any]) -> list[Finding]:
-    """No move crosses a tree row except inside the cell of the tree it leaves or enters."""
+    """No move crosses a tree row except inside the cell of the tree it leaves or enters
+    (a row's only tree, in a world without a tree spacing, owns the whole row)."""
     world = plan["world"]
     rows = world.get("rows", [])
     if not rows:
@@ -71,6 +72,11 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
     half = float(world.get("tree_spacing_m", 0.0)) / 2.0
     tree_of_zone = {z["id"]: z["tree"] for z in plan["zones"]}
     base = {t["id"]: np.asarray(t["base"], dtype=float) for t in world.get("tree_list", [])}
+    on_line = {
+        int(r["index"]): [t for t, b in base.items() if abs(b[1] - float(r["y_m"])) < 1e-6]
+        for r in rows
+    }
+    only = {r: ids[0] for r, ids in on_line.items() if len(ids) == 1}  # a row's only tree
     findings: list[Finding] = []
     for robot in plan["robots"]:
         previous_tree: str | None = None
@@ -89,6 +95,11 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
                     if not lo <= x <= hi:
                         continue
                     ok = any(abs(b[1] - y) < 1e-6 and abs(x - b[0]) <= half for b in allowed)
+                    # a row of one tree and no tree spacing (a hedge given whole): the
+                    # tree's cell is the row
+                    ok = ok or (
+                        half <= 0.0 and only.get(int(row["index"])) in (previous_tree, tree)
+                    )
                     if not ok:
                         findings.append(
                             Finding(

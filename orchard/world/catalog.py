@@ -19,7 +19,10 @@ Schema (every length in metres; unknown keys are errors)::
     missing_fraction = 0.0   # optional, in [0, 1): seeded share of extra gaps
     origin = [0.0, 0.0]      # optional x, y of row 0's first tree
 
-    [tree]                   # one free-standing tree, given by exactly one of:
+    [tree]                   # one tree, given by exactly one of (free-standing, or a
+                             # row of its own when shaped like one: a hedge given whole,
+                             # orchard/world/planted.py; then row_spacing_m and
+                             # headland_m may be given at the top level):
     preset = "paper-tree"    #   a preset (paper-tree: 349 apples, HOPP-like)
     form = "wide"            #   a procedural form, with optional n_apples = 300
     apples_csv = "a.csv"     #   files: apples_csv and/or whole_obj, optional wood_mesh,
@@ -54,7 +57,7 @@ from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
 from orchard.world.loaders import tree_from_files
 from orchard.world.orchard import single_tree_world, tile_orchard
-from orchard.world.planted import planted_world
+from orchard.world.planted import planted_world, row_like, row_of_one
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
 from orchard.world.tree import Tree, World
 from orchard.world.units import UNITS_M
@@ -232,15 +235,33 @@ def world_from_toml(path: str | Path) -> World:
         )
     if kinds[0] == "tree" and isinstance(data["tree"], list):
         return _planted(name, seed, data, path)
-    for key in ("row_spacing_m", "headland_m"):
-        if key in data:
-            raise InputError(f"{key} at the top level applies to [[tree]] rows only", path)
     table = _typed(data, kinds[0], dict, "", path)
     if kinds[0] == "orchard":
+        for key in ("row_spacing_m", "headland_m"):
+            if key in data:
+                raise InputError(f"{key} at the top level applies to [[tree]] rows only", path)
         return replace(_orchard(name, seed, table, path), source=str(path))
     if "row" in table:
         raise InputError("[tree] row applies to [[tree]] rows only (a list of trees)", path)
-    return single_tree_world(name, _tree(seed, table, path), source=str(path))
+    tree = _tree(seed, table, path)
+    number = (int, float)
+    spacing = (
+        float(_typed(data, "row_spacing_m", number, "", path)) if "row_spacing_m" in data else None
+    )
+    headland = float(_typed(data, "headland_m", number, "", path)) if "headland_m" in data else 5.0
+    if not row_like(tree):
+        for key in ("row_spacing_m", "headland_m"):
+            if key in data:
+                raise InputError(
+                    f"{key} at the top level applies to rows only: [[tree]] rows, or a [tree] "
+                    "shaped like a row (a hedge given whole)",
+                    path,
+                )
+        return single_tree_world(name, tree, source=str(path))
+    try:
+        return row_of_one(name, tree, spacing, headland, source=str(path))
+    except InputError as exc:
+        raise InputError(exc.problem, path) from None
 
 
 def _planted(name: str, seed: int, data: dict[str, Any], path: Path) -> World:

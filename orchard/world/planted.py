@@ -1,5 +1,9 @@
 """A block of given trees (scanned, each from its own files) arranged into rows.
 
+A single given tree shaped like a row (a digitised hedge: :func:`row_like`) is a row
+of its own (:func:`row_of_one`), so that it is worked from its two aisles like any
+row, not from all around like a free-standing tree.
+
 Each tree says which row it stands in. Rows run along x, as everywhere in orchard:
 a row's line is ``y = row0 + r * spacing``, with the spacing the median gap between
 the rows' median base y, and the tree spacing the median gap between neighbours'
@@ -18,6 +22,9 @@ import numpy as np
 from orchard.errors import InputError
 from orchard.world.tree import Row, Tree, World
 
+ROW_LIKE_LENGTH_M = 4.0  # a tree at least this long along x ...
+ROW_LIKE_RATIO = 3.0  # ... and this many times longer than wide is a row of its own
+DEFAULT_ROW_SPACING_M = 3.5  # its aisles lie half of this either side, unless given
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
 MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
@@ -102,12 +109,21 @@ def planted_world(
                     f"than {MIN_GAP_FRACTION:g} x the {tree_spacing:.2f} m tree spacing",
                     source,
                 )
+
+    def ends(r: int) -> tuple[float, float]:
+        """A row's ends: its first and last trees' bases; with no tree spacing (a tree
+        per row: hedges given whole) the ends of its tree, which is its whole length."""
+        first, last = by_row[r][0], by_row[r][-1]
+        if tree_spacing > 0:
+            return float(first.base_xyz[0]), float(last.base_xyz[0])
+        return float(first.bounds()[0, 0]), float(first.bounds()[1, 0])
+
     rows = tuple(
         Row(
             index=r,
             y_m=row0 + r * spacing,
-            x_start_m=float(by_row[r][0].base_xyz[0]),
-            x_end_m=float(by_row[r][-1].base_xyz[0]),
+            x_start_m=ends(r)[0],
+            x_end_m=ends(r)[1],
             tree_ids=tuple(t.id for t in by_row[r]),
         )
         for r in indices
@@ -120,5 +136,47 @@ def planted_world(
         row_spacing_m=spacing,
         tree_spacing_m=tree_spacing,
         headland_m=headland_m,
+        source=source,
+    )
+
+
+def row_like(tree: Tree) -> bool:
+    """The tree's apples lie along x like a row's: at least ``ROW_LIKE_LENGTH_M`` long
+    and ``ROW_LIKE_RATIO`` times longer than wide."""
+    if tree.n_apples == 0:
+        return False
+    span = tree.apple_xyz.max(axis=0) - tree.apple_xyz.min(axis=0)
+    return bool(span[0] >= ROW_LIKE_LENGTH_M and span[0] >= ROW_LIKE_RATIO * span[1])
+
+
+def row_of_one(
+    name: str,
+    tree: Tree,
+    row_spacing_m: float | None = None,
+    headland_m: float = 5.0,
+    source: str = "",
+) -> World:
+    """``tree`` as the only tree of row 0: the row's line runs along x through the tree's
+    base (its lowest wood: a hedge's posts), from the tree's west end to its east end
+    (wood and apples); its aisles lie ``row_spacing_m / 2`` (default
+    ``DEFAULT_ROW_SPACING_M``) either side, and the headlands beyond its ends. The
+    world's tree spacing is 0: the tree's cell is the whole row."""
+    spacing = DEFAULT_ROW_SPACING_M if row_spacing_m is None else float(row_spacing_m)
+    if not (np.isfinite(spacing) and spacing > 0):
+        raise InputError(f"row_spacing_m must be > 0, got {row_spacing_m!r}", source)
+    if not (np.isfinite(headland_m) and headland_m > 0):
+        raise InputError(f"headland_m must be > 0, got {headland_m!r}", source)
+    box = tree.bounds()
+    x0, x1 = float(box[0, 0]), float(box[1, 0])
+    base = np.array([(x0 + x1) / 2.0, float(tree.base_xyz[1]), float(tree.base_xyz[2])])
+    planted = replace(tree, base_xyz=base, row=0)
+    row = Row(index=0, y_m=float(base[1]), x_start_m=x0, x_end_m=x1, tree_ids=(tree.id,))
+    return World(
+        name=name,
+        trees=(planted,),
+        rows=(row,),
+        row_spacing_m=spacing,
+        tree_spacing_m=0.0,
+        headland_m=float(headland_m),
         source=source,
     )

@@ -63,3 +63,19 @@ def test_trees_and_rows_are_not_flagged(world: str) -> None:
     plan = plan_world(load_world(world), load_robot("ur5-lift"), PlanParams())
     assert plan_warnings(plan) == []
     assert all(label != "warning" for label, _ in summary_rows(plan))
+
+
+def test_a_hedge_along_y_is_told_to_turn() -> None:
+    hedge = _hedge()
+    turned = Tree(
+        id="t0",
+        base_xyz=hedge.base_xyz[[1, 0, 2]],
+        apple_xyz=hedge.apple_xyz[:, [1, 0, 2]].copy(),
+        apple_radius_m=hedge.apple_radius_m,
+        wood_vertices=hedge.wood_vertices[:, [1, 0, 2]].copy(),
+        wood_faces=hedge.wood_faces[:, [0, 2, 1]].copy(),
+        form="loaded",
+    )
+    plan = plan_world(single_tree_world("turned", turned), load_robot("ur5-lift"), PlanParams())
+    (warning,) = plan_warnings(plan)
+    assert "long axis (x = " in warning and "turn the files by 90 degrees" in warning

@@ -1,0 +1,131 @@
+"""A hedge given whole, as one tree from files, is a row of its own: worked from its two
+aisles, never through its trellis, and validated clean."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from orchard.errors import InputError
+from orchard.fleet import load_robot
+from orchard.output import write_plan
+from orchard.params import PlanParams
+from orchard.plan.pipeline import plan_world
+from orchard.validate import validate_plan
+from orchard.world import load_world
+from orchard.world.planted import DEFAULT_ROW_SPACING_M, row_like
+
+LENGTH_M = 6.0
+
+
+def _hedge_files(folder: Path, length_m: float = LENGTH_M, n: int = 160) -> None:
+    """Apples along y = 0 (CSV, metres) and posts every metre with two wires (OBJ)."""
+    rng = np.random.default_rng(8)
+    parts = []
+    for x in np.arange(0.0, length_m + 1e-9, 1.0):
+        post = trimesh.creation.box([0.08, 0.08, 3.0])
+        post.apply_translation([x, 0.0, 1.5])
+        parts.append(post)
+    for z in (1.0, 2.0):
+        wire = trimesh.creation.box([length_m, 0.01, 0.01])
+        wire.apply_translation([length_m / 2, 0.0, z])
+        parts.append(wire)
+    trimesh.util.concatenate(parts).export(folder / "wood.obj")
+    xyz = np.column_stack(
+        [rng.uniform(0.2, length_m - 0.2, n), rng.normal(0, 0.25, n), rng.uniform(0.6, 2.8, n)]
+    )
+    xyz[:, 1] = np.where(np.abs(xyz[:, 1]) < 0.07, np.copysign(0.07, xyz[:, 1]), xyz[:, 1])
+    rows = [f"{p[0]:.4f},{p[1]:.4f},{p[2]:.4f}" for p in xyz]
+    (folder / "apples.csv").write_text("x,y,z\n" + "\n".join(rows) + "\n", encoding="utf-8")
+
+
+def _toml(folder: Path, top: str = "") -> Path:
+    path = folder / "hedge.toml"
+    path.write_text(
+        f'name = "hedge"\n{top}[tree]\napples_csv = "apples.csv"\nwood_mesh = "wood.obj"\n',
+        encoding="utf-8",
+    )
+    return path
+
+
+def _stays_on_its_side(plan) -> None:  # type: ignore[no-untyped-def]
+    """No shoulder move of a tree side crosses its row's line (a shoulder may reach just
+    past it: 0.15 m)."""
+    rows = {t.id: r.y_m for r in plan.world.rows for t in plan.world.trees if t.id in r.tree_ids}
+    for tree_plan in plan.trees:
+        for side in tree_plan.sides:
+            for move in side.moves:
+                y = move.path[:, 1] - rows[tree_plan.tree]
+                slack = 0.15 + 1e-9
+                assert np.all(y <= slack) if side.side == "south" else np.all(y >= -slack)
+
+
+def test_a_hedge_given_whole_is_a_row_of_its_own(tmp_path: Path) -> None:
+    _hedge_files(tmp_path)
+    world = load_world(str(_toml(tmp_path)))
+    (tree,) = world.trees
+    assert row_like(tree) and tree.row == 0
+    (row,) = world.rows
+    assert row.tree_ids == (tree.id,)
+    assert row.y_m == pytest.approx(0.0, abs=0.05)  # through the posts
+    assert row.x_start_m <= tree.apple_xyz[:, 0].min() and row.x_end_m >= tree.apple_xyz[:, 0].max()
+    assert world.row_spacing_m == DEFAULT_ROW_SPACING_M and world.tree_spacing_m == 0.0
+    wider = load_world(str(_toml(tmp_path, "row_spacing_m = 4.2\nheadland_m = 6.0\n")))
+    assert wider.row_spacing_m == 4.2 and wider.headland_m == 6.0
+
+
+def test_a_hedge_is_worked_from_its_aisles_and_validates_clean(tmp_path: Path) -> None:
+    _hedge_files(tmp_path)
+    world = load_world(str(_toml(tmp_path)))
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0
+    sides = {z.side for z in plan.trees[0].zones}
+    assert sides == {"south", "north"}
+    _stays_on_its_side(plan)
+    out = write_plan(plan, tmp_path / "out")
+    assert validate_plan(out) == []
+
+
+def test_row_spacing_is_refused_for_a_tree_that_is_no_row(tmp_path: Path) -> None:
+    _hedge_files(tmp_path, length_m=2.0, n=60)  # 2 m long: a tree, not a row
+    with pytest.raises(InputError, match="applies to rows only"):
+        load_world(str(_toml(tmp_path, "row_spacing_m = 3.5\n")))
+    assert load_world(str(_toml(tmp_path))).rows == ()
+
+
+def test_hedges_given_whole_as_rows_of_a_block_are_worked_from_their_aisles(
+    tmp_path: Path,
+) -> None:
+    lines = ['name = "hedges"']
+    for r in range(2):
+        folder = tmp_path / f"h{r}"
+        folder.mkdir()
+        _hedge_files(folder)
+        csv = (folder / "apples.csv").read_text(encoding="utf-8").splitlines()
+        moved = [csv[0]] + [
+            ",".join([x, f"{float(y) + 3.5 * r:.4f}", z])
+            for x, y, z in (line.split(",") for line in csv[1:])
+        ]
+        (folder / "apples.csv").write_text("\n".join(moved) + "\n", encoding="utf-8")
+        mesh = trimesh.load(folder / "wood.obj", process=False)
+        mesh.apply_translation([0.0, 3.5 * r, 0.0])
+        mesh.export(folder / "wood.obj")
+        lines += ["[[tree]]", f"row = {r}", f'apples_csv = "h{r}/apples.csv"',
+                  f'wood_mesh = "h{r}/wood.obj"']  # fmt: skip
+    path = tmp_path / "hedges.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    world = load_world(str(path))
+    assert world.tree_spacing_m == 0.0 and len(world.rows) == 2
+    for row, tree in zip(world.rows, world.trees, strict=True):  # each row its tree's length
+        assert (
+            row.x_start_m <= tree.apple_xyz[:, 0].min()
+            and row.x_end_m >= tree.apple_xyz[:, 0].max()
+        )
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0
+    _stays_on_its_side(plan)
+    out = write_plan(plan, tmp_path / "out")
+    assert validate_plan(out) == []
