@@ -8,9 +8,11 @@ zones that leaves on the table: one row of each catalog block is planned
 
 - as it is: its trees zoned apart (a world of that row alone; each tree's wood
   includes its neighbours', as in the block);
-- as one tree: the row's apples and branch capsules joined into a single tree
-  (a free-standing tree, so the reach-aware cover runs over the whole row, cut
-  into windows of at least 6 m as any long tree is; ``orchard/reach/windows.py``).
+- as one tree: the row's apples and branch capsules joined into a single tree, a
+  row of its own as a hedge given whole is (``orchard/world/planted.py:
+  row_of_one``: worked from the row's two aisles, its shoulders on their side of the
+  row's line), so the reach-aware cover runs over the whole row, cut into windows of
+  at least 6 m as any long tree is (``orchard/reach/windows.py``).
 
 Both plans use the default parameters and one robot in this process, and are
 written to a temporary folder and checked by the independent validator. The
@@ -38,7 +40,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.validate import validate_plan
 from orchard.world import load_world
-from orchard.world.orchard import single_tree_world
+from orchard.world.planted import row_of_one
 from orchard.world.tree import Tree, World
 
 BLOCKS = ("tall-spindle-block", "fruiting-wall-block")
@@ -60,7 +62,7 @@ def row_world(block: World, row: int) -> World:
 
 
 def joined_world(row: World) -> World:
-    """The row's trees as one free-standing tree (apples and capsules joined)."""
+    """The row's trees as one tree (apples and capsules joined), a row of its own."""
     trees = row.trees
     tree = Tree(
         id="t0",
@@ -72,7 +74,9 @@ def joined_world(row: World) -> World:
         branch_radius_m=np.concatenate([t.branch_radius_m for t in trees]),
         form="joined",
     )
-    return single_tree_world(f"{row.name}-joined", tree)
+    return row_of_one(
+        f"{row.name}-joined", tree, row_spacing_m=row.row_spacing_m, headland_m=row.headland_m
+    )
 
 
 def planned(world: World, robot: Any, tmp: Path) -> dict[str, Any]:
