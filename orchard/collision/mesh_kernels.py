@@ -316,29 +316,32 @@ def _segment_dist2(
 
 
 @numba.njit(cache=True, nogil=True)
-def _segments_dist_state(
-    seg_a: np.ndarray, seg_b: np.ndarray, radius_m: float, margin_m: float,
+def _segments_d2(
+    seg_a: np.ndarray, seg_b: np.ndarray, lim2: float, mode: int,
     tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, origin: np.ndarray, h: float,
     shape: np.ndarray, start: np.ndarray, items: np.ndarray,
 ) -> np.ndarray:  # fmt: skip
+    """:func:`_segment_dist2` of every segment ``seg_a[i] -> seg_b[i]`` (``EARLY``: from
+    ``inf``, stopping once at most ``lim2``; ``EXACT``: below ``lim2``, else ``lim2``)."""
     n = seg_a.shape[0]
-    out = np.empty(n, dtype=np.int8)
+    out = np.empty(n, dtype=np.float64)
     seen = np.full(tri.shape[0], -1, dtype=np.int64)
-    clear2 = (radius_m + margin_m) ** 2
-    touch = max(radius_m - margin_m, 0.0)
-    touch2 = touch * touch
+    best = lim2 if mode == EXACT else np.inf
     for i in range(n):
-        d2 = _segment_dist2(
+        out[i] = _segment_dist2(
             seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], seg_b[i, 0], seg_b[i, 1], seg_b[i, 2],
-            clear2, np.inf, EARLY, seen, i, tri, centre, radius, origin, h, shape, start, items,
+            lim2, best, mode, seen, i, tri, centre, radius, origin, h, shape, start, items,
         )  # fmt: skip
-        if d2 > clear2:
-            out[i] = 1
-        elif d2 < touch2 and radius_m - margin_m > 0.0:
-            out[i] = 0
-        else:
-            out[i] = -1
     return out
+
+
+def _walk(grid: TriangleGrid, a: np.ndarray, b: np.ndarray, lim2: float, mode: int) -> np.ndarray:
+    a = np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
+    b = np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, 3))
+    return _segments_d2(
+        a, b, float(lim2), mode, grid.tri, grid.centre, grid.radius,
+        grid.origin, grid.cell_m, grid.shape, grid.start, grid.items,
+    )  # fmt: skip
 
 
 def sweep_states(
@@ -350,14 +353,24 @@ def sweep_states(
     -1 in between (for an exact checker to decide)."""
     if radius_m > grid.grow_m:
         raise ValueError(f"radius {radius_m!r} m exceeds the grid's {grid.grow_m!r} m")
-    a = np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
-    b = np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, 3))
     if len(grid.tri) == 0:
-        return np.ones(len(a), dtype=np.int8)
-    return _segments_dist_state(
-        a, b, float(radius_m), float(margin_m), grid.tri, grid.centre, grid.radius,
-        grid.origin, grid.cell_m, grid.shape, grid.start, grid.items,
-    )  # fmt: skip
+        return np.ones(len(np.asarray(a).reshape(-1, 3)), dtype=np.int8)
+    clear2 = (radius_m + margin_m) ** 2
+    touch = max(radius_m - margin_m, 0.0)
+    return _states(_walk(grid, a, b, clear2, EARLY), clear2, touch * touch, touch > 0.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _states(d2: np.ndarray, clear2: float, touch2: float, can_touch: bool) -> np.ndarray:
+    out = np.empty(d2.shape[0], dtype=np.int8)
+    for i in range(d2.shape[0]):
+        if d2[i] > clear2:
+            out[i] = 1
+        elif can_touch and d2[i] < touch2:
+            out[i] = 0
+        else:
+            out[i] = -1
+    return out
 
 
 class TriangleGrids:
@@ -386,32 +399,11 @@ class TriangleGrids:
         return sweep_states(grid, a, b, r, self.margin_m)
 
 
-@numba.njit(cache=True, nogil=True)
-def _segments_dist(
-    seg_a: np.ndarray, seg_b: np.ndarray, cap2: float,
-    tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, origin: np.ndarray, h: float,
-    shape: np.ndarray, start: np.ndarray, items: np.ndarray,
-) -> np.ndarray:  # fmt: skip
-    n = seg_a.shape[0]
-    out = np.empty(n, dtype=np.float64)
-    seen = np.full(tri.shape[0], -1, dtype=np.int64)
-    for i in range(n):
-        d2 = _segment_dist2(
-            seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], seg_b[i, 0], seg_b[i, 1], seg_b[i, 2],
-            cap2, cap2, EXACT, seen, i, tri, centre, radius, origin, h, shape, start, items,
-        )  # fmt: skip
-        out[i] = np.sqrt(d2) if d2 < cap2 else np.inf
-    return out
-
-
 def segment_distances(grid: TriangleGrid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Per segment ``a[i] -> b[i]``: its exact distance to the mesh (0 when it crosses a
     triangle) when that is below the grid's ``grow_m``, else ``inf``."""
-    a = np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
-    b = np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, 3))
     if len(grid.tri) == 0:
-        return np.full(len(a), np.inf)
-    return _segments_dist(
-        a, b, float(grid.grow_m) ** 2, grid.tri, grid.centre, grid.radius,
-        grid.origin, grid.cell_m, grid.shape, grid.start, grid.items,
-    )  # fmt: skip
+        return np.full(len(np.asarray(a).reshape(-1, 3)), np.inf)
+    cap2 = float(grid.grow_m) ** 2
+    d2 = _walk(grid, a, b, cap2, EXACT)
+    return np.where(d2 < cap2, np.sqrt(d2), np.inf)
