@@ -72,8 +72,11 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
     half = float(world.get("tree_spacing_m", 0.0)) / 2.0
     tree_of_zone = {z["id"]: z["tree"] for z in plan["zones"]}
     base = {t["id"]: np.asarray(t["base"], dtype=float) for t in world.get("tree_list", [])}
+    near_line = float(world.get("row_spacing_m", 0.0)) / 4.0  # a planted row's tolerance
     on_line = {
-        int(r["index"]): [t for t, b in base.items() if abs(b[1] - float(r["y_m"])) < 1e-6]
+        int(r["index"]): [
+            t for t, b in base.items() if abs(b[1] - float(r["y_m"])) <= max(near_line, 1e-6)
+        ]
         for r in rows
     }
     only = {r: ids[0] for r, ids in on_line.items() if len(ids) == 1}  # a row's only tree
@@ -97,8 +100,9 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
                     ok = any(abs(b[1] - y) < 1e-6 and abs(x - b[0]) <= half for b in allowed)
                     # a row of one tree and no tree spacing (a hedge given whole): the
                     # tree's cell is the row
+                    owner = only.get(int(row["index"]))
                     ok = ok or (
-                        half <= 0.0 and only.get(int(row["index"])) in (previous_tree, tree)
+                        half <= 0.0 and owner is not None and owner in (previous_tree, tree)
                     )
                     if not ok:
                         findings.append(

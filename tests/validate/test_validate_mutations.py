@@ -209,3 +209,39 @@ def test_row_crossing_through_a_waypoint_on_the_row_line(
     set_path(plan, r, i, [path[0], *out, near, on, far, on, near, *out[::-1], *path[1:]],
              drive=True)  # fmt: skip
     assert kinds(findings(good, plan)) == {"row"}
+
+
+def _one_tree_rows(crossing_tree: str) -> dict:  # type: ignore[type-arg]
+    """Two rows of one tree each (hedges given whole, no tree spacing); a move of a zone
+    of ``crossing_tree`` crosses row 0's line halfway along it."""
+    return {
+        "world": {
+            "rows": [
+                {"index": 0, "y_m": 0.0, "x_start_m": 0.0, "x_end_m": 10.0},
+                {"index": 1, "y_m": 3.5, "x_start_m": 0.0, "x_end_m": 10.0},
+            ],
+            "row_spacing_m": 3.5,
+            "tree_spacing_m": 0.0,
+            "tree_list": [
+                {"id": "h0", "base": [5.0, 0.02, 0.0]},
+                {"id": "h1", "base": [5.0, 3.5, 0.0]},
+            ],
+        },
+        "zones": [{"id": "z", "tree": crossing_tree}],
+        "robots": [
+            {
+                "id": "r0",
+                "route": [{"zone": "z", "move": {"path": [[2.0, -0.1, 1.0], [2.5, 0.1, 1.0]]}}],
+            }
+        ],
+    }
+
+
+def test_a_row_of_one_tree_is_that_trees_cell() -> None:
+    """A hedge given whole owns its row: its own moves may cross the line (a shoulder
+    reaches just past it), another row's tree's may not."""
+    from orchard.validate.moves import check_rows
+
+    assert check_rows(_one_tree_rows("h0")) == []
+    (finding,) = check_rows(_one_tree_rows("h1"))
+    assert finding.kind == "row" and "crosses row 0" in finding.message
