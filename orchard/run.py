@@ -20,7 +20,7 @@ from orchard.plan.store import TreeStore
 from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
-from orchard.world.planted import row_like, row_of_one
+from orchard.world.planted import given_tree_world
 from orchard.world.tree import World
 
 TREE_STORE = ".trees"
@@ -64,7 +64,9 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
             ground_z=request.ground_z or 0.0,
         )
         name = Path(request.apples_csv).stem
-        world = row_of_one(name, tree) if row_like(tree) else single_tree_world(name, tree)
+        world = given_tree_world(name, tree, source=str(request.apples_csv)) or single_tree_world(
+            name, tree
+        )
     else:
         world = load_world(str(request.world))
     robot = load_robot(request.robot)

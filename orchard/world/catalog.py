@@ -57,7 +57,7 @@ from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
 from orchard.world.loaders import tree_from_files
 from orchard.world.orchard import single_tree_world, tile_orchard
-from orchard.world.planted import planted_world, row_like, row_of_one
+from orchard.world.planted import given_tree_world, planted_world
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
 from orchard.world.tree import Tree, World
 from orchard.world.units import UNITS_M
@@ -249,19 +249,20 @@ def world_from_toml(path: str | Path) -> World:
         float(_typed(data, "row_spacing_m", number, "", path)) if "row_spacing_m" in data else None
     )
     headland = float(_typed(data, "headland_m", number, "", path)) if "headland_m" in data else 5.0
-    if not row_like(tree):
-        for key in ("row_spacing_m", "headland_m"):
-            if key in data:
-                raise InputError(
-                    f"{key} at the top level applies to rows only: [[tree]] rows, or a [tree] "
-                    "shaped like a row (a hedge given whole)",
-                    path,
-                )
-        return single_tree_world(name, tree, source=str(path))
     try:
-        return row_of_one(name, tree, spacing, headland, source=str(path))
+        world = given_tree_world(name, tree, spacing, headland, source=str(path))
     except InputError as exc:
         raise InputError(exc.problem, path) from None
+    if world is not None:
+        return world
+    for key in ("row_spacing_m", "headland_m"):
+        if key in data:
+            raise InputError(
+                f"{key} at the top level applies to rows only: [[tree]] rows, or a [tree] "
+                "shaped like a row or holding rows (a hedge or a block given whole)",
+                path,
+            )
+    return single_tree_world(name, tree, source=str(path))
 
 
 def _planted(name: str, seed: int, data: dict[str, Any], path: Path) -> World:

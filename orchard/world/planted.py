@@ -2,7 +2,9 @@
 
 A single given tree shaped like a row (a digitised hedge: :func:`row_like`) is a row
 of its own (:func:`row_of_one`), so that it is worked from its two aisles like any
-row, not from all around like a free-standing tree.
+row, not from all around like a free-standing tree; one holding several such rows (a
+scan of a block in one file) is cut into them (:func:`rows_in`) and planted as a
+block of one tree per row. :func:`given_tree_world` decides.
 
 Each tree says which row it stands in. Rows run along x, as everywhere in orchard:
 a row's line is ``y = row0 + r * spacing``, with the spacing the median gap between
@@ -25,6 +27,7 @@ from orchard.world.tree import Row, Tree, World
 ROW_LIKE_LENGTH_M = 4.0  # a tree at least this long along x ...
 ROW_LIKE_RATIO = 3.0  # ... and this many times longer than wide is a row of its own
 DEFAULT_ROW_SPACING_M = 3.5  # its aisles lie half of this either side, unless given
+ROW_GAP_M = 1.5  # apples farther apart than this across y, with none between: two rows
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
 MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
@@ -180,3 +183,73 @@ def row_of_one(
         headland_m=float(headland_m),
         source=source,
     )
+
+
+def rows_in(tree: Tree) -> list[Tree] | None:
+    """The rows of a tree that holds several (a scan of a block in one file), or None.
+
+    Its apples are cut across y wherever ``ROW_GAP_M`` or more holds none; when there
+    are two parts or more and every part is shaped like a row (:func:`row_like`),
+    each becomes a tree with the wood nearest it (a triangle goes to the part whose
+    middle across y its centroid is nearest), its base from its own lowest wood."""
+    if tree.n_apples == 0 or len(tree.branch_p0):
+        return None
+    y = tree.apple_xyz[:, 1]
+    order = np.argsort(y, kind="stable")
+    cut = np.flatnonzero(np.diff(y[order]) >= ROW_GAP_M)
+    if len(cut) == 0:
+        return None
+    parts = np.split(order, cut + 1)
+    middles = np.array([float(np.median(y[p])) for p in parts])
+    centroid_y = (
+        tree.wood_vertices[tree.wood_faces].mean(axis=1)[:, 1]
+        if len(tree.wood_faces)
+        else np.zeros(0)
+    )
+    owner = np.argmin(np.abs(centroid_y[:, None] - middles[None, :]), axis=1)
+    trees = []
+    for k, apples in enumerate(parts):
+        apples = np.sort(apples)
+        faces = tree.wood_faces[owner == k]
+        used, local = np.unique(faces, return_inverse=True)
+        vertices = tree.wood_vertices[used]
+        xyz = tree.apple_xyz[apples]
+        if len(vertices):
+            low = vertices[vertices[:, 2] <= np.quantile(vertices[:, 2], 0.02)]
+            base = np.array([*np.median(low[:, :2], axis=0), float(vertices[:, 2].min())])
+        else:
+            base = np.array([*xyz[:, :2].mean(axis=0), 0.0])
+        part = replace(
+            tree,
+            id=f"{tree.id}-r{k}",
+            base_xyz=base,
+            apple_xyz=xyz,
+            apple_radius_m=np.asarray(tree.apple_radius_m)[apples],
+            wood_vertices=vertices,
+            wood_faces=local.reshape(-1, 3).astype(np.int64),
+        )
+        if not row_like(part):
+            return None
+        trees.append(part)
+    return trees
+
+
+def given_tree_world(
+    name: str,
+    tree: Tree,
+    row_spacing_m: float | None = None,
+    headland_m: float = 5.0,
+    source: str = "",
+) -> World | None:
+    """The world of one given tree when it is a row or holds rows: a block of its rows
+    (:func:`rows_in`; ``row_spacing_m``, if given, is checked against theirs), or a row
+    of its own (:func:`row_of_one`); None for a tree that stands free."""
+    parts = rows_in(tree)
+    if parts is not None:
+        return planted_world(
+            name, list(enumerate(parts)), row_spacing_m=row_spacing_m, headland_m=headland_m,
+            source=source,
+        )  # fmt: skip
+    if row_like(tree):
+        return row_of_one(name, tree, row_spacing_m, headland_m, source=source)
+    return None

@@ -129,3 +129,45 @@ def test_hedges_given_whole_as_rows_of_a_block_are_worked_from_their_aisles(
     _stays_on_its_side(plan)
     out = write_plan(plan, tmp_path / "out")
     assert validate_plan(out) == []
+
+
+def test_a_scan_of_two_hedges_in_one_file_is_cut_into_its_rows(tmp_path: Path) -> None:
+    _hedge_files(tmp_path)
+    csv = (tmp_path / "apples.csv").read_text(encoding="utf-8").splitlines()
+    second = [
+        ",".join([x, f"{float(y) + 3.5:.4f}", z]) for x, y, z in (ln.split(",") for ln in csv[1:])
+    ]
+    (tmp_path / "apples.csv").write_text("\n".join(csv + second) + "\n", encoding="utf-8")
+    mesh = trimesh.load(tmp_path / "wood.obj", process=False)
+    other = mesh.copy()
+    other.apply_translation([0.0, 3.5, 0.0])
+    trimesh.util.concatenate([mesh, other]).export(tmp_path / "wood.obj")
+    world = load_world(str(_toml(tmp_path)))
+    assert [t.id for t in world.trees] == ["t0-r0", "t0-r1"] and len(world.rows) == 2
+    assert world.row_spacing_m == pytest.approx(3.5)
+    for row, tree in zip(world.rows, world.trees, strict=True):
+        assert np.all(np.abs(tree.apple_xyz[:, 1] - row.y_m) < 1.0)  # its own apples
+        assert np.all(np.abs(tree.wood_vertices[:, 1] - row.y_m) < 0.1)  # its own posts
+    assert sum(t.n_apples for t in world.trees) == 2 * 160
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0
+    _stays_on_its_side(plan)
+    assert validate_plan(write_plan(plan, tmp_path / "out")) == []
+
+
+def test_apples_in_parts_that_are_no_rows_stand_free() -> None:
+    """Two 2 m clumps of apples 3 m apart across y are not rows: one free tree."""
+    from orchard.world.planted import given_tree_world, rows_in
+    from orchard.world.tree import Tree
+
+    rng = np.random.default_rng(1)
+    xyz = np.vstack(
+        [rng.uniform([0, 0, 1], [2, 0.5, 2], (40, 3)), rng.uniform([0, 3, 1], [2, 3.5, 2], (40, 3))]
+    )
+    tree = Tree(
+        id="t0",
+        base_xyz=np.array([1.0, 1.75, 0.0]),
+        apple_xyz=xyz,
+        apple_radius_m=np.full(80, 0.035),
+    )
+    assert rows_in(tree) is None and given_tree_world("clumps", tree) is None
