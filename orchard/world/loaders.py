@@ -294,7 +294,7 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
     return vertices, faces
 
 
-def _base_of(wood: np.ndarray, apples: np.ndarray) -> np.ndarray:
+def base_of(wood: np.ndarray, apples: np.ndarray) -> np.ndarray:
     """Trunk base guess: centre of the lowest 2 % of wood (else under the apples' centre)."""
     if len(wood):
         low = wood[wood[:, 2] <= np.quantile(wood[:, 2], 0.02)]
@@ -354,7 +354,7 @@ def tree_from_files(
     )
     return Tree(
         id=tree_id,
-        base_xyz=_base_of(vertices, xyz),
+        base_xyz=base_of(vertices, xyz),
         apple_xyz=xyz,
         apple_radius_m=radius,
         wood_vertices=vertices,

@@ -22,6 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 from orchard.errors import InputError
+from orchard.world.loaders import base_of
 from orchard.world.tree import Row, Tree, World
 
 ROW_LIKE_LENGTH_M = 4.0  # a tree at least this long along x ...
@@ -214,15 +215,10 @@ def rows_in(tree: Tree) -> list[Tree] | None:
         used, local = np.unique(faces, return_inverse=True)
         vertices = tree.wood_vertices[used]
         xyz = tree.apple_xyz[apples]
-        if len(vertices):
-            low = vertices[vertices[:, 2] <= np.quantile(vertices[:, 2], 0.02)]
-            base = np.array([*np.median(low[:, :2], axis=0), float(vertices[:, 2].min())])
-        else:
-            base = np.array([*xyz[:, :2].mean(axis=0), 0.0])
         part = replace(
             tree,
             id=f"{tree.id}-r{k}",
-            base_xyz=base,
+            base_xyz=base_of(vertices, xyz),
             apple_xyz=xyz,
             apple_radius_m=np.asarray(tree.apple_radius_m)[apples],
             wood_vertices=vertices,
