@@ -153,6 +153,16 @@ def row_like(tree: Tree) -> bool:
     return bool(span[0] >= ROW_LIKE_LENGTH_M and span[0] >= ROW_LIKE_RATIO * span[1])
 
 
+def row_line_y(tree: Tree) -> float:
+    """Where a row-shaped tree's line runs across y: through its base (its lowest wood,
+    a hedge's posts) when that lies among its apples (between their 10th and 90th
+    percentiles across y), else through the apples' median (wood whose lowest part is
+    not the row's: a ground plane, a frame beside it)."""
+    y = float(tree.base_xyz[1])
+    lo, hi = np.quantile(tree.apple_xyz[:, 1], [0.1, 0.9])
+    return y if lo <= y <= hi else float(np.median(tree.apple_xyz[:, 1]))
+
+
 def row_of_one(
     name: str,
     tree: Tree,
@@ -160,8 +170,8 @@ def row_of_one(
     headland_m: float = 5.0,
     source: str = "",
 ) -> World:
-    """``tree`` as the only tree of row 0: the row's line runs along x through the tree's
-    base (its lowest wood: a hedge's posts), from the tree's west end to its east end
+    """``tree`` as the only tree of row 0: the row's line runs along x
+    (:func:`row_line_y`), from the tree's west end to its east end
     (wood and apples); its aisles lie ``row_spacing_m / 2`` (default
     ``DEFAULT_ROW_SPACING_M``) either side, and the headlands beyond its ends. The
     world's tree spacing is 0: the tree's cell is the whole row."""
@@ -172,7 +182,7 @@ def row_of_one(
         raise InputError(f"headland_m must be > 0, got {headland_m!r}", source)
     box = tree.bounds()
     x0, x1 = float(box[0, 0]), float(box[1, 0])
-    base = np.array([(x0 + x1) / 2.0, float(tree.base_xyz[1]), float(tree.base_xyz[2])])
+    base = np.array([(x0 + x1) / 2.0, row_line_y(tree), float(tree.base_xyz[2])])
     planted = replace(tree, base_xyz=base, row=0)
     row = Row(index=0, y_m=float(base[1]), x_start_m=x0, x_end_m=x1, tree_ids=(tree.id,))
     return World(
@@ -224,6 +234,8 @@ def rows_in(tree: Tree) -> list[Tree] | None:
             wood_vertices=vertices,
             wood_faces=local.reshape(-1, 3).astype(np.int64),
         )
+        base = part.base_xyz  # its line among its apples (the rows' lines come from bases)
+        part = replace(part, base_xyz=np.array([base[0], row_line_y(part), base[2]]))
         if not row_like(part):
             return None
         trees.append(part)

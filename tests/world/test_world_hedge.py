@@ -171,3 +171,21 @@ def test_apples_in_parts_that_are_no_rows_stand_free() -> None:
         apple_radius_m=np.full(80, 0.035),
     )
     assert rows_in(tree) is None and given_tree_world("clumps", tree) is None
+
+
+def test_a_hedge_scanned_with_its_ground_keeps_its_row_line_among_its_apples(
+    tmp_path: Path,
+) -> None:
+    """Wood whose lowest part is a ground plane off to one side (a scan with its
+    ground): the row's line runs through the apples, not through the plane."""
+    _hedge_files(tmp_path)
+    mesh = trimesh.load(tmp_path / "wood.obj", process=False)
+    ground = trimesh.creation.box([20.0, 20.0, 0.02])
+    ground.apply_translation([3.0, 5.0, -0.01])
+    trimesh.util.concatenate([mesh, ground]).export(tmp_path / "wood.obj")
+    world = load_world(str(_toml(tmp_path)))
+    (row,) = world.rows
+    assert abs(row.y_m) < 0.1  # the apples' median, not the plane's 5 m
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams())
+    assert {z.side for z in plan.trees[0].zones} == {"south", "north"}
+    assert plan.metrics.unreachable == 0
