@@ -5,7 +5,8 @@ shoulder moves may pass anywhere the wood leaves room. A hedge given whole along
 planted as a row of its own (:func:`orchard.world.planted.row_of_one`); one that runs
 along y, or a tree made free by hand (``single_tree_world``), stays free, and its
 moves then cross the row's line between posts and wires, which a ground robot working
-from the aisles cannot do. The plan says so (:func:`plan_warnings`) instead of
+from the aisles cannot do. So does a hedge whose line runs at an angle to x (a scan in
+map coordinates). The plan says so (:func:`plan_warnings`) instead of
 staying silent.
 """
 
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.plan.results import Plan
-from orchard.world.planted import ROW_LIKE_LENGTH_M, ROW_LIKE_RATIO
+from orchard.world.planted import apple_line, row_like, shaped_like_a_row
 
 
 def _crossings(path: np.ndarray, y: float, x_lo: float, x_hi: float) -> bool:
@@ -36,28 +37,25 @@ def plan_warnings(plan: Plan) -> list[str]:
     out = []
     planned = {t.tree: t for t in plan.trees}
     for tree in plan.world.trees:
-        if tree.n_apples == 0 or tree.id not in planned:
+        if tree.id not in planned or not shaped_like_a_row(tree):
             continue
-        lo, hi = tree.apple_xyz.min(axis=0), tree.apple_xyz.max(axis=0)
-        along = 0 if hi[0] - lo[0] >= hi[1] - lo[1] else 1  # its longer horizontal axis
-        length, width = float(hi[along] - lo[along]), float(hi[1 - along] - lo[1 - along])
-        if length < ROW_LIKE_LENGTH_M or length < ROW_LIKE_RATIO * width:
-            continue
+        angle, length, width = apple_line(tree)
+        turn = np.radians(-angle)  # into the frame where its line runs along x
+        rot = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+        xy = tree.apple_xyz[:, :2] @ rot.T
+        lo, hi = xy[:, 0].min(), xy[:, 0].max()
+        line = float(np.median(xy[:, 1]))
         moves = [m for side in planned[tree.id].sides for m in side.moves]
-        line = round(float(np.median(tree.apple_xyz[:, 1 - along])), 3) + 0.0  # (no -0.00)
-        crossing = sum(
-            _crossings(m.path[:, [1, 0, 2]] if along else m.path, line, lo[along], hi[along])
-            for m in moves
-        )
+        crossing = sum(_crossings(m.path[:, :2] @ rot.T, line, lo, hi) for m in moves)
         hint = (
-            "; rows run along x in orchard: turn the files by 90 degrees to plan it as a row"
-            if along
+            f"; its apples lie along a line {angle:.1f} degrees from the x axis: rotate the "
+            f"files by {-angle:.1f} degrees about z to plan it as a row"
+            if not row_like(tree)
             else ""
         )
         out.append(
             f"tree {tree.id} is {length:.1f} m long and {width:.1f} m wide, like a row, but "
             f"stands free (the world has no rows): {crossing} of its {len(moves)} shoulder "
-            f"moves cross its long axis ({'xy'[1 - along]} = {line:.2f} m) between its "
-            f"ends{hint}"
+            f"moves cross its long axis between its ends{hint}"
         )
     return out

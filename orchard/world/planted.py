@@ -29,6 +29,7 @@ ROW_LIKE_LENGTH_M = 4.0  # a tree at least this long along x ...
 ROW_LIKE_RATIO = 3.0  # ... and this many times longer than wide is a row of its own
 DEFAULT_ROW_SPACING_M = 3.5  # its aisles lie half of this either side, unless given
 ROW_GAP_M = 1.5  # apples farther apart than this across y, with none between: two rows
+ROW_DRIFT_M = 0.25  # a row-shaped tree's line may drift this much across y over its length
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
 MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
@@ -144,13 +145,37 @@ def planted_world(
     )
 
 
-def row_like(tree: Tree) -> bool:
-    """The tree's apples lie along x like a row's: at least ``ROW_LIKE_LENGTH_M`` long
-    and ``ROW_LIKE_RATIO`` times longer than wide."""
+def apple_line(tree: Tree) -> tuple[float, float, float]:
+    """``(angle, length, width)`` of the tree's apples seen from above: the angle in
+    degrees (-90 to 90) of their principal axis from the x axis, and their spans along
+    it and across it (metres)."""
+    xy = tree.apple_xyz[:, :2]
+    centred = xy - xy.mean(axis=0)
+    if len(xy) < 2 or not np.any(centred):
+        return 0.0, 0.0, 0.0
+    u = np.linalg.svd(centred, full_matrices=False)[2][0]
+    along, across = centred @ u, centred @ np.array([-u[1], u[0]])
+    angle = (float(np.degrees(np.arctan2(u[1], u[0]))) + 90.0) % 180.0 - 90.0
+    return angle, float(np.ptp(along)), float(np.ptp(across))
+
+
+def shaped_like_a_row(tree: Tree) -> bool:
+    """The tree's apples lie along a line, in any direction: at least
+    ``ROW_LIKE_LENGTH_M`` long and ``ROW_LIKE_RATIO`` times longer than wide."""
     if tree.n_apples == 0:
         return False
-    span = tree.apple_xyz.max(axis=0) - tree.apple_xyz.min(axis=0)
-    return bool(span[0] >= ROW_LIKE_LENGTH_M and span[0] >= ROW_LIKE_RATIO * span[1])
+    _, length, width = apple_line(tree)
+    return length >= ROW_LIKE_LENGTH_M and length >= ROW_LIKE_RATIO * width
+
+
+def row_like(tree: Tree) -> bool:
+    """The tree is shaped like a row running along x, as orchard's rows do: its line
+    drifts across y by at most ``ROW_DRIFT_M`` over its length (a row turned from x is
+    not one: its aisles would cut through it)."""
+    if not shaped_like_a_row(tree):
+        return False
+    angle, length, _ = apple_line(tree)
+    return abs(np.sin(np.radians(angle))) * length <= ROW_DRIFT_M
 
 
 def row_line_y(tree: Tree) -> float:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import trimesh
@@ -12,6 +14,7 @@ from orchard.report.summary import summary_rows
 from orchard.report.warnings import plan_warnings
 from orchard.world import load_world
 from orchard.world.orchard import single_tree_world
+from orchard.world.planted import row_like, shaped_like_a_row
 from orchard.world.tree import Tree
 
 
@@ -44,6 +47,13 @@ def _hedge(length_m: float = 5.0, n: int = 120) -> Tree:
     )
 
 
+def _turn(warning: str) -> float:
+    """The rotation a warning advises, in degrees."""
+    said = re.search(r"rotate the files by (-?[\d.]+) degrees about z", warning)
+    assert said is not None, warning
+    return float(said[1])
+
+
 @pytest.fixture(scope="module")
 def hedge_plan():
     return plan_world(single_tree_world("hedge", _hedge()), load_robot("ur5-lift"), PlanParams())
@@ -54,7 +64,10 @@ def test_a_hedge_standing_free_is_flagged_with_its_crossing_moves(hedge_plan) ->
     moves = [m for side in hedge_plan.trees[0].sides for m in side.moves]
     crossing = [m for m in moves if np.any(np.diff(np.sign(m.path[:, 1])) != 0)]
     assert crossing  # the free tree is worked from both faces through the trellis
-    assert f"{len(crossing)} of its {len(moves)} shoulder moves cross" in warning
+    said = re.search(r"(\d+) of its (\d+) shoulder moves cross", warning)
+    assert said is not None and int(said[2]) == len(moves)
+    # counted across the apples' own line, a fraction of a degree off y = 0
+    assert abs(int(said[1]) - len(crossing)) <= 1 and int(said[1]) > 0
     assert ("warning", warning) in summary_rows(hedge_plan)
 
 
@@ -78,4 +91,23 @@ def test_a_hedge_along_y_is_told_to_turn() -> None:
     )
     plan = plan_world(single_tree_world("turned", turned), load_robot("ur5-lift"), PlanParams())
     (warning,) = plan_warnings(plan)
-    assert "long axis (x = " in warning and "turn the files by 90 degrees" in warning
+    assert abs(_turn(warning) - 90.0) < 2.0
+
+
+def test_a_hedge_at_an_angle_is_told_how_far_to_turn() -> None:
+    hedge = _hedge()
+    t = np.radians(30.0)
+    rot = np.array([[np.cos(t), -np.sin(t), 0.0], [np.sin(t), np.cos(t), 0.0], [0.0, 0.0, 1.0]])
+    turned = Tree(
+        id="t0",
+        base_xyz=rot @ hedge.base_xyz,
+        apple_xyz=hedge.apple_xyz @ rot.T,
+        apple_radius_m=hedge.apple_radius_m,
+        wood_vertices=hedge.wood_vertices @ rot.T,
+        wood_faces=hedge.wood_faces,
+        form="loaded",
+    )
+    assert shaped_like_a_row(turned) and not row_like(turned)
+    plan = plan_world(single_tree_world("turned", turned), load_robot("ur5-lift"), PlanParams())
+    (warning,) = plan_warnings(plan)
+    assert abs(_turn(warning) + 30.0) < 2.0  # the apples' line, estimated from them
