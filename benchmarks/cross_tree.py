@@ -105,9 +105,10 @@ def markdown(rows: list[dict[str, Any]], start: dict[str, Any], end: dict[str, A
         "Command: `python benchmarks/cross_tree.py`. Robot `ur5-lift`, default parameters "
         "(zone diameter 1.7 m), one robot, one process. 'apart' is the planner as it is "
         "(each tree zoned apart, its neighbours' wood included); 'joined' plans the same "
-        "apples and branch capsules as one free-standing tree, so a zone may pick apples "
-        "of two neighbouring trees. Candidate bound: `zones_candidate_bound` of each plan "
-        "(the joined row's joins its windows' LPs, docs/zoning.md). Findings: the independent "
+        "apples and branch capsules as one tree, a row of its own (worked from its two "
+        "aisles), so a zone may pick apples of two neighbouring trees. Candidate bound: "
+        "`zones_candidate_bound` of each plan (the joined row's joins its windows' LPs, "
+        "docs/zoning.md). Findings: the independent "
         "validator on the written plan folder.",
         "",
         "| row | trees | apples | zones apart | zones joined | joined / apart | "

@@ -251,13 +251,15 @@ def _test_cell(
 @numba.njit(cache=True, nogil=True)
 def _segment_dist2(
     px: float, py: float, pz: float, qx: float, qy: float, qz: float,
-    lim2: float, best: float, mode: int, seen: np.ndarray, stamp: int,
+    lim2: float, mode: int, seen: np.ndarray, stamp: int,
     tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, origin: np.ndarray, h: float,
     shape: np.ndarray, start: np.ndarray, items: np.ndarray,
 ) -> float:  # fmt: skip
-    """``best`` lowered by the triangles filed in the cells the segment ``p -> q`` passes
-    through, as :func:`_test_cell` does in ``mode`` (``EARLY``: stopping once at most
-    ``lim2``)."""
+    """The least squared distance from the segment ``p -> q`` to the triangles filed in
+    the cells it passes through, as :func:`_test_cell` finds it in ``mode``: ``EARLY``
+    from ``inf``, stopping once at most ``lim2``; ``EXACT`` the least below ``lim2``,
+    else ``lim2``."""
+    best = lim2 if mode == EXACT else np.inf
     nx, ny, nz = shape[0], shape[1], shape[2]
     # clip the segment to the grid box; outside it there is no triangle near
     t0, t1 = 0.0, 1.0
@@ -321,16 +323,14 @@ def _segments_d2(
     tri: np.ndarray, centre: np.ndarray, radius: np.ndarray, origin: np.ndarray, h: float,
     shape: np.ndarray, start: np.ndarray, items: np.ndarray,
 ) -> np.ndarray:  # fmt: skip
-    """:func:`_segment_dist2` of every segment ``seg_a[i] -> seg_b[i]`` (``EARLY``: from
-    ``inf``, stopping once at most ``lim2``; ``EXACT``: below ``lim2``, else ``lim2``)."""
+    """:func:`_segment_dist2` of every segment ``seg_a[i] -> seg_b[i]``."""
     n = seg_a.shape[0]
     out = np.empty(n, dtype=np.float64)
     seen = np.full(tri.shape[0], -1, dtype=np.int64)
-    best = lim2 if mode == EXACT else np.inf
     for i in range(n):
         out[i] = _segment_dist2(
             seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], seg_b[i, 0], seg_b[i, 1], seg_b[i, 2],
-            lim2, best, mode, seen, i, tri, centre, radius, origin, h, shape, start, items,
+            lim2, mode, seen, i, tri, centre, radius, origin, h, shape, start, items,
         )  # fmt: skip
     return out
 

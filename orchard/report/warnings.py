@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.plan.results import Plan
-from orchard.world.planted import apple_line, row_like, shaped_like_a_row
+from orchard.world.planted import apple_line, line_along_x, line_is_a_row
 
 
 def _crossings(path: np.ndarray, y: float, x_lo: float, x_hi: float) -> bool:
@@ -37,9 +37,11 @@ def plan_warnings(plan: Plan) -> list[str]:
     out = []
     planned = {t.tree: t for t in plan.trees}
     for tree in plan.world.trees:
-        if tree.id not in planned or not shaped_like_a_row(tree):
+        if tree.id not in planned or tree.n_apples == 0:
             continue
         angle, length, width = apple_line(tree)
+        if not line_is_a_row(length, width):
+            continue
         turn = np.radians(-angle)  # into the frame where its line runs along x
         rot = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
         xy = tree.apple_xyz[:, :2] @ rot.T
@@ -50,7 +52,7 @@ def plan_warnings(plan: Plan) -> list[str]:
         hint = (
             f"; its apples lie along a line {angle:.1f} degrees from the x axis: rotate the "
             f"files by {-angle:.1f} degrees about z to plan it as a row"
-            if not row_like(tree)
+            if not line_along_x(angle, length)
             else ""
         )
         out.append(

@@ -117,16 +117,12 @@ class MeshSweeper:
     def segment_hits(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         """True when a sphere of ``radius_m`` swept from ``a`` to ``b`` touches the mesh
         (its distance to the segment is at most ``radius_m``)."""
-        if self._empty:
-            return False
-        r = max(float(radius_m), 1e-9)
-        grid = self._grid(max(r, DISTANCE_CAP_M))
-        return bool(sweep_states(grid, a, b, r, 0.0)[0] != 1)
+        return bool(self.hits_many(a, b, radius_m)[0])
 
     def hits_many(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
         """:meth:`segment_hits` of many segments ``a[i] -> b[i]`` of one radius."""
         if self._empty:
-            return np.zeros(len(a), dtype=bool)
+            return np.zeros(len(np.asarray(a).reshape(-1, 3)), dtype=bool)
         r = max(float(radius_m), 1e-9)
         return np.asarray(sweep_states(self._grid(max(r, DISTANCE_CAP_M)), a, b, r, 0.0) != 1)
 

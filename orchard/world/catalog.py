@@ -244,11 +244,7 @@ def world_from_toml(path: str | Path) -> World:
     if "row" in table:
         raise InputError("[tree] row applies to [[tree]] rows only (a list of trees)", path)
     tree = _tree(seed, table, path)
-    number = (int, float)
-    spacing = (
-        float(_typed(data, "row_spacing_m", number, "", path)) if "row_spacing_m" in data else None
-    )
-    headland = float(_typed(data, "headland_m", number, "", path)) if "headland_m" in data else 5.0
+    spacing, headland = _row_keys(data, path)
     try:
         world = given_tree_world(name, tree, spacing, headland, source=str(path))
     except InputError as exc:
@@ -263,6 +259,19 @@ def world_from_toml(path: str | Path) -> World:
                 path,
             )
     return single_tree_world(name, tree, source=str(path))
+
+
+def _row_keys(data: dict[str, Any], path: Path) -> tuple[float | None, float]:
+    """The top level's ``row_spacing_m`` (None when not given) and ``headland_m``
+    (default 5, > 0) of rows given from files."""
+    number = (int, float)
+    spacing = (
+        float(_typed(data, "row_spacing_m", number, "", path)) if "row_spacing_m" in data else None
+    )
+    headland = float(_typed(data, "headland_m", number, "", path)) if "headland_m" in data else 5.0
+    if not (np.isfinite(headland) and headland > 0):
+        raise InputError(f"headland_m must be > 0, got {headland!r}", path)
+    return spacing, headland
 
 
 def _planted(name: str, seed: int, data: dict[str, Any], path: Path) -> World:
@@ -285,13 +294,7 @@ def _planted(name: str, seed: int, data: dict[str, Any], path: Path) -> World:
         entry = {key: v for key, v in table.items() if key != "row"}
         entry.setdefault("id", f"t{k}")
         trees.append((row, _tree(seed, entry, path)))
-    number = (int, float)
-    spacing = (
-        float(_typed(data, "row_spacing_m", number, "", path)) if "row_spacing_m" in data else None
-    )
-    headland = float(_typed(data, "headland_m", number, "", path)) if "headland_m" in data else 5.0
-    if not (np.isfinite(headland) and headland > 0):
-        raise InputError(f"headland_m must be > 0, got {headland!r}", path)
+    spacing, headland = _row_keys(data, path)
     try:
         world = planted_world(name, trees, row_spacing_m=spacing, headland_m=headland)
     except InputError as exc:

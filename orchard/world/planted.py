@@ -121,16 +121,11 @@ def planted_world(
         first, last = by_row[r][0], by_row[r][-1]
         if tree_spacing > 0:
             return float(first.base_xyz[0]), float(last.base_xyz[0])
-        return float(first.bounds()[0, 0]), float(first.bounds()[1, 0])
+        box = first.bounds()
+        return float(box[0, 0]), float(box[1, 0])
 
     rows = tuple(
-        Row(
-            index=r,
-            y_m=row0 + r * spacing,
-            x_start_m=ends(r)[0],
-            x_end_m=ends(r)[1],
-            tree_ids=tuple(t.id for t in by_row[r]),
-        )
+        Row(r, row0 + r * spacing, *ends(r), tree_ids=tuple(t.id for t in by_row[r]))
         for r in indices
     )
     placed = tuple(replace(t, row=r) for r in indices for t in by_row[r])
@@ -159,33 +154,40 @@ def apple_line(tree: Tree) -> tuple[float, float, float]:
     return angle, float(np.ptp(along)), float(np.ptp(across))
 
 
+def line_is_a_row(length_m: float, width_m: float) -> bool:
+    """An :func:`apple_line` of this length and width is shaped like a row, in any
+    direction: at least ``ROW_LIKE_LENGTH_M`` long and ``ROW_LIKE_RATIO`` times longer
+    than wide."""
+    return length_m >= ROW_LIKE_LENGTH_M and length_m >= ROW_LIKE_RATIO * width_m
+
+
+def line_along_x(angle: float, length_m: float) -> bool:
+    """The line drifts across y by at most ``ROW_DRIFT_M`` over its length (a row turned
+    from x is not one of orchard's rows: its aisles would cut through it)."""
+    return abs(np.sin(np.radians(angle))) * length_m <= ROW_DRIFT_M
+
+
 def shaped_like_a_row(tree: Tree) -> bool:
-    """The tree's apples lie along a line, in any direction: at least
-    ``ROW_LIKE_LENGTH_M`` long and ``ROW_LIKE_RATIO`` times longer than wide."""
-    if tree.n_apples == 0:
-        return False
-    _, length, width = apple_line(tree)
-    return length >= ROW_LIKE_LENGTH_M and length >= ROW_LIKE_RATIO * width
+    """The tree's apples lie along a line, in any direction (:func:`line_is_a_row`)."""
+    return tree.n_apples > 0 and line_is_a_row(*apple_line(tree)[1:])
 
 
 def row_like(tree: Tree) -> bool:
-    """The tree is shaped like a row running along x, as orchard's rows do: its line
-    drifts across y by at most ``ROW_DRIFT_M`` over its length (a row turned from x is
-    not one: its aisles would cut through it)."""
-    if not shaped_like_a_row(tree):
+    """The tree is shaped like a row running along x, as orchard's rows do
+    (:func:`line_is_a_row`, :func:`line_along_x`)."""
+    if tree.n_apples == 0:
         return False
-    angle, length, _ = apple_line(tree)
-    return abs(np.sin(np.radians(angle))) * length <= ROW_DRIFT_M
+    angle, length, width = apple_line(tree)
+    return line_is_a_row(length, width) and line_along_x(angle, length)
 
 
-def row_line_y(tree: Tree) -> float:
-    """Where a row-shaped tree's line runs across y: through its base (its lowest wood,
-    a hedge's posts) when that lies among its apples (between their 10th and 90th
-    percentiles across y), else through the apples' median (wood whose lowest part is
-    not the row's: a ground plane, a frame beside it)."""
-    y = float(tree.base_xyz[1])
-    lo, hi = np.quantile(tree.apple_xyz[:, 1], [0.1, 0.9])
-    return y if lo <= y <= hi else float(np.median(tree.apple_xyz[:, 1]))
+def row_line_y(base_y: float, apple_y: np.ndarray) -> float:
+    """Where a row-shaped tree's line runs across y: through its base ``base_y`` (its
+    lowest wood, a hedge's posts) when that lies among its apples (between their 10th
+    and 90th percentiles across y), else through the apples' median (wood whose lowest
+    part is not the row's: a ground plane, a frame beside it)."""
+    lo, hi = np.quantile(apple_y, [0.1, 0.9])
+    return float(base_y) if lo <= base_y <= hi else float(np.median(apple_y))
 
 
 def row_of_one(
@@ -207,7 +209,8 @@ def row_of_one(
         raise InputError(f"headland_m must be > 0, got {headland_m!r}", source)
     box = tree.bounds()
     x0, x1 = float(box[0, 0]), float(box[1, 0])
-    base = np.array([(x0 + x1) / 2.0, row_line_y(tree), float(tree.base_xyz[2])])
+    y = row_line_y(float(tree.base_xyz[1]), tree.apple_xyz[:, 1])
+    base = np.array([(x0 + x1) / 2.0, y, float(tree.base_xyz[2])])
     planted = replace(tree, base_xyz=base, row=0)
     row = Row(index=0, y_m=float(base[1]), x_start_m=x0, x_end_m=x1, tree_ids=(tree.id,))
     return World(
@@ -250,17 +253,17 @@ def rows_in(tree: Tree) -> list[Tree] | None:
         used, local = np.unique(faces, return_inverse=True)
         vertices = tree.wood_vertices[used]
         xyz = tree.apple_xyz[apples]
+        base = base_of(vertices, xyz)
+        base[1] = row_line_y(base[1], xyz[:, 1])  # (the rows' lines come from the bases)
         part = replace(
             tree,
             id=f"{tree.id}-r{k}",
-            base_xyz=base_of(vertices, xyz),
+            base_xyz=base,
             apple_xyz=xyz,
             apple_radius_m=np.asarray(tree.apple_radius_m)[apples],
             wood_vertices=vertices,
             wood_faces=local.reshape(-1, 3).astype(np.int64),
         )
-        base = part.base_xyz  # its line among its apples (the rows' lines come from bases)
-        part = replace(part, base_xyz=np.array([base[0], row_line_y(part), base[2]]))
         if not row_like(part):
             return None
         trees.append(part)
