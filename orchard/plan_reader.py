@@ -110,7 +110,10 @@ _ROW: list[Spec] = [
     ("y_m", _NUM, "core"),
     ("x_start_m", _NUM, "core"),
     ("x_end_m", _NUM, "core"),
+    ("start_xy", _XY, "opt"),
+    ("end_xy", _XY, "opt"),
 ]
+_FRAME: list[Spec] = [("heading_deg", _NUM, "core"), ("origin_xy", _XY, "core")]
 _TREE: list[Spec] = [("id", _STR, "core"), ("base", _POINT, "core")]
 _WORLD: list[Spec] = [
     ("name", _STR, "full"),
@@ -120,6 +123,7 @@ _WORLD: list[Spec] = [
     ("row_spacing_m", _NONNEG, "opt"),
     ("tree_spacing_m", _NONNEG, "opt"),
     ("headland_m", _NONNEG, "opt"),
+    ("row_frame", ("obj", _FRAME), "opt"),  # rows not along x: the frame they are in
     ("tree_list", ("list", _TREE), "opt"),
 ]
 _APPLE: list[Spec] = [

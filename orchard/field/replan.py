@@ -243,6 +243,12 @@ def continuation(
     else:
         the_world = load_world(world if world else _catalog("worlds", world_name))
     _check_world(the_world, plan, world_name)
+    if the_world.frame is not None:
+        raise InputError(
+            f"world {world_name!r}: its rows do not run along x (planned in their row frame, "
+            f"{the_world.frame.heading_deg:.1f} degrees from x); orchard replan does not handle "
+            "such worlds yet: plan the apples still on the trees with orchard plan"
+        )
     model = str(plan["robots"][0]["model"])
     robot = load_robot(robot_file if robot_file else _catalog("robots", model))
     _check_robot(robot, plan)

@@ -10,6 +10,8 @@ from orchard.plan.metrics import plan_metrics
 from orchard.plan.results import Plan, TreePlan, TreeStats
 from orchard.plan.store import TreeStore
 from orchard.plan.tasks import run_task, tree_tasks, zone_diameter_m
+from orchard.plan.world_frame import in_world_frame
+from orchard.world.frame import row_frame_world
 from orchard.world.tree import World
 
 
@@ -65,10 +67,15 @@ def plan_world(
     progress: Progress | None = None,
     store: TreeStore | None = None,
 ) -> Plan:
-    """Plan the harvest of ``world`` by ``params.fleet`` robots of model ``robot``."""
+    """Plan the harvest of ``world`` by ``params.fleet`` robots of model ``robot``.
+
+    A world whose rows do not run along x is planned in its row frame and the plan
+    turned back into the world's coordinates (:mod:`orchard.plan.world_frame`)."""
     params = params or PlanParams()
     beta_m = zone_diameter_m(params, robot)
-    trees = plan_trees(world, robot, params, engine=engine, progress=progress, store=store)
-    routes, lower_bound_s = fleet_routes(world, robot, params, trees)
+    inner = row_frame_world(world)
+    trees = plan_trees(inner, robot, params, engine=engine, progress=progress, store=store)
+    routes, lower_bound_s = fleet_routes(inner, robot, params, trees)
     metrics = plan_metrics(trees, routes, lower_bound_s)
-    return Plan(world, robot, params, beta_m, tuple(trees), routes, metrics)
+    plan = Plan(inner, robot, params, beta_m, tuple(trees), routes, metrics)
+    return in_world_frame(plan, world)

@@ -25,6 +25,7 @@ import numpy as np
 
 from orchard.plan.results import Plan, RobotRoute
 from orchard.reach.approach import arm_sweep
+from orchard.world.tree import Row, World
 
 FORMAT = "orchard-plan/1"
 OBSTACLES_FILE = "obstacles.ply"
@@ -123,6 +124,34 @@ def _unreachable(plan: Plan) -> Iterator[dict[str, Any]]:
             yield {"apple": f"{tp.tree}-a{a}", "tree": tp.tree, "reason": reason}
 
 
+def _row(row: Row, world: World) -> dict[str, Any]:
+    """A row: its line ``y_m`` from ``x_start_m`` to ``x_end_m`` in the row frame (the
+    world's own axes when it has none), and its ends in the world's x, y."""
+    ends = np.array([[row.x_start_m, row.y_m], [row.x_end_m, row.y_m]])
+    if world.frame is not None:
+        ends = world.frame.to_world(ends)
+    return {
+        "index": row.index,
+        "y_m": _r(row.y_m),
+        "x_start_m": _r(row.x_start_m),
+        "x_end_m": _r(row.x_end_m),
+        "start_xy": _xyz(ends[0]),
+        "end_xy": _xyz(ends[1]),
+    }
+
+
+def _frame(world: World) -> dict[str, Any]:
+    """``row_frame`` for a world whose rows do not run along x (none otherwise)."""
+    if world.frame is None:
+        return {}
+    return {
+        "row_frame": {
+            "heading_deg": _r(world.frame.heading_deg),
+            "origin_xy": _xyz(world.frame.origin_xy),
+        }
+    }
+
+
 def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
     """The plan's fields; with ``lazy`` its long lists are :class:`_Lazy` generators."""
 
@@ -137,18 +166,11 @@ def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
             "name": world.name,
             "trees": len(world.trees),
             "apples": world.n_apples,
-            "rows": [
-                {
-                    "index": r.index,
-                    "y_m": _r(r.y_m),
-                    "x_start_m": _r(r.x_start_m),
-                    "x_end_m": _r(r.x_end_m),
-                }
-                for r in world.rows
-            ],
+            "rows": [_row(r, world) for r in world.rows],
             "row_spacing_m": _r(world.row_spacing_m),
             "tree_spacing_m": _r(world.tree_spacing_m),
             "headland_m": _r(world.headland_m),
+            **_frame(world),
             "tree_list": [{"id": t.id, "base": _xyz(t.base_xyz)} for t in world.trees],
         },
         "beta_m": _r(plan.beta_m),

@@ -16,6 +16,7 @@ import numpy as np
 
 from orchard.errors import InputError
 from orchard.plan_reader import require_structure
+from orchard.world.frame import RowFrame
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,6 +40,12 @@ class RobotView:
     finish_s: float
 
 
+def _row_frame(frame: Any) -> RowFrame | None:
+    if frame is None:
+        return None
+    return RowFrame(float(frame["heading_deg"]), np.asarray(frame["origin_xy"][:2], dtype=float))
+
+
 @dataclass(frozen=True, eq=False)
 class PlanIndex:
     """Trees, apples, zones and routes of a plan as numpy arrays with integer links."""
@@ -47,6 +54,7 @@ class PlanIndex:
     tree_ids: tuple[str, ...]
     tree_base: np.ndarray  # (t, 3)
     rows: tuple[tuple[int, float, float, float], ...]  # (index, y_m, x_start_m, x_end_m)
+    row_frame: RowFrame | None  # the frame ``rows`` are in (None: the plan's own axes)
     row_spacing_m: float
     tree_spacing_m: float
     apple_ids: tuple[str, ...]
@@ -61,6 +69,14 @@ class PlanIndex:
     robots: tuple[RobotView, ...]
     makespan_s: float
     makespan_lower_bound_s: float
+
+    def from_row_frame(self, xy: np.ndarray) -> np.ndarray:
+        """Points ``(n, 2)`` given in the rows' frame, in the plan's coordinates."""
+        return xy if self.row_frame is None else self.row_frame.to_world(xy)
+
+    def to_row_frame(self, xy: np.ndarray) -> np.ndarray:
+        """Points ``(n, 2)`` of the plan in the rows' frame."""
+        return xy if self.row_frame is None else self.row_frame.to_frame(xy)
 
     def tree_index(self, tree_id: str) -> int:
         """Index of ``tree_id``; InputError naming it and a few valid ids otherwise."""
@@ -169,6 +185,7 @@ def index_plan(plan: Mapping[str, Any], *, check: bool = True) -> PlanIndex:
         tree_ids=tuple(tree_ids),
         tree_base=tree_base,
         rows=rows,
+        row_frame=_row_frame(world.get("row_frame")),
         row_spacing_m=float(world.get("row_spacing_m", 0.0)),
         tree_spacing_m=float(world.get("tree_spacing_m", 0.0)),
         apple_ids=apple_ids,

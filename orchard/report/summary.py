@@ -20,6 +20,17 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
     world = plan.world
     return [
         ("world", f"{world.name} ({len(world.trees)} trees, {world.n_apples} apples)"),
+        *(
+            [
+                (
+                    "rows",
+                    f"{len(world.rows)}, {world.frame.heading_deg:.1f} degrees from the x "
+                    "axis (planned in their frame; the plan keeps your coordinates)",
+                )
+            ]
+            if world.frame is not None
+            else []
+        ),
         ("robot", f"{plan.robot.name} x {len(plan.routes)}"),
         (
             "setup per zone",

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Rectangle
+from matplotlib.patches import Patch, Polygon
 
 from orchard.report.draw_data import PlanIndex, index_plan
 from orchard.report.style import (
@@ -40,7 +40,7 @@ def _route_xy(index: PlanIndex, k: int) -> np.ndarray:
 
 def _extent(index: PlanIndex, routes: list[np.ndarray]) -> tuple[float, float, float, float]:
     pts = [index.tree_base[:, :2], index.apple_xyz[:, :2], *routes]
-    pts += [np.array([[x0, y], [x1, y]]) for _, y, x0, x1 in index.rows]
+    pts += [index.from_row_frame(np.array([[x0, y], [x1, y]])) for _, y, x0, x1 in index.rows]
     xy = np.vstack([p for p in pts if len(p)] or [np.zeros((1, 2))])
     lo, hi = xy.min(axis=0) - MARGIN_M, xy.max(axis=0) + MARGIN_M
     return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
@@ -51,26 +51,25 @@ def _labelled_trees(index: PlanIndex) -> list[int]:
     if n <= ALL_LABELS_MAX:
         return list(range(n))
     keep: set[int] = set()
-    rows_y = np.round(index.tree_base[:, 1], 3)
+    along = index.to_row_frame(index.tree_base[:, :2])
+    rows_y = np.round(along[:, 1], 3)
     for y in np.unique(rows_y):
         members = np.flatnonzero(rows_y == y)
-        xs = index.tree_base[members, 0]
+        xs = along[members, 0]
         keep.update((int(members[np.argmin(xs)]), int(members[np.argmax(xs)])))
     return sorted(keep)
 
 
 def _draw_orchard(ax: Any, index: PlanIndex, big: bool) -> None:
     half = 0.5 * (index.tree_spacing_m or 1.0)
+    depth = CANOPY_DEPTH_M / 2
     for _, y, x0, x1 in index.rows:
+        band = np.array(
+            [[x0 - half, y - depth], [x1 + half, y - depth], [x1 + half, y + depth],
+             [x0 - half, y + depth]]
+        )  # fmt: skip
         ax.add_patch(
-            Rectangle(
-                (x0 - half, y - CANOPY_DEPTH_M / 2),
-                x1 - x0 + 2 * half,
-                CANOPY_DEPTH_M,
-                facecolor=ROW_RGBA,
-                edgecolor="none",
-                zorder=1,
-            )
+            Polygon(index.from_row_frame(band), facecolor=ROW_RGBA, edgecolor="none", zorder=1)
         )
     if len(index.apple_xyz) and not big:
         ax.scatter(*index.apple_xyz[:, :2].T, s=1.0, color=(0.8, 0.2, 0.2, 0.4), lw=0, zorder=2)

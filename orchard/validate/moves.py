@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from functools import partial
 from typing import Any
 
@@ -62,16 +64,41 @@ def check_moves(plan: dict[str, Any], book: QueryBook) -> list[Pending]:
     return findings
 
 
+def _into_row_frame(frame: dict[str, Any] | None) -> Callable[[np.ndarray], np.ndarray]:
+    """Points ``(n, 2+)`` of the plan in the frame its rows are given in: the plan's own
+    axes, or for ``row_frame`` (rows not along x) the axes turned by ``heading_deg``
+    about ``origin_xy``."""
+    if frame is None:
+        return lambda p: p
+    a = math.radians(float(frame["heading_deg"]))
+    c, s = math.cos(a), math.sin(a)
+    ox, oy = (float(v) for v in frame["origin_xy"][:2])
+
+    def turn(p: np.ndarray) -> np.ndarray:
+        q = np.array(p, dtype=float)
+        dx, dy = p[:, 0] - ox, p[:, 1] - oy
+        q[:, 0], q[:, 1] = c * dx + s * dy, c * dy - s * dx
+        return q
+
+    return turn
+
+
 def check_rows(plan: dict[str, Any]) -> list[Finding]:
     """No move crosses a tree row except inside the cell of the tree it leaves or enters
-    (a row's only tree, in a world without a tree spacing, owns the whole row)."""
+    (a tree of the row: within a quarter of the row spacing of its line; a row's only
+    tree, in a world without a tree spacing, owns the whole row). Rows given in a
+    ``row_frame`` are checked there."""
     world = plan["world"]
     rows = world.get("rows", [])
     if not rows:
         return []
     half = float(world.get("tree_spacing_m", 0.0)) / 2.0
     tree_of_zone = {z["id"]: z["tree"] for z in plan["zones"]}
-    base = {t["id"]: np.asarray(t["base"], dtype=float) for t in world.get("tree_list", [])}
+    into_rows = _into_row_frame(world.get("row_frame"))
+    base = {
+        t["id"]: into_rows(np.asarray(t["base"], dtype=float).reshape(1, -1))[0]
+        for t in world.get("tree_list", [])
+    }
     near_line = float(world.get("row_spacing_m", 0.0)) / 4.0  # a planted row's tolerance
     on_line = {
         int(r["index"]): [
@@ -86,7 +113,7 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
         for i, step in enumerate(robot["route"]):
             tree = tree_of_zone.get(step["zone"])
             allowed = [base[t] for t in (previous_tree, tree) if t in base]
-            path = np.asarray(step["move"]["path"], dtype=float).reshape(-1, 3)
+            path = into_rows(np.asarray(step["move"]["path"], dtype=float).reshape(-1, 3))
             for row in rows:
                 y = float(row["y_m"])
                 lo, hi = float(row["x_start_m"]) - half, float(row["x_end_m"]) + half
@@ -97,7 +124,12 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
                     x = float(path[k, 0] + t * (path[k + 1, 0] - path[k, 0]))
                     if not lo <= x <= hi:
                         continue
-                    ok = any(abs(b[1] - y) < 1e-6 and abs(x - b[0]) <= half for b in allowed)
+                    # the cell of a tree of this row (one within a quarter of the row
+                    # spacing of its line, as a planted row's trees are)
+                    ok = any(
+                        abs(b[1] - y) <= max(near_line, 1e-6) and abs(x - b[0]) <= half
+                        for b in allowed
+                    )
                     # a row of one tree and no tree spacing (a hedge given whole): the
                     # tree's cell is the row
                     owner = only.get(int(row["index"]))

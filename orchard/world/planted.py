@@ -13,15 +13,23 @@ base x along a row (a gap of two or more spacings is a missing tree). Refused, w
 the trees named: a row whose trees do not stand on a line along x (one farther than
 a quarter of the row spacing from it), rows not evenly spaced (a gap more than 10 %
 off the spacing), and two trees of a row closer than 60 % of the tree spacing.
+
+Rows that run at an angle to x (data in map coordinates, a row scanned along y) are
+rows of their *row frame*, the world turned about z so that they run along x
+(:mod:`orchard.world.frame`): a block whose trees' bases line up at an angle
+(:func:`rows_heading_deg`), a tree along its apples' line or across it. The world
+then keeps its trees as they were given and its rows in that frame.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 
 from orchard.errors import InputError
+from orchard.world.frame import frame_along, in_world
 from orchard.world.loaders import base_of
 from orchard.world.tree import Row, Tree, World
 
@@ -33,6 +41,7 @@ ROW_DRIFT_M = 0.25  # a row-shaped tree's line may drift this much across y over
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
 MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
+NEAR_X_DEG = 1.0  # rows refused in a frame this close to x are refused for the reason along x
 
 
 def _bearing(trees: list[Tree]) -> str:
@@ -60,7 +69,83 @@ def planted_world(
 ) -> World:
     """A world of ``(row index, tree)`` pairs (see the module docstring).
     ``row_spacing_m``: the rows' spacing, needed for a single row (its aisles lie half
-    of it either side); with several rows, the rows' gaps are checked against it."""
+    of it either side); with several rows, the rows' gaps are checked against it.
+
+    Rows that run at an angle to x (a block in map coordinates) are planted in their
+    row frame (:func:`rows_heading_deg`, :mod:`orchard.world.frame`): the world keeps the
+    trees where they were given and its rows in that frame. That frame is tried first
+    when a row's trees spread more than ``ROW_DRIFT_M`` across y, the rows as given
+    first otherwise, each the other's fallback; a block refused both ways is refused
+    for the reason in the frame (along x when the frame is within ``NEAR_X_DEG`` of x)."""
+    heading = rows_heading_deg(trees)
+    if heading is None:
+        return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
+    bases = np.array([t.base_xyz[:2] for _, t in trees])
+    frame = frame_along(heading, bases)
+    turned = [(r, frame.tree_to_frame(t)) for r, t in trees]
+    if _drift_y(trees) <= ROW_DRIFT_M:  # along x: the rows as given, the frame if refused
+        try:
+            return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
+        except InputError as along_x:
+            try:
+                return in_world(
+                    _planted_along_x(name, turned, row_spacing_m, headland_m, source), frame
+                )
+            except InputError:
+                raise along_x from None
+    try:  # the rows drift across y: their frame, the rows as given if refused there
+        return in_world(_planted_along_x(name, turned, row_spacing_m, headland_m, source), frame)
+    except InputError as there:
+        try:
+            return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
+        except InputError as along_x:
+            if abs(math.sin(math.radians(heading))) < math.sin(math.radians(NEAR_X_DEG)):
+                raise along_x from None  # rows along x after all: the reason along x
+            raise InputError(
+                f"in the rows' frame ({heading:.1f} degrees from the x axis, coordinates "
+                f"about ({frame.origin_xy[0]:g}, {frame.origin_xy[1]:g})): {there.problem}",
+                source,
+            ) from None
+
+
+def _drift_y(trees: list[tuple[int, Tree]]) -> float:
+    """The most a row's trees' bases spread across y."""
+    by_row: dict[int, list[float]] = {}
+    for r, t in trees:
+        by_row.setdefault(r, []).append(float(t.base_xyz[1]))
+    return max(max(ys) - min(ys) for ys in by_row.values())
+
+
+def rows_heading_deg(trees: list[tuple[int, Tree]]) -> float | None:
+    """The direction of the rows, in degrees from the world's x axis, from the trees'
+    bases (each row's centred on its own mean; the principal axis of them all), turned
+    so that the rows' numbers grow across it as y grows in the row frame; None when no
+    row has two trees."""
+    by_row: dict[int, list[np.ndarray]] = {}
+    for r, t in trees:
+        by_row.setdefault(r, []).append(np.asarray(t.base_xyz[:2], dtype=np.float64))
+    parts = [np.array(b) - np.mean(b, axis=0) for b in by_row.values() if len(b) > 1]
+    if not parts or not np.any(np.vstack(parts)):
+        return None
+    u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
+    heading = float(np.degrees(np.arctan2(u[1], u[0])))
+    across = np.array([-u[1], u[0]])
+    order = sorted(by_row)
+    if len(order) > 1:
+        first, last = (float(np.mean(by_row[r], axis=0) @ across) for r in (order[0], order[-1]))
+        if last < first:
+            heading += 180.0
+    return (heading + 180.0) % 360.0 - 180.0
+
+
+def _planted_along_x(
+    name: str,
+    trees: list[tuple[int, Tree]],
+    row_spacing_m: float | None,
+    headland_m: float,
+    source: str,
+) -> World:
+    """:func:`planted_world` with rows along x."""
     ids = [t.id for _, t in trees]
     repeated = sorted({i for i in ids if ids.count(i) > 1})
     if repeated:
@@ -279,7 +364,29 @@ def given_tree_world(
 ) -> World | None:
     """The world of one given tree when it is a row or holds rows: a block of its rows
     (:func:`rows_in`; ``row_spacing_m``, if given, is checked against theirs), or a row
-    of its own (:func:`row_of_one`); None for a tree that stands free."""
+    of its own (:func:`row_of_one`); None for a tree that stands free.
+
+    A tree that is neither along x is tried in the row frame of its apples' line
+    (:func:`apple_line`; a row in map coordinates), then in the frame across it (a
+    block of rows wider than long): when it is a row or holds rows there, the world
+    keeps the tree where it was given and its rows in that frame
+    (:mod:`orchard.world.frame`)."""
+    world = _given_along_x(name, tree, row_spacing_m, headland_m, source)
+    if world is not None or tree.n_apples < 2:
+        return world
+    angle = apple_line(tree)[0]
+    for heading in (angle, angle + 90.0 if angle <= 0.0 else angle - 90.0):
+        frame = frame_along(heading, tree.apple_xyz[:, :2])
+        turned = _given_along_x(name, frame.tree_to_frame(tree), row_spacing_m, headland_m, source)
+        if turned is not None:
+            return in_world(turned, frame)
+    return None
+
+
+def _given_along_x(
+    name: str, tree: Tree, row_spacing_m: float | None, headland_m: float, source: str
+) -> World | None:
+    """:func:`given_tree_world` with rows along x."""
     parts = rows_in(tree)
     if parts is not None:
         return planted_world(

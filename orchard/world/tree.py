@@ -1,15 +1,20 @@
 """Trees and worlds: the geometry every later stage reads.
 
 Conventions: metres; the ground is ``z = 0``; orchard rows run along the x
-axis; a row's trees stand on the line ``y = row.y_m``. Identifiers are stable
+axis (of the world's row frame, when its rows do not: :mod:`orchard.world.frame`);
+a row's trees stand on the line ``y = row.y_m``. Identifiers are stable
 strings: tree ``t12``, apple ``t12-a40`` (index into ``apple_xyz``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from orchard.world.frame import RowFrame
 
 _EMPTY3 = np.zeros((0, 3), dtype=np.float64)
 
@@ -114,6 +119,9 @@ class World:
     tree_spacing_m: float = 0.0
     headland_m: float = 0.0
     source: str = ""
+    # rows not along x: the frame in which they are (see orchard.world.frame); the trees
+    # stay in the world's coordinates
+    frame: RowFrame | None = None
 
     @property
     def n_apples(self) -> int:

@@ -245,3 +245,37 @@ def test_a_row_of_one_tree_is_that_trees_cell() -> None:
     assert check_rows(_one_tree_rows("h0")) == []
     (finding,) = check_rows(_one_tree_rows("h1"))
     assert finding.kind == "row" and "crosses row 0" in finding.message
+
+
+def _turned(plan: dict, degrees: float, origin: tuple[float, float]) -> dict:  # type: ignore[type-arg]
+    """``plan`` (rows along x) as a plan of the same rows turned by ``degrees`` about
+    ``origin``: its rows stay in that frame, its points are turned into the world."""
+    a = np.radians(degrees)
+    turn = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+    def world(p: list[float]) -> list[float]:
+        xy = np.asarray(origin) + turn @ np.asarray(p[:2])
+        return [float(xy[0]), float(xy[1]), *p[2:]]
+
+    out = copy.deepcopy(plan)
+    out["world"]["row_frame"] = {"heading_deg": degrees, "origin_xy": list(origin)}
+    for t in out["world"]["tree_list"]:
+        t["base"] = world(t["base"])
+    for robot in out["robots"]:
+        for step in robot["route"]:
+            step["move"]["path"] = [world(p) for p in step["move"]["path"]]
+    return out
+
+
+def test_rows_given_in_a_row_frame_are_checked_there() -> None:
+    """The same rows and moves turned 120 degrees about a far point: the same findings;
+    unturned, the turned plan's moves cross nothing of the rows as if they ran along x."""
+    from orchard.validate.moves import check_rows
+
+    own, other = _one_tree_rows("h0"), _one_tree_rows("h1")
+    assert check_rows(_turned(own, 120.0, (640_000.0, 5_100_000.0))) == []
+    (finding,) = check_rows(_turned(other, 120.0, (640_000.0, 5_100_000.0)))
+    assert finding.kind == "row" and finding.message == "crosses row 0 at x=2.250 m"
+    unframed = _turned(other, 120.0, (640_000.0, 5_100_000.0))
+    del unframed["world"]["row_frame"]
+    assert check_rows(unframed) == []  # read along x, the far points cross no row

@@ -21,8 +21,12 @@ from orchard.world.planted import DEFAULT_ROW_SPACING_M, row_like
 LENGTH_M = 6.0
 
 
-def _hedge_files(folder: Path, length_m: float = LENGTH_M, n: int = 160) -> None:
-    """Apples along y = 0 (CSV, metres) and posts every metre with two wires (OBJ)."""
+def _hedge_files(
+    folder: Path, length_m: float = LENGTH_M, n: int = 160, degrees: float = 0.0
+) -> None:
+    """Apples along y = 0 (CSV, metres) and posts every metre with two wires (OBJ),
+    turned by ``degrees`` about the z axis through (0, 0) and moved 300 m east, 200 m
+    north when ``degrees`` is not 0."""
     rng = np.random.default_rng(8)
     parts = []
     for x in np.arange(0.0, length_m + 1e-9, 1.0):
@@ -33,11 +37,17 @@ def _hedge_files(folder: Path, length_m: float = LENGTH_M, n: int = 160) -> None
         wire = trimesh.creation.box([length_m, 0.01, 0.01])
         wire.apply_translation([length_m / 2, 0.0, z])
         parts.append(wire)
-    trimesh.util.concatenate(parts).export(folder / "wood.obj")
+    wood = trimesh.util.concatenate(parts)
     xyz = np.column_stack(
         [rng.uniform(0.2, length_m - 0.2, n), rng.normal(0, 0.25, n), rng.uniform(0.6, 2.8, n)]
     )
     xyz[:, 1] = np.where(np.abs(xyz[:, 1]) < 0.07, np.copysign(0.07, xyz[:, 1]), xyz[:, 1])
+    if degrees:
+        turn = trimesh.transformations.rotation_matrix(np.radians(degrees), [0, 0, 1])
+        turn[:3, 3] = [300.0, 200.0, 0.0]
+        wood.apply_transform(turn)
+        xyz = trimesh.transform_points(xyz, turn)
+    wood.export(folder / "wood.obj")
     rows = [f"{p[0]:.4f},{p[1]:.4f},{p[2]:.4f}" for p in xyz]
     (folder / "apples.csv").write_text("x,y,z\n" + "\n".join(rows) + "\n", encoding="utf-8")
 
@@ -53,12 +63,14 @@ def _toml(folder: Path, top: str = "") -> Path:
 
 def _stays_on_its_side(plan) -> None:  # type: ignore[no-untyped-def]
     """No shoulder move of a tree side crosses its row's line (a shoulder may reach just
-    past it: 0.15 m)."""
+    past it: 0.15 m), in the frame of the rows."""
     rows = {t.id: r.y_m for r in plan.world.rows for t in plan.world.trees if t.id in r.tree_ids}
+    frame = plan.world.frame
     for tree_plan in plan.trees:
         for side in tree_plan.sides:
             for move in side.moves:
-                y = move.path[:, 1] - rows[tree_plan.tree]
+                path = move.path if frame is None else frame.to_frame(move.path)
+                y = path[:, 1] - rows[tree_plan.tree]
                 slack = 0.15 + 1e-9
                 assert np.all(y <= slack) if side.side == "south" else np.all(y >= -slack)
 
@@ -189,3 +201,27 @@ def test_a_hedge_scanned_with_its_ground_keeps_its_row_line_among_its_apples(
     plan = plan_world(world, load_robot("ur5-lift"), PlanParams())
     assert {z.side for z in plan.trees[0].zones} == {"south", "north"}
     assert plan.metrics.unreachable == 0
+
+
+@pytest.mark.parametrize("degrees", [90.0, -35.0])
+def test_a_hedge_turned_from_x_is_a_row_of_its_own_in_its_frame(
+    tmp_path: Path, degrees: float
+) -> None:
+    """The hedge along y (a row scanned north-south) or at -35 degrees, far from the
+    origin: a row of its own in its row frame, worked from its aisles, its apples kept
+    where they were given, and valid (no move crosses its line between its ends)."""
+    _hedge_files(tmp_path, degrees=degrees)
+    world = load_world(str(_toml(tmp_path)))
+    assert world.frame is not None
+    assert (world.frame.heading_deg - degrees + 90.0) % 180.0 - 90.0 == pytest.approx(0.0, abs=1.0)
+    (tree,) = world.trees
+    given = np.loadtxt(tmp_path / "apples.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(tree.apple_xyz, given)
+    (row,) = world.rows
+    inner = world.frame.to_frame(tree.apple_xyz)
+    assert np.all(np.abs(inner[:, 1] - row.y_m) < 1.0)  # the row's line runs along them
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0
+    assert {z.side for z in plan.trees[0].zones} == {"south", "north"}
+    _stays_on_its_side(plan)
+    assert validate_plan(write_plan(plan, tmp_path / "out")) == []

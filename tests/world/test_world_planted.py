@@ -3,6 +3,7 @@ fleet and validated."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.validate import validate_plan
 from orchard.world import grow_tree, load_world, wood_mesh
+from orchard.world.loaders import tree_from_files
 
 ROW_SPACING_M = 3.5
 TREE_SPACING_M = 1.0
@@ -86,9 +88,54 @@ def test_rows_that_are_not_rows_are_refused(tmp_path: Path) -> None:
         load_world(str(procedural))
 
 
-def test_rows_not_along_x_are_refused_with_their_angle(tmp_path: Path) -> None:
-    """Four trees on a line 30 degrees from the x axis: the message says by how much
-    to rotate."""
+def _slanted_block(folder: Path, degrees: float, rows: int = 2, per_row: int = 3) -> Path:
+    """The rows of :func:`_block`, turned by ``degrees`` about a point in map coordinates
+    (5,000 km east of the origin)."""
+    a = np.radians(degrees)
+    origin = np.array([5_000_000.0, 300.0])
+    lines = ['name = "slanted"']
+    for r in range(rows):
+        for j in range(per_row):
+            q = np.array([j * TREE_SPACING_M, r * ROW_SPACING_M])
+            x, y = origin + np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ q
+            _write_tree(folder, f"r{r}t{j}", x, y, seed=10 * r + j)
+            lines += ["[[tree]]", f'id = "r{r}t{j}"', f"row = {r}", f'apples_csv = "r{r}t{j}.csv"',
+                      f'wood_mesh = "r{r}t{j}.ply"', 'units = "cm"']  # fmt: skip
+    path = folder / "slanted.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def test_rows_at_an_angle_are_planted_in_their_frame_and_validate_clean(tmp_path: Path) -> None:
+    """Two rows 30 degrees from the x axis, in map coordinates: planned in their row
+    frame; the plan keeps every apple where it was given, its rows' ends lie on the
+    trees' line, and it validates clean (no move crosses a row)."""
+    world = load_world(str(_slanted_block(tmp_path, 30.0)))
+    # (the bases, the centres of the trees' lowest wood, stand a few cm off the line)
+    assert world.frame is not None and world.frame.heading_deg == pytest.approx(30.0, abs=2.0)
+    assert [r.tree_ids for r in world.rows] == [("r0t0", "r0t1", "r0t2"), ("r1t0", "r1t1", "r1t2")]
+    assert world.row_spacing_m == pytest.approx(ROW_SPACING_M, abs=0.1)
+    assert world.tree_spacing_m == pytest.approx(TREE_SPACING_M, abs=0.06)
+    given = tree_from_files("r1t2", apples_csv=str(tmp_path / "r1t2.csv"), units="cm").apple_xyz
+    assert np.array_equal(world.tree("r1t2").apple_xyz, given)  # as given, not turned back
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0 and plan.world is world
+    out = write_plan(plan, tmp_path / "out")
+    data = json.loads((out / "plan.json").read_text(encoding="utf-8"))
+    assert data["world"]["row_frame"]["heading_deg"] == pytest.approx(30.0, abs=2.0)
+    xyz = {a["id"]: a["xyz"] for a in data["apples"]}
+    assert np.allclose([xyz[f"r1t2-a{i}"] for i in range(len(given))], given, rtol=0, atol=1e-9)
+    bases = {t["id"]: np.array(t["base"][:2]) for t in data["world"]["tree_list"]}
+    for row in data["world"]["rows"]:
+        start, end = np.array(row["start_xy"]), np.array(row["end_xy"])
+        u = (end - start) / np.linalg.norm(end - start)
+        for j in range(3):  # each tree of the row lies on its line
+            off = bases[f"r{row['index']}t{j}"] - start
+            assert abs(off[0] * u[1] - off[1] * u[0]) < 0.1
+    assert validate_plan(out) == []
+
+
+def test_a_single_row_at_an_angle_is_planted_in_its_frame(tmp_path: Path) -> None:
     lines = ["row_spacing_m = 3.5"]
     for j in range(4):
         x, y = 1.5 * j * np.cos(np.radians(30)), 1.5 * j * np.sin(np.radians(30))
@@ -97,7 +144,25 @@ def test_rows_not_along_x_are_refused_with_their_angle(tmp_path: Path) -> None:
         lines += ['units = "cm"']
     path = tmp_path / "slanted.toml"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    with pytest.raises(
-        InputError, match=r"30\.0 degrees from the x axis: rotate the data by -30\.0"
-    ):
+    world = load_world(str(path))
+    assert world.frame is not None and world.frame.heading_deg == pytest.approx(30.0, abs=2.0)
+    assert world.tree_spacing_m == pytest.approx(1.5, abs=0.05)
+
+
+def test_trees_on_no_line_are_refused_in_their_frame(tmp_path: Path) -> None:
+    """A row zig-zagging 2 m either side of a line 30 degrees from x is no row in any
+    frame: refused, naming the frame it was tried in."""
+    lines = ["row_spacing_m = 3.5"]
+    for j in range(4):
+        along, across = 1.5 * j, 2.0 * (-1) ** j
+        a = np.radians(30)
+        x = along * np.cos(a) - across * np.sin(a)
+        y = along * np.sin(a) + across * np.cos(a)
+        _write_tree(tmp_path, f"t{j}", x, y, seed=j)
+        lines += ["[[tree]]", "row = 0", f'apples_csv = "t{j}.csv"', f'wood_mesh = "t{j}.ply"']
+        lines += ['units = "cm"']
+    path = tmp_path / "zigzag.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    refused = r"zigzag\.toml: in the rows' frame .* stands .* from row 0"
+    with pytest.raises(InputError, match=refused):
         load_world(str(path))

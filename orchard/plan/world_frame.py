@@ -1,0 +1,63 @@
+"""A plan made in a world's row frame, turned back into the world's coordinates.
+
+A world whose rows do not run along x is planned in its row frame
+(:mod:`orchard.world.frame`); every point the plan holds (zone centres, access points,
+shoulder paths, depots, the bases' stands) is then turned back, and the plan's world
+is the world as given. Lengths, times and everything else are the same in both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from orchard.plan.results import (
+    Plan,
+    PlannedMove,
+    RobotRoute,
+    RouteStep,
+    TreePlan,
+)
+from orchard.world.frame import RowFrame
+from orchard.world.tree import World
+
+
+def _move(m: PlannedMove, frame: RowFrame) -> PlannedMove:
+    return replace(m, path=frame.to_world(m.path))
+
+
+def _tree(tp: TreePlan, frame: RowFrame) -> TreePlan:
+    zones = tuple(replace(z, center=frame.to_world(z.center)) for z in tp.zones)
+    sides = tuple(
+        replace(
+            s,
+            access_xyz=frame.to_world(s.access_xyz),
+            moves=tuple(_move(m, frame) for m in s.moves),
+        )
+        for s in tp.sides
+    )
+    return replace(tp, zones=zones, sides=sides)
+
+
+def _step(step: RouteStep, frame: RowFrame) -> RouteStep:
+    return replace(step, move=_move(step.move, frame), base_xy=frame.to_world(step.base_xy))
+
+
+def _route(route: RobotRoute, frame: RowFrame) -> RobotRoute:
+    return replace(
+        route,
+        depot=frame.to_world(route.depot),
+        steps=tuple(_step(s, frame) for s in route.steps),
+    )
+
+
+def in_world_frame(plan: Plan, world: World) -> Plan:
+    """``plan`` (made in ``world``'s row frame) in the coordinates of ``world``."""
+    frame = world.frame
+    if frame is None:
+        return plan
+    return replace(
+        plan,
+        world=world,
+        trees=tuple(_tree(tp, frame) for tp in plan.trees),
+        routes=tuple(_route(r, frame) for r in plan.routes),
+    )
