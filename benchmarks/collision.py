@@ -46,7 +46,7 @@ from orchard.plan.metrics import candidate_bound
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan, TreePlan
 from orchard.plan.tasks import layout_of, run_task, tree_tasks
-from orchard.plan.tree_stage import tree_seed
+from orchard.plan.tree_stage import reach_oracle, tree_seed
 from orchard.reach.approach import arm_sweep
 from orchard.reach.sides import tree_sides
 from orchard.validate import validate_plan
@@ -173,10 +173,75 @@ def without_arm_clearance(robot: Robot) -> dict[str, tuple[TreePlan, set[int]]]:
     return out
 
 
+ILP_NODES = 2000  # HiGHS branch-and-bound nodes per question of candidate_optimum
+ILP_SAFETY_S = 120.0  # a time limit only as a safety valve; the node limit is the budget
+
+
+def candidate_optimum(task: Any, tp: TreePlan) -> dict[str, Any]:
+    """What the ILP proves about the tree's cover over its own candidates.
+
+    The tree's coverage is rebuilt as the tree stage builds it (same oracle, sides,
+    candidates; its LP value is checked against the plan's). Then, from the LP bound
+    rounded up, HiGHS's ILP is asked for a cover of at most ``t`` sets for ``t`` = the
+    bound, the bound + 1, ... below the plan's zones: each proof that none exists
+    raises the bound to ``t + 1``; a cover found or a question left open (node
+    budget) stops. ``bound``: no cover from these candidates needs fewer zones (a
+    certificate over the candidates, like the LP bound, only stronger); ``proven``:
+    it reached the plan's zone count (the plan's cover is optimal over them)."""
+    from scipy.sparse import csr_matrix
+
+    from orchard.collision import FclScene
+    from orchard.reach.cover import _distinct_sets, tree_coverage
+    from orchard.zones.setcover import exact_cover, lp_bound
+
+    wood, robot = task.wood, task.robot
+    scene = FclScene(
+        wood.p0, wood.p1, wood.radius_m,
+        mesh_vertices=wood.vertices if len(wood.faces) else None,
+        mesh_faces=wood.faces if len(wood.faces) else None,
+        sphere_radius_m=robot.swept_radius_m,
+    )  # fmt: skip
+    oracle = reach_oracle(wood, scene, robot, task.params)
+    sides = tree_sides(task.tree, task.layout, robot, task.params.move_margin_m)
+    xyz, radius = task.tree.apple_xyz, task.tree.apple_radius_m
+    c = tree_coverage(oracle, sides, xyz, radius, task.beta_m / 2.0)
+    cols = np.flatnonzero(c.cov.any(axis=0))
+    rows = _distinct_sets(c, cols)
+    mat = csr_matrix(c.cov[np.ix_(rows, cols)].astype(np.float64))
+    lp = lp_bound(mat, fast=True)
+    assert abs(lp.value - tp.zones_candidate_lp_bound) < 1e-9, "not the stage's candidates"
+    zones, bound = len(tp.zones), candidate_bound(tp)
+    t0, found = time.perf_counter(), None
+    while bound < zones:
+        sol = exact_cover(mat, bound + 1, lp, node_limit=ILP_NODES, time_limit_s=ILP_SAFETY_S,
+                          max_ilp_sets=len(rows))  # fmt: skip
+        if sol.rows is not None:
+            found = len(sol.rows)
+            break
+        if not sol.optimal:
+            break
+        bound += 1
+    return {
+        "candidate_optimum_bound": bound,
+        "candidate_optimum_proven": bound >= zones,
+        "candidate_smaller_cover": found,
+        "candidate_sets": len(rows),
+        "candidate_ilp_s": time.perf_counter() - t0,
+    }
+
+
 def validate(plan: Plan) -> list[str]:
     with tempfile.TemporaryDirectory(prefix="orchard-bench-") as tmp:
         out = write_plan(plan, f"{tmp}/plan")
         return [str(f) for f in validate_plan(out)]
+
+
+def _ilp_cell(r: dict[str, Any]) -> str:
+    if r["candidate_smaller_cover"] is not None:
+        return f"cover of {r['candidate_smaller_cover']} found"
+    if r["candidate_optimum_proven"]:
+        return f"{r['candidate_optimum_bound']} (= zones)"
+    return f"{r['candidate_optimum_bound']} ?"
 
 
 def markdown(data: dict[str, Any]) -> str:
@@ -194,7 +259,12 @@ def markdown(data: dict[str, Any]) -> str:
         "sides of the row line); cand. LP = LP bound of the reach-aware cover over its "
         "candidate shoulder positions (no cover from those candidates needs fewer zones; "
         "not a bound over all of space), then in brackets the same rounded up (a zone "
-        "count is whole; `zones_candidate_bound`); straight checks = moves the lazy tour "
+        "count is whole; `zones_candidate_bound`); cand. ILP = that rounded-up bound raised by "
+        "HiGHS's ILP over the same candidates, by one for each proof that no cover of that "
+        f"size exists (`candidate_optimum`, run by this benchmark only, {ILP_NODES} nodes "
+        "per question): no cover from them needs fewer zones; '= zones' when the bound "
+        "reaches the planned zones (the plan's cover is optimal over its candidates), '?' "
+        "when the node budget left the next question open; straight checks = moves the lazy tour "
         "evaluated, "
         "each tried "
         "straight first; blocked = share of them the shoulder sweep found blocked (each then "
@@ -206,16 +276,16 @@ def markdown(data: dict[str, Any]) -> str:
         "costed straight (all moves incl. the legs to and from the aisle access point; in "
         "brackets zone-to-zone moves only); worst = largest real/straight ratio of one move.",
         "",
-        "| world | tree | apples | zones / k / bound | cand. LP | checks | blocked | OMPL "
-        "| infeasible "
+        "| world | tree | apples | zones / k / bound | cand. LP | cand. ILP | checks | blocked "
+        "| OMPL | infeasible "
         "| moved | beyond | tiny | unreach | time | underestimate | worst |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in data["trees"]:
         lines.append(
             f"| {r['world']} | {r['tree']} | {r['apples']} | {r['zones']} / {r['zoning_k']} / "
             f"{r['zones_lower_bound']} | {r['candidate_lp_bound']:.1f} ({r['candidate_bound']}) | "
-            f"{r['straight_checks']} | "
+            f"{_ilp_cell(r)} | {r['straight_checks']} | "
             f"{100 * r['blocked_share']:.0f} % | {r['ompl_calls']} | {r['infeasible_moves']} | "
             f"{r['centers_moved']} | {r['zones_beyond_zoning']:+d} | {r['tiny_zones']} | "
             f"{r['unreachable']} | "
@@ -226,7 +296,7 @@ def markdown(data: dict[str, Any]) -> str:
     lines += [
         f"| all | {t['trees']} trees | {t['apples']} | {t['zones']} / {t['zoning_k']} / "
         f"{t['zones_lower_bound']} | {t['candidate_lp_bound']:.1f} ({t['candidate_bound']}) | "
-        f"{t['straight_checks']} | "
+        f"{t['candidate_optimum_bound']} | {t['straight_checks']} | "
         f"{100 * t['blocked_share']:.0f} % | {t['ompl_calls']} | {t['infeasible_moves']} | "
         f"{t['centers_moved']} | {t['zones_beyond_zoning']:+d} | {t['tiny_zones']} | "
         f"{t['unreachable']} | "
@@ -235,7 +305,12 @@ def markdown(data: dict[str, Any]) -> str:
         "",
         "Zones / sum of candidate LP bounds: "
         f"{t['zones'] / max(t['candidate_lp_bound'], 1e-9):.2f}; / the same rounded up per "
-        f"tree: {t['zones'] / max(t['candidate_bound'], 1):.3f}.",
+        f"tree: {t['zones'] / max(t['candidate_bound'], 1):.3f}; / the sum of the ILP's "
+        f"bounds: {t['zones'] / max(t['candidate_optimum_bound'], 1):.3f}. The ILP proves the "
+        f"planned cover optimal over its candidates on {t['candidate_optimum_proven']} of "
+        f"{t['trees']} trees ({t['candidate_ilp_s']:.0f} s of HiGHS in all; not part of "
+        "planning): there the gap to the LP bound is the LP's own (integrality), not the "
+        "cover's, and only other candidates could need fewer zones.",
         "",
         f"What the arm's clearance ({data['arm_clearance_m']} m, `[arm] clearance_m`) costs: "
         "the same trees planned with no clearance (the arm model before it) need "
@@ -281,7 +356,8 @@ def markdown(data: dict[str, Any]) -> str:
 def totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
     keys = (
         "apples", "zones", "zoning_k", "zones_lower_bound", "candidate_lp_bound",
-        "candidate_bound", "straight_checks", "blocked_moves",
+        "candidate_bound", "candidate_optimum_bound", "candidate_optimum_proven",
+        "candidate_ilp_s", "straight_checks", "blocked_moves",
         "ompl_calls", "infeasible_moves", "centers_moved", "zones_beyond_zoning", "tiny_zones",
         "unreachable", "zones_no_arm_clearance", "unreachable_no_arm_clearance",
         "apples_grazing_without_clearance", "apples_moved_by_clearance",
@@ -320,6 +396,10 @@ def main() -> int:
             tree_row(world, tp, ks[tp.tree], s) for tp, s in zip(plan.trees, seconds, strict=True)
         ]
         planned.update({f"{name}/{tp.tree}": tp for tp in plan.trees})
+        tasks = tree_tasks(world, robot, params)
+        for task, tp, r in zip(tasks, plan.trees, rows[-len(plan.trees) :], strict=True):
+            say(f"{name} {tp.tree}: the ILP over its candidates ...")
+            r.update(candidate_optimum(task, tp))
         findings = validate(plan)
         m = plan.metrics
         worlds.append(
