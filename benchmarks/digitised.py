@@ -10,10 +10,14 @@ process:
 - ``map``: the same row in map coordinates (a UTM-like easting and northing, 512 km and
   5,412 km from the origin) with z as an elevation (the ground 250 m above sea level),
   given to orchard with ``ground_z``; the mesh as OBJ text (a float32 PLY that far out
-  would hold the wood only to the nearest 0.5 m).
+  would hold the wood only to the nearest 0.5 m);
+- ``map, turned``: that row running 23.5 degrees from east (a row in map coordinates
+  seldom runs along an axis): planned in its rows' frame.
 
-Both must pick every apple and validate clean; the zones may differ by a few (the
-candidate lattice is anchored in absolute coordinates).
+All must pick every apple and validate clean; the zones may differ by a few (the
+candidate lattice is anchored in absolute coordinates). "crossings" counts, from
+``plan.json`` alone, the moves whose path crosses the row's line between its ends
+(in the rows' frame when the plan gives one).
 
 Run: python benchmarks/digitised.py [--length-m 24] [--apples 1400]
 Writes benchmarks/results/digitised.md and digitised.json.
@@ -36,6 +40,7 @@ import trimesh
 from _common import load_note, machine, say, write_results
 
 OFFSET_M = np.array([512_345.0, 5_412_345.0, 250.0])  # easting, northing, ground elevation
+TURNED_DEG = 23.5  # the turned case's row direction, anticlockwise from east
 WIRES_Z_M = (0.8, 1.6, 2.4)
 POST_RADIUS_M = 0.05
 WIRE_RADIUS_M = 0.004
@@ -69,18 +74,27 @@ def row_geometry(length_m: float, n_apples: int) -> tuple[np.ndarray, np.ndarray
     return np.array(apples), diameters, wood
 
 
+def _turn(p: np.ndarray, degrees: float) -> np.ndarray:
+    a = np.radians(degrees)
+    out = np.array(p, dtype=np.float64)
+    out[:, 0] = np.cos(a) * p[:, 0] - np.sin(a) * p[:, 1]
+    out[:, 1] = np.sin(a) * p[:, 0] + np.cos(a) * p[:, 1]
+    return out
+
+
 def write_case(folder: Path, xyz: np.ndarray, diam: np.ndarray, wood: trimesh.Trimesh,
-               offset: np.ndarray) -> Path:  # fmt: skip
-    """The row moved by ``offset`` (metres) written in centimetres; its world TOML."""
+               offset: np.ndarray, degrees: float = 0.0) -> Path:  # fmt: skip
+    """The row turned by ``degrees`` about z and moved by ``offset`` (metres), written in
+    centimetres; its world TOML."""
     folder.mkdir(parents=True)
-    cm = (xyz + offset) * 100.0
+    cm = (_turn(xyz, degrees) + offset) * 100.0
     lines = ["id;label;X;Y;Z;diameter_cm"]
     lines += [
         f"{i + 1};{'ripe' if i % 3 else 'green'};{p[0]:.2f};{p[1]:.2f};{p[2]:.2f};{100 * d:.2f}"
         for i, (p, d) in enumerate(zip(cm, diam, strict=True))
     ]
     (folder / "apples.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    v = (wood.vertices + offset) * 100.0
+    v = (_turn(wood.vertices, degrees) + offset) * 100.0
     obj = [f"v {a:.3f} {b:.3f} {c:.3f}" for a, b, c in v]
     obj += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in wood.faces]
     (folder / "wood.obj").write_text("\n".join(obj) + "\n", encoding="utf-8")
@@ -104,6 +118,25 @@ def run(argv: list[str]) -> tuple[float, str]:
     return wall, done.stdout + done.stderr
 
 
+def crossings(plan: dict[str, Any]) -> int:
+    """Moves whose path crosses the row's line between its ends, in the rows' frame."""
+    frame = plan["world"].get("row_frame")
+    (row,) = plan["world"]["rows"]
+    n = 0
+    for robot in plan["robots"]:
+        for step in robot["route"]:
+            p = np.asarray(step["move"]["path"], dtype=np.float64).reshape(-1, 3)
+            if frame is not None:
+                p = p.copy()
+                p[:, :2] -= np.asarray(frame["origin_xy"], dtype=np.float64)
+                p = _turn(p, -float(frame["heading_deg"]))
+            y = p[:, 1] - row["y_m"]
+            k = np.flatnonzero(y[:-1] * y[1:] < 0)
+            x = p[k, 0] + y[k] / (y[k] - y[k + 1]) * (p[k + 1, 0] - p[k, 0])
+            n += int(np.any((x >= row["x_start_m"]) & (x <= row["x_end_m"])))
+    return n
+
+
 def case(name: str, toml: Path, out: Path) -> dict[str, Any]:
     say(f"{name}: orchard plan ...")
     plan_s, _ = run(["plan", str(toml), "--out", str(out), "--quiet"])
@@ -124,6 +157,9 @@ def case(name: str, toml: Path, out: Path) -> dict[str, Any]:
         "valid": "plan is valid" in text,
         "obstacle_precision": "double" if "property double x" in header else "float",
         "first_apple": plan["apples"][0]["xyz"],
+        "row_frame_deg": plan["world"].get("row_frame", {}).get("heading_deg"),
+        "crossings": crossings(plan),
+        "moves": sum(len(r["route"]) for r in plan["robots"]),
     }
 
 
@@ -138,18 +174,23 @@ def markdown(rows: list[dict[str, Any]], args: argparse.Namespace, start: dict[s
         "and label columns and a diameter), planned by `orchard plan ROW.toml` (robot "
         "`ur5-lift`, default parameters) and checked by `orchard validate`, each a fresh "
         "process. 'map': the same row 512 km east and 5,412 km north of the origin with z as "
-        "an elevation (ground 250 m up, given as `ground_z`). Peak MB: the largest child "
-        "process so far (`getrusage`).",
+        "an elevation (ground 250 m up, given as `ground_z`); 'map, turned': that row "
+        f"running {TURNED_DEG:g} degrees from east. Rows' frame: the heading orchard planned "
+        "the row in (- for along x). Crossings: moves whose path crosses the row's line "
+        "between its ends, of all moves. Peak MB: the largest child process so far "
+        "(`getrusage`).",
         "",
-        "| case | apples | zones | candidate bound | unreachable | plan | validate | "
-        "peak MB | valid | obstacle file | first apple (plan coordinates) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| case | apples | zones | candidate bound | unreachable | rows' frame | crossings | "
+        "plan | validate | peak MB | valid | obstacle file | first apple (plan coordinates) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         xyz = ", ".join(f"{v:.2f}" for v in r["first_apple"])
+        frame = "-" if r["row_frame_deg"] is None else f"{r['row_frame_deg']:.1f} deg"
         lines.append(
             f"| {r['case']} | {r['apples']} | {r['zones']} | {r['candidate_bound']} | "
-            f"{r['unreachable']} | {r['plan_s']} s | {r['validate_s']} s | "
+            f"{r['unreachable']} | {frame} | {r['crossings']} of {r['moves']} | "
+            f"{r['plan_s']} s | {r['validate_s']} s | "
             f"{r['peak_mb_so_far']} | {'yes' if r['valid'] else 'NO'} | "
             f"{r['obstacle_precision']} | ({xyz}) |"
         )
@@ -166,9 +207,12 @@ def main() -> int:
     start = machine()
     rows = []
     with tempfile.TemporaryDirectory(prefix="orchard-digitised-") as tmp:
-        for name, offset in (("local", np.zeros(3)), ("map", OFFSET_M)):
-            toml = write_case(Path(tmp) / name, xyz, diam, wood, offset)
-            rows.append(case(name, toml, Path(tmp) / f"{name}-out"))
+        cases = (("local", np.zeros(3), 0.0), ("map", OFFSET_M, 0.0),
+                 ("map, turned", OFFSET_M, TURNED_DEG))  # fmt: skip
+        for name, offset, degrees in cases:
+            toml = write_case(Path(tmp) / name.replace(", ", "-"), xyz, diam, wood, offset,
+                              degrees)  # fmt: skip
+            rows.append(case(name, toml, Path(tmp) / f"{toml.parent.name}-out"))
             say(f"  {rows[-1]['zones']} zones, valid {rows[-1]['valid']}")
     end = machine()
     write_results("digitised", {"rows": rows, "machine": start}, markdown(rows, args, start, end))

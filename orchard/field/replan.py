@@ -14,6 +14,7 @@ The result is an ordinary ``orchard-plan/1`` plan with ``parent`` and ``done``
 
 from __future__ import annotations
 
+import copy
 import hashlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -38,8 +39,10 @@ from orchard.plan.pipeline import plan_trees
 from orchard.plan.planfile import _r, plan_to_dict
 from orchard.plan.results import Plan, RobotRoute, TreePlan
 from orchard.plan.tasks import tree_tasks
+from orchard.plan.world_frame import in_world_frame
 from orchard.plan_reader import PLAN_FILE, read_plan, require_structure
 from orchard.world import load_world
+from orchard.world.frame import RowFrame, in_world, row_frame_world
 from orchard.world.tree import Tree, World
 
 APPLE_TOL_M = 1e-6
@@ -89,6 +92,38 @@ def _check_world(world: World, plan: Mapping[str, Any], name: str) -> None:
                     f"world {name!r} does not match the plan (apple {aid}); "
                     "give the world the plan was made for with --world"
                 )
+
+
+def _in_frame(plan: Mapping[str, Any], frame: RowFrame) -> dict[str, Any]:
+    """The plan's points (apples, zone centres, depots, lead-ins, paths, bases' stands,
+    trees' bases) in the rows' frame; everything else as it is."""
+
+    def turned(p: Any) -> list[Any]:
+        return frame.to_frame(np.asarray(p, dtype=np.float64)).tolist()
+
+    out = copy.deepcopy(dict(plan))
+    for a in out["apples"]:
+        a["xyz"] = turned(a["xyz"])
+    for z in out["zones"]:
+        z["center"] = turned(z["center"])
+    for t in out["world"].get("tree_list", []):
+        t["base"] = turned(t["base"])
+    for robot in out["robots"]:
+        robot["depot"] = turned(robot["depot"])
+        if "lead_in" in robot:
+            robot["lead_in"] = turned(robot["lead_in"])
+        for step in robot["route"]:
+            step["move"]["path"] = turned(step["move"]["path"])
+            if "base" in step:
+                step["base"] = turned(step["base"])
+    return out
+
+
+def _event_in_frame(e: Event, frame: RowFrame) -> Event:
+    if e.xyz is None:
+        return e
+    x, y, z = (float(v) for v in frame.to_frame(np.asarray(e.xyz, dtype=np.float64)))
+    return replace(e, xyz=(x, y, z))
 
 
 def _check_robot(robot: Robot, plan: Mapping[str, Any]) -> None:
@@ -235,20 +270,21 @@ def continuation(
     plan = read_plan(plan_dir)
     require_structure(plan, full=True)
     lines = events_lines(events_path)
-    events = parse_events(lines, PlanIds.of(plan), events_path)
-    state = field_state(plan, events, at_s)
+    events = given_events = parse_events(lines, PlanIds.of(plan), events_path)
     world_name = str(plan["world"]["name"]) if not isinstance(world, str) else world
     if isinstance(world, World):
         the_world = world
     else:
         the_world = load_world(world if world else _catalog("worlds", world_name))
     _check_world(the_world, plan, world_name)
-    if the_world.frame is not None:
-        raise InputError(
-            f"world {world_name!r}: its rows do not run along x (planned in their row frame, "
-            f"{the_world.frame.heading_deg:.1f} degrees from x); orchard replan does not handle "
-            "such worlds yet: plan the apples still on the trees with orchard plan"
-        )
+    # rows not along x: replanned in their frame (the plan and the found apples turned
+    # into it), the continuation turned back
+    frame = the_world.frame
+    given = plan
+    if frame is not None:
+        plan, events = _in_frame(plan, frame), [_event_in_frame(e, frame) for e in events]
+        the_world = row_frame_world(the_world)
+    state = field_state(plan, events, at_s)
     model = str(plan["robots"][0]["model"])
     robot = load_robot(robot_file if robot_file else _catalog("robots", model))
     _check_robot(robot, plan)
@@ -311,16 +347,16 @@ def continuation(
         if r.steps
     )
     metrics = replace(metrics, wait_s=wait_s)
-    data = plan_to_dict(
-        Plan(planning, robot, params, float(plan["beta_m"]), tuple(trees), all_routes, metrics)
-    )
+    made = Plan(planning, robot, params, float(plan["beta_m"]), tuple(trees), all_routes, metrics)
+    data = plan_to_dict(made if frame is None else in_world_frame(made, in_world(planning, frame)))
     _rename(data, ids)
     radius_of = {a: r for apples in remaining.values() for a, _, r in apples}
-    data["apples"] = [dict(a) for a in plan["apples"]] + [
+    given_xyz = {e.apple: e.xyz for e in given_events if e.event == "found"}
+    data["apples"] = [dict(a) for a in given["apples"]] + [
         {
             "id": e.apple,
             "tree": e.tree,
-            "xyz": [_r(v) for v in (e.xyz or ())],
+            "xyz": [_r(v) for v in (given_xyz.get(e.apple) or ())],
             "radius_m": _r(radius_of.get(str(e.apple), DEFAULT_RADIUS_M)),
         }
         for e in state.found
@@ -329,7 +365,10 @@ def continuation(
     at = {r.id: r for r in state.robots}
     for entry in data["robots"]:
         here = at[entry["id"]]
-        entry["lead_in"] = [[_r(v) for v in p] for p in here.lead_in]
+        lead_in = np.asarray(here.lead_in, dtype=np.float64).reshape(-1, 3)
+        if frame is not None:
+            lead_in = frame.to_world(lead_in)
+        entry["lead_in"] = [[_r(v) for v in p] for p in lead_in]
         for d0, d1 in here.down_s:
             if d0 <= at_s:  # down at T: so it stays in the next continuation
                 entry["down"] = [_r(d0), None if d1 is None else _r(d1)]

@@ -263,3 +263,37 @@ def test_every_robot_down_for_good(two: Written, tmp_path: Path) -> None:
         "no robot can work: every robot is down for good"
     }
     assert check_plan_folder(folder, parent_dir=two.folder).findings == []
+
+
+def test_a_world_turned_from_x_is_replanned_in_its_rows_frame(two: Written, tmp_path: Path) -> None:
+    """The same two trees with their row 35 degrees from x, 400 km out: the same
+    continuation, its points turned, its found apple where the event put it, valid."""
+    from orchard.fleet import load_robot
+    from orchard.output import write_plan
+    from orchard.params import PlanParams
+    from orchard.plan.pipeline import plan_world
+    from orchard.world.frame import RowFrame, in_world
+
+    frame = RowFrame(35.0, np.array([400_000.0, 5_000_000.0]))
+    world = in_world(two.world, frame)
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    folder = write_plan(plan, tmp_path / "turned", pictures=False)
+    rows = _events()
+    found = frame.to_world(np.array(FOUND_XYZ)).tolist()
+    for e in rows:
+        if e["event"] == "found":
+            e["xyz"] = found
+    turned_events = events_file(tmp_path / "t.jsonl", rows)
+    plain = continuation(two.folder, events_file(tmp_path / "e.jsonl", _events()), 25.0,
+                         world=two.world)  # fmt: skip
+    result = continuation(folder, turned_events, 25.0, world=world)
+    assert (result.patched, result.kept, result.rezoned) == (plain.patched, plain.kept, ())
+    c, p = result.data, plain.data
+    assert [_picks(c, r) for r in ("r0", "r1")] == [_picks(p, r) for r in ("r0", "r1")]
+    assert c["world"]["row_frame"]["heading_deg"] == 35.0
+    for mine, theirs in zip(c["zones"], p["zones"], strict=True):
+        assert mine["apples"] == theirs["apples"]
+        assert np.allclose(frame.to_frame(np.array(mine["center"])), theirs["center"], atol=1e-6)
+    assert c["apples"][-1]["xyz"] == [round(v, 9) for v in found]  # the event's point
+    out = run_replan(folder, turned_events, 25.0, tmp_path / "next", world=world, pictures=False)
+    assert check_plan_folder(out.out_dir, parent_dir=folder).findings == []
