@@ -109,25 +109,41 @@ def planted_world(
 
 
 def _drift_y(trees: list[tuple[int, Tree]]) -> float:
-    """The most a row's trees' bases spread across y."""
-    by_row: dict[int, list[float]] = {}
+    """The most a row drifts across y: its trees' bases, or for a row of one tree shaped
+    like a row (a hedge given whole) the line of its apples."""
+    by_row: dict[int, list[Tree]] = {}
     for r, t in trees:
-        by_row.setdefault(r, []).append(float(t.base_xyz[1]))
-    return max(max(ys) - min(ys) for ys in by_row.values())
+        by_row.setdefault(r, []).append(t)
+    drift = 0.0
+    for row in by_row.values():
+        ys = [float(t.base_xyz[1]) for t in row]
+        drift = max(drift, max(ys) - min(ys))
+        if len(row) == 1 and shaped_like_a_row(row[0]):
+            angle, length, _ = apple_line(row[0])
+            drift = max(drift, abs(math.sin(math.radians(angle))) * length)
+    return drift
 
 
 def rows_heading_deg(trees: list[tuple[int, Tree]]) -> float | None:
     """The direction of the rows, in degrees from the world's x axis, from the trees'
-    bases (each row's centred on its own mean; the principal axis of them all), turned
-    so that the rows' numbers grow across it as y grows in the row frame; None when no
-    row has two trees."""
+    bases (each row's centred on its own mean; the principal axis of them all), or,
+    when no row has two trees, from the apple lines of the trees shaped like rows
+    (hedges given whole, a row each); turned so that the rows' numbers grow across it
+    as y grows in the row frame. None when neither says."""
     by_row: dict[int, list[np.ndarray]] = {}
     for r, t in trees:
         by_row.setdefault(r, []).append(np.asarray(t.base_xyz[:2], dtype=np.float64))
     parts = [np.array(b) - np.mean(b, axis=0) for b in by_row.values() if len(b) > 1]
-    if not parts or not np.any(np.vstack(parts)):
-        return None
-    u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
+    if parts and np.any(np.vstack(parts)):
+        u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
+    else:  # a tree per row: the rows run along the row-shaped trees' apple lines
+        lines = [apple_line(t) for _, t in trees if t.n_apples > 1]
+        angles = [np.radians(a) for a, length, width in lines if line_is_a_row(length, width)]
+        if not angles:
+            return None
+        doubled = np.mean([[np.cos(2 * a), np.sin(2 * a)] for a in angles], axis=0)
+        half = 0.5 * float(np.arctan2(doubled[1], doubled[0]))  # a mean of line directions
+        u = np.array([np.cos(half), np.sin(half)])
     heading = float(np.degrees(np.arctan2(u[1], u[0])))
     across = np.array([-u[1], u[0]])
     order = sorted(by_row)

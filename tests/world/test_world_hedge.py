@@ -225,3 +225,36 @@ def test_a_hedge_turned_from_x_is_a_row_of_its_own_in_its_frame(
     assert {z.side for z in plan.trees[0].zones} == {"south", "north"}
     _stays_on_its_side(plan)
     assert validate_plan(write_plan(plan, tmp_path / "out")) == []
+
+
+def test_hedges_along_y_given_as_rows_of_a_block_are_planted_in_their_frame(
+    tmp_path: Path,
+) -> None:
+    """Two hedges running north-south, one per [[tree]] row, 3.5 m apart east-west:
+    rows of their frame (the hedges' apple lines give it), worked from their aisles."""
+    lines = ['name = "hedges"']
+    for r in range(2):
+        folder = tmp_path / f"h{r}"
+        folder.mkdir()
+        _hedge_files(folder, degrees=90.0)  # along y, at x = 300
+        csv = (folder / "apples.csv").read_text(encoding="utf-8").splitlines()
+        moved = [csv[0]] + [
+            ",".join([f"{float(x) - 3.5 * r:.4f}", y, z])
+            for x, y, z in (line.split(",") for line in csv[1:])
+        ]  # row 1 west of row 0: the rows' numbers grow northwards in their frame
+        (folder / "apples.csv").write_text("\n".join(moved) + "\n", encoding="utf-8")
+        mesh = trimesh.load(folder / "wood.obj", process=False)
+        mesh.apply_translation([-3.5 * r, 0.0, 0.0])
+        mesh.export(folder / "wood.obj")
+        lines += ["[[tree]]", f"row = {r}", f'apples_csv = "h{r}/apples.csv"',
+                  f'wood_mesh = "h{r}/wood.obj"']  # fmt: skip
+    path = tmp_path / "hedges.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    world = load_world(str(path))
+    assert world.frame is not None and world.frame.heading_deg == pytest.approx(90.0, abs=1.0)
+    assert world.tree_spacing_m == 0.0 and len(world.rows) == 2
+    assert world.row_spacing_m == pytest.approx(3.5, abs=0.05)
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0
+    _stays_on_its_side(plan)
+    assert validate_plan(write_plan(plan, tmp_path / "out")) == []
