@@ -37,7 +37,7 @@ class RowFrame:
     origin_xy: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
     def __post_init__(self) -> None:
-        origin = np.asarray(self.origin_xy, dtype=np.float64).reshape(2)
+        origin = np.array(self.origin_xy, dtype=np.float64).reshape(2)
         if not (math.isfinite(self.heading_deg) and np.all(np.isfinite(origin))):
             raise ValueError(f"row frame: heading {self.heading_deg!r}, origin {origin!r}")
         origin.setflags(write=False)

@@ -80,21 +80,22 @@ def planted_world(
     heading = rows_heading_deg(trees)
     if heading is None:
         return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
-    bases = np.array([t.base_xyz[:2] for _, t in trees])
-    frame = frame_along(heading, bases)
-    turned = [(r, frame.tree_to_frame(t)) for r, t in trees]
+    frame = frame_along(heading, np.array([t.base_xyz[:2] for _, t in trees]))
+
+    def in_frame() -> World:
+        turned = [(r, frame.tree_to_frame(t)) for r, t in trees]
+        return in_world(_planted_along_x(name, turned, row_spacing_m, headland_m, source), frame)
+
     if _drift_y(trees) <= ROW_DRIFT_M:  # along x: the rows as given, the frame if refused
         try:
             return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
         except InputError as along_x:
             try:
-                return in_world(
-                    _planted_along_x(name, turned, row_spacing_m, headland_m, source), frame
-                )
+                return in_frame()
             except InputError:
                 raise along_x from None
     try:  # the rows drift across y: their frame, the rows as given if refused there
-        return in_world(_planted_along_x(name, turned, row_spacing_m, headland_m, source), frame)
+        return in_frame()
     except InputError as there:
         try:
             return _planted_along_x(name, trees, row_spacing_m, headland_m, source)

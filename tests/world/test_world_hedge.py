@@ -108,27 +108,35 @@ def test_row_spacing_is_refused_for_a_tree_that_is_no_row(tmp_path: Path) -> Non
     assert load_world(str(_toml(tmp_path))).rows == ()
 
 
+def _hedge_block(folder: Path, step_xy: tuple[float, float], degrees: float = 0.0) -> Path:
+    """Two hedges (:func:`_hedge_files`), one per ``[[tree]]`` row, hedge ``r`` moved by
+    ``r * step_xy``; the world TOML."""
+    lines = ['name = "hedges"']
+    for r in range(2):
+        sub = folder / f"h{r}"
+        sub.mkdir()
+        _hedge_files(sub, degrees=degrees)
+        dx, dy = r * step_xy[0], r * step_xy[1]
+        csv = (sub / "apples.csv").read_text(encoding="utf-8").splitlines()
+        moved = [csv[0]] + [
+            f"{float(x) + dx:.4f},{float(y) + dy:.4f},{z}"
+            for x, y, z in (line.split(",") for line in csv[1:])
+        ]
+        (sub / "apples.csv").write_text("\n".join(moved) + "\n", encoding="utf-8")
+        mesh = trimesh.load(sub / "wood.obj", process=False)
+        mesh.apply_translation([dx, dy, 0.0])
+        mesh.export(sub / "wood.obj")
+        lines += ["[[tree]]", f"row = {r}", f'apples_csv = "h{r}/apples.csv"',
+                  f'wood_mesh = "h{r}/wood.obj"']  # fmt: skip
+    path = folder / "hedges.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
 def test_hedges_given_whole_as_rows_of_a_block_are_worked_from_their_aisles(
     tmp_path: Path,
 ) -> None:
-    lines = ['name = "hedges"']
-    for r in range(2):
-        folder = tmp_path / f"h{r}"
-        folder.mkdir()
-        _hedge_files(folder)
-        csv = (folder / "apples.csv").read_text(encoding="utf-8").splitlines()
-        moved = [csv[0]] + [
-            ",".join([x, f"{float(y) + 3.5 * r:.4f}", z])
-            for x, y, z in (line.split(",") for line in csv[1:])
-        ]
-        (folder / "apples.csv").write_text("\n".join(moved) + "\n", encoding="utf-8")
-        mesh = trimesh.load(folder / "wood.obj", process=False)
-        mesh.apply_translation([0.0, 3.5 * r, 0.0])
-        mesh.export(folder / "wood.obj")
-        lines += ["[[tree]]", f"row = {r}", f'apples_csv = "h{r}/apples.csv"',
-                  f'wood_mesh = "h{r}/wood.obj"']  # fmt: skip
-    path = tmp_path / "hedges.toml"
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    path = _hedge_block(tmp_path, (0.0, 3.5))
     world = load_world(str(path))
     assert world.tree_spacing_m == 0.0 and len(world.rows) == 2
     for row, tree in zip(world.rows, world.trees, strict=True):  # each row its tree's length
@@ -232,24 +240,8 @@ def test_hedges_along_y_given_as_rows_of_a_block_are_planted_in_their_frame(
 ) -> None:
     """Two hedges running north-south, one per [[tree]] row, 3.5 m apart east-west:
     rows of their frame (the hedges' apple lines give it), worked from their aisles."""
-    lines = ['name = "hedges"']
-    for r in range(2):
-        folder = tmp_path / f"h{r}"
-        folder.mkdir()
-        _hedge_files(folder, degrees=90.0)  # along y, at x = 300
-        csv = (folder / "apples.csv").read_text(encoding="utf-8").splitlines()
-        moved = [csv[0]] + [
-            ",".join([f"{float(x) - 3.5 * r:.4f}", y, z])
-            for x, y, z in (line.split(",") for line in csv[1:])
-        ]  # row 1 west of row 0: the rows' numbers grow northwards in their frame
-        (folder / "apples.csv").write_text("\n".join(moved) + "\n", encoding="utf-8")
-        mesh = trimesh.load(folder / "wood.obj", process=False)
-        mesh.apply_translation([-3.5 * r, 0.0, 0.0])
-        mesh.export(folder / "wood.obj")
-        lines += ["[[tree]]", f"row = {r}", f'apples_csv = "h{r}/apples.csv"',
-                  f'wood_mesh = "h{r}/wood.obj"']  # fmt: skip
-    path = tmp_path / "hedges.toml"
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    # row 1 west of row 0: the rows' numbers grow northwards in their frame
+    path = _hedge_block(tmp_path, (-3.5, 0.0), degrees=90.0)
     world = load_world(str(path))
     assert world.frame is not None and world.frame.heading_deg == pytest.approx(90.0, abs=1.0)
     assert world.tree_spacing_m == 0.0 and len(world.rows) == 2
