@@ -28,13 +28,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from orchard.errors import InputError
 
 KINDS = ("picked", "failed", "down", "up", "found", "missing")
 APPLE_KINDS = ("picked", "failed", "found", "missing")
 DONE_KINDS = ("picked", "missing")
 MAX_TIME_S = 1e9  # no harvest lasts 31 years
-FOUND_RADIUS_M = 10.0  # a found apple lies within this distance of its tree's base
+FOUND_RADIUS_M = 10.0  # a found apple lies within this distance of its tree (base, apples)
 MAX_LINE_CHARS = 10_000
 
 
@@ -67,18 +69,23 @@ class PlanIds:
 
     robots: frozenset[str]
     apples: frozenset[str]
-    trees: Mapping[str, tuple[float, float, float]]  # tree id -> base xyz
+    # tree id -> the box (lo xyz, hi xyz) of its base and its apples in the plan
+    trees: Mapping[str, tuple[tuple[float, ...], tuple[float, ...]]]
     done: frozenset[str] = frozenset()  # a continuation's apples already off the tree
     # a continuation's robots down at its start: robot -> (down since, up or None)
     down: Mapping[str, tuple[float, float | None]] = field(default_factory=dict)
 
     @classmethod
     def of(cls, plan: Mapping[str, Any]) -> PlanIds:
-        trees: dict[str, tuple[float, float, float]] = {}
+        points: dict[str, list[Any]] = {}
         for t in plan.get("world", {}).get("tree_list", []):
-            trees[str(t["id"])] = tuple(float(v) for v in t["base"])  # type: ignore[assignment]
+            points.setdefault(str(t["id"]), []).append(t["base"])
         for a in plan["apples"]:
-            trees.setdefault(str(a["tree"]), tuple(float(v) for v in a["xyz"]))  # type: ignore[arg-type]
+            points.setdefault(str(a["tree"]), []).append(a["xyz"])
+        trees = {}
+        for tree, pts in points.items():
+            xyz = np.asarray(pts, dtype=np.float64).reshape(-1, 3)
+            trees[tree] = (tuple(xyz.min(axis=0).tolist()), tuple(xyz.max(axis=0).tolist()))
         return cls(
             robots=frozenset(str(r["id"]) for r in plan["robots"]),
             apples=frozenset(str(a["id"]) for a in plan["apples"]),
@@ -200,15 +207,17 @@ class _Checker:
         if e.event == "found":
             if e.apple in self.apples:
                 raise InputError(f"{where}: found apple {e.apple!r} is not new (the id is taken)")
-            base = self.ids.trees.get(str(e.tree))
-            if base is None:
+            box = self.ids.trees.get(str(e.tree))
+            if box is None:
                 raise InputError(f"{where}: unknown tree {e.tree!r}")
             assert e.xyz is not None
-            gap = math.dist(e.xyz, base)
+            lo, hi = box
+            nearest = [min(max(v, a), b) for v, a, b in zip(e.xyz, lo, hi, strict=True)]
+            gap = math.dist(e.xyz, nearest)
             if gap > FOUND_RADIUS_M:
                 raise InputError(
                     f"{where}: found apple {e.apple!r} lies {gap:.1f} m from tree {e.tree!r} "
-                    f"(more than {FOUND_RADIUS_M:g} m)"
+                    f"(its base and apples; more than {FOUND_RADIUS_M:g} m)"
                 )
             self.apples.add(e.apple)
             return

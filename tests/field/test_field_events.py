@@ -93,3 +93,23 @@ def test_not_json_and_not_an_object(two: Written, tmp_path: Path) -> None:
 def test_missing_file(two: Written, tmp_path: Path) -> None:
     with pytest.raises(InputError, match="events file not found"):
         read_events(tmp_path / "nope.jsonl", two.data)
+
+
+def test_a_found_apple_is_near_its_tree_however_long_the_tree(two: Written, tmp_path: Path) -> None:
+    """A hedge given whole is one tree 24 m long: an apple found 11 m from its base but
+    beside its apples is on it; one 11 m beyond its last apple is not."""
+    import copy
+
+    plan = copy.deepcopy(two.data)
+    plan["apples"] = [a for a in plan["apples"] if a["tree"] == "t0"]
+    base = plan["world"]["tree_list"][0]["base"]
+    far = {"id": "t0-a9", "tree": "t0", "xyz": [base[0] + 12.0, base[1], 1.5]}
+    plan["apples"].append(far)  # the tree's east end, 12 m from its base
+    beside = [base[0] + 11.0, base[1] + 0.1, 1.5]
+    ok = events_file(tmp_path / "ok.jsonl", [{"t_s": 1.0, "robot": "r0", **FOUND, "xyz": beside}])
+    (event,) = read_events(ok, plan)
+    assert event.xyz == tuple(beside)
+    beyond = [base[0] + 23.0, base[1], 1.5]
+    bad = events_file(tmp_path / "no.jsonl", [{"t_s": 1.0, "robot": "r0", **FOUND, "xyz": beyond}])
+    with pytest.raises(InputError, match=r"lies 11\.0 m from tree 't0' \(its base and apples"):
+        read_events(bad, plan)
