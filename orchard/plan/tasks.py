@@ -12,6 +12,7 @@ from orchard.params import PlanParams
 from orchard.plan.results import TreePlan
 from orchard.plan.tree_stage import Wood, plan_tree
 from orchard.reach.sides import Layout
+from orchard.world.frame import row_frame_world
 from orchard.world.tree import Tree, World
 
 
@@ -56,7 +57,9 @@ def layout_of(world: World) -> Layout:
 
 def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]:
     """One task per tree with apples; its wood includes every tree whose box reaches
-    into the space this tree's shoulder may use."""
+    into the space this tree's shoulder may use. A world whose rows do not run along x
+    gives tasks in its rows' frame (:func:`orchard.world.frame.row_frame_world`)."""
+    world = row_frame_world(world)
     layout = layout_of(world)
     beta_m = zone_diameter_m(params, robot)
     # The tree stage does not use the setup time (the fleet stage charges it per

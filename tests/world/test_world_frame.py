@@ -52,3 +52,20 @@ def test_a_world_with_a_frame_plans_its_trees_turned_and_keeps_them_as_given() -
     assert back.frame is frame
     assert back.trees[0].apple_xyz == pytest.approx(tree.apple_xyz)
     assert row_frame_world(World("plain", (tree,))).trees[0] is tree  # no frame: as it is
+
+
+def test_tasks_of_a_world_with_a_frame_are_in_its_rows_frame() -> None:
+    from orchard.fleet import load_robot
+    from orchard.params import PlanParams
+    from orchard.plan.tasks import tree_tasks
+
+    tree = Tree(
+        id="t0",
+        base_xyz=np.array([3.0, 4.0, 0.0]),
+        apple_xyz=np.array([[3.0, 5.0, 1.0], [4.0, 4.0, 2.0]]),
+        apple_radius_m=np.full(2, 0.04),
+    )
+    world = World("w", (tree,), frame=RowFrame(90.0, np.array([3.0, 4.0])))
+    (task,) = tree_tasks(world, load_robot("ur5-lift"), PlanParams())
+    inner = row_frame_world(world).trees[0]
+    assert np.array_equal(task.tree.apple_xyz, inner.apple_xyz)
