@@ -154,3 +154,30 @@ def test_tree_errors_name_the_table_and_file_once(cli: Callable[..., Any], tmp_p
     run = cli("plan", str(world), "--out", str(tmp_path / "out"), "--quiet")
     assert_one_error_line(run, ("n_apples", "'many'"))
     assert run.err.count("[tree]") == 1 and run.err.count("world.toml") == 1
+
+
+def test_a_row_at_an_angle_from_the_command_line(cli: Callable[..., Any], tmp_path: Path) -> None:
+    """An apple CSV (centimetres, map coordinates) of a 6 m hedge running 40 degrees from
+    east, no wood: planned as a row in its frame, the summary says so, and the plan's
+    apples are the file's."""
+    import json
+
+    import numpy as np
+
+    rng = np.random.default_rng(2)
+    along, across = rng.uniform(0.0, 6.0, 80), rng.normal(0.0, 0.2, 80)
+    a = np.radians(40.0)
+    x = 512_000.0 + along * np.cos(a) - across * np.sin(a)
+    y = 5_400_000.0 + along * np.sin(a) + across * np.cos(a)
+    z = rng.uniform(0.8, 2.6, 80)
+    rows = [f"{100 * p:.1f},{100 * q:.1f},{100 * r:.1f}" for p, q, r in zip(x, y, z, strict=True)]
+    csv = tmp_path / "hedge.csv"
+    csv.write_text("x,y,z\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    run = cli("plan", "--apples", str(csv), "--units", "cm", "--out", str(tmp_path / "out"),
+              "--quiet")  # fmt: skip
+    assert run.code == 0, run.err
+    assert "degrees from the x axis (planned in their frame" in run.out
+    plan = json.loads((tmp_path / "out" / "plan.json").read_text(encoding="utf-8"))
+    assert plan["world"]["row_frame"]["heading_deg"] == pytest.approx(40.0, abs=2.0)
+    assert plan["apples"][0]["xyz"] == [round(float(v) / 100.0, 9) for v in rows[0].split(",")]
+    assert plan["metrics"]["unreachable"] == 0
