@@ -29,7 +29,7 @@ from dataclasses import replace
 import numpy as np
 
 from orchard.errors import InputError
-from orchard.world.frame import frame_along, in_world
+from orchard.world.frame import RowFrame, frame_along, in_world
 from orchard.world.loaders import base_of
 from orchard.world.tree import Row, Tree, World
 
@@ -41,23 +41,6 @@ ROW_DRIFT_M = 0.25  # a row-shaped tree's line may drift this much across y over
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
 MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
-NEAR_X_DEG = 1.0  # rows refused in a frame this close to x are refused for the reason along x
-
-
-def _bearing(trees: list[Tree]) -> str:
-    """ ", and row ... runs at N degrees from it (rotate the data by that)" from a line
-    through the trees' bases, or "" for fewer than two trees."""
-    if len(trees) < 2:
-        return ""
-    xy = np.array([t.base_xyz[:2] for t in trees], dtype=np.float64)
-    centred = xy - xy.mean(axis=0)
-    direction = np.linalg.svd(centred, full_matrices=False)[2][0]
-    angle = float(np.degrees(np.arctan2(direction[1], direction[0])))
-    angle = (angle + 90.0) % 180.0 - 90.0  # a line's direction: -90 to 90 degrees
-    return (
-        f"; its trees lie on a line {angle:.1f} degrees from the x axis: rotate the data "
-        f"by {-angle:.1f} degrees"
-    )
 
 
 def planted_world(
@@ -74,9 +57,10 @@ def planted_world(
     Rows that run at an angle to x (a block in map coordinates) are planted in their
     row frame (:func:`rows_heading_deg`, :mod:`orchard.world.frame`): the world keeps the
     trees where they were given and its rows in that frame. That frame is tried first
-    when a row's trees spread more than ``ROW_DRIFT_M`` across y, the rows as given
+    when a row drifts more than ``ROW_DRIFT_M`` across y and less than half as much in
+    the frame (the turn, not the trees' scatter, explains the drift), the rows as given
     first otherwise, each the other's fallback; a block refused both ways is refused
-    for the reason in the frame (along x when the frame is within ``NEAR_X_DEG`` of x)."""
+    for the reason met first."""
     heading = rows_heading_deg(trees)
     if heading is None:
         return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
@@ -86,7 +70,9 @@ def planted_world(
         turned = [(r, frame.tree_to_frame(t)) for r, t in trees]
         return in_world(_planted_along_x(name, turned, row_spacing_m, headland_m, source), frame)
 
-    if _drift_y(trees) <= ROW_DRIFT_M:  # along x: the rows as given, the frame if refused
+    drift = _drift_y(trees)
+    straighter = _drift_y(trees, frame) < drift / 2.0  # the turn, not noise, explains it
+    if drift <= ROW_DRIFT_M or not straighter:  # the rows as given, the frame if refused
         try:
             return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
         except InputError as along_x:
@@ -99,9 +85,7 @@ def planted_world(
     except InputError as there:
         try:
             return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
-        except InputError as along_x:
-            if abs(math.sin(math.radians(heading))) < math.sin(math.radians(NEAR_X_DEG)):
-                raise along_x from None  # rows along x after all: the reason along x
+        except InputError:
             raise InputError(
                 f"in the rows' frame ({heading:.1f} degrees from the x axis, coordinates "
                 f"about ({frame.origin_xy[0]:g}, {frame.origin_xy[1]:g})): {there.problem}",
@@ -109,19 +93,21 @@ def planted_world(
             ) from None
 
 
-def _drift_y(trees: list[tuple[int, Tree]]) -> float:
-    """The most a row drifts across y: its trees' bases, or for a row of one tree shaped
-    like a row (a hedge given whole) the line of its apples."""
+def _drift_y(trees: list[tuple[int, Tree]], frame: RowFrame | None = None) -> float:
+    """The most a row drifts across y (of ``frame``, if given): its trees' bases, or for
+    a row of one tree shaped like a row (a hedge given whole) the line of its apples."""
     by_row: dict[int, list[Tree]] = {}
     for r, t in trees:
         by_row.setdefault(r, []).append(t)
+    turn = 0.0 if frame is None else frame.heading_deg
     drift = 0.0
     for row in by_row.values():
-        ys = [float(t.base_xyz[1]) for t in row]
-        drift = max(drift, max(ys) - min(ys))
+        bases = np.array([t.base_xyz[:2] for t in row])
+        ys = bases[:, 1] if frame is None else frame.to_frame(bases)[:, 1]
+        drift = max(drift, float(np.ptp(ys)))
         if len(row) == 1 and shaped_like_a_row(row[0]):
             angle, length, _ = apple_line(row[0])
-            drift = max(drift, abs(math.sin(math.radians(angle))) * length)
+            drift = max(drift, abs(math.sin(math.radians(angle - turn))) * length)
     return drift
 
 
@@ -201,7 +187,7 @@ def _planted_along_x(
             if abs(float(t.base_xyz[1]) - line) > width:
                 raise InputError(
                     f"tree {t.id!r} stands {abs(float(t.base_xyz[1]) - line):.2f} m from row "
-                    f"{r}'s line y = {line:.2f} m: rows must run along x{_bearing(row_trees)}",
+                    f"{r}'s line y = {line:.2f} m",
                     source,
                 )
         by_row[r] = row_trees

@@ -149,9 +149,9 @@ def test_a_single_row_at_an_angle_is_planted_in_its_frame(tmp_path: Path) -> Non
     assert world.tree_spacing_m == pytest.approx(1.5, abs=0.05)
 
 
-def test_trees_on_no_line_are_refused_in_their_frame(tmp_path: Path) -> None:
-    """A row zig-zagging 2 m either side of a line 30 degrees from x is no row in any
-    frame: refused, naming the frame it was tried in."""
+def test_trees_on_no_line_are_refused(tmp_path: Path) -> None:
+    """A row zig-zagging 2 m either side of a line 30 degrees from x is no row along x
+    nor in the frame of that line: refused, naming the tree off its row's line."""
     lines = ["row_spacing_m = 3.5"]
     for j in range(4):
         along, across = 1.5 * j, 2.0 * (-1) ** j
@@ -163,6 +163,6 @@ def test_trees_on_no_line_are_refused_in_their_frame(tmp_path: Path) -> None:
         lines += ['units = "cm"']
     path = tmp_path / "zigzag.toml"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    refused = r"zigzag\.toml: in the rows' frame .* stands .* from row 0"
+    refused = r"zigzag\.toml: .*tree 't\d' stands .* m from row 0's line"
     with pytest.raises(InputError, match=refused):
         load_world(str(path))
