@@ -166,3 +166,10 @@ def test_trees_on_no_line_are_refused(tmp_path: Path) -> None:
     refused = r"zigzag\.toml: .*tree 't\d' stands .* m from row 0's line"
     with pytest.raises(InputError, match=refused):
         load_world(str(path))
+
+
+def test_trees_scattered_about_rows_along_x_are_not_turned(tmp_path: Path) -> None:
+    """Trunks up to 15 cm off their rows' lines along x (rows drifting 0.3 m): the rows
+    stay along x, since no turn straightens them by half."""
+    world = load_world(str(_block(tmp_path, rows=2, per_row=6, jitter=0.15)))
+    assert world.frame is None and len(world.rows) == 2
