@@ -371,19 +371,61 @@ def given_tree_world(
 
     A tree that is neither along x is tried in the row frame of its apples' line
     (:func:`apple_line`; a row in map coordinates), then in the frame across it (a
-    block of rows wider than long): when it is a row or holds rows there, the world
-    keeps the tree where it was given and its rows in that frame
+    block of rows wider than long), then in the frame of its aisles
+    (:func:`gaps_heading_deg`; a block of rows about as wide as long, whose apples'
+    line runs along neither): when it is a row or holds rows there, the world keeps
+    the tree where it was given and its rows in that frame
     (:mod:`orchard.world.frame`)."""
     world = _given_along_x(name, tree, row_spacing_m, headland_m, source)
     if world is not None or tree.n_apples < 2:
         return world
     angle = apple_line(tree)[0]
-    for heading in (angle, angle + 90.0 if angle <= 0.0 else angle - 90.0):
+    headings = [angle, angle + 90.0 if angle <= 0.0 else angle - 90.0]
+    across_gaps = gaps_heading_deg(tree.apple_xyz[:, :2])
+    if across_gaps is not None:
+        headings.append(across_gaps)
+    for heading in headings:
         frame = frame_along(heading, tree.apple_xyz[:, :2])
         turned = _given_along_x(name, frame.tree_to_frame(tree), row_spacing_m, headland_m, source)
         if turned is not None:
             return in_world(turned, frame)
     return None
+
+
+def gaps_heading_deg(xy: np.ndarray, step_deg: float = 1.0) -> float | None:
+    """The direction of the rows in a scan of several (apples seen from above, ``(n,
+    2)``): the heading, -90 to 90 degrees, across which the apples leave the widest
+    total of empty strips at least ``ROW_GAP_M`` wide (the aisles), searched every
+    ``step_deg`` and then to a twentieth of that around the best; then the principal
+    axis of the strips' apples, each strip centred on its own mean. None when no
+    heading leaves such a strip."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(xy) < 2:
+        return None
+    xy = xy - xy.mean(axis=0)
+
+    def empty(headings: np.ndarray) -> np.ndarray:
+        a = np.radians(headings)
+        across = np.sort(xy @ np.vstack([-np.sin(a), np.cos(a)]), axis=0)
+        gap = np.diff(across, axis=0)
+        return np.where(gap >= ROW_GAP_M, gap, 0.0).sum(axis=0)
+
+    coarse = np.arange(-90.0, 90.0, step_deg)
+    score = empty(coarse)
+    if score.max() <= 0.0:
+        return None
+    best = float(coarse[int(np.argmax(score))])
+    fine = best + np.arange(-step_deg, step_deg + 1e-9, step_deg / 20.0)
+    best = float(fine[int(np.argmax(empty(fine)))])
+    # the rows' own direction: the principal axis of the strips' apples, each strip
+    # centred on its own mean (the widest gaps only bracket it)
+    a = np.radians(best)
+    across = xy @ np.array([-np.sin(a), np.cos(a)])
+    order = np.argsort(across, kind="stable")
+    cut = np.flatnonzero(np.diff(across[order]) >= ROW_GAP_M) + 1
+    parts = [xy[i] - xy[i].mean(axis=0) for i in np.split(order, cut) if len(i) > 1]
+    u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
+    return (float(np.degrees(np.arctan2(u[1], u[0]))) + 90.0) % 180.0 - 90.0
 
 
 def _given_along_x(

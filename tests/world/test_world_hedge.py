@@ -250,3 +250,30 @@ def test_hedges_along_y_given_as_rows_of_a_block_are_planted_in_their_frame(
     assert plan.metrics.unreachable == 0
     _stays_on_its_side(plan)
     assert validate_plan(write_plan(plan, tmp_path / "out")) == []
+
+
+def test_a_scan_of_three_rows_about_as_wide_as_long_is_cut_in_the_frame_of_its_aisles() -> None:
+    """Three 10 m rows 3.5 m apart, 25 degrees south of east, in one set of apples: their
+    line runs along neither the rows nor across them (the block is nearly square), so
+    the rows' direction comes from the empty strips between them."""
+    from orchard.world.planted import gaps_heading_deg, given_tree_world
+    from orchard.world.tree import Tree
+
+    rng = np.random.default_rng(4)
+    a = np.radians(-25.0)
+    parts = []
+    for r in range(3):
+        along, across = rng.uniform(0, 10, 150), rng.normal(0, 0.2, 150) + 3.5 * r
+        parts.append(np.column_stack([
+            700_000 + along * np.cos(a) - across * np.sin(a),
+            4_100_000 + along * np.sin(a) + across * np.cos(a),
+            rng.uniform(0.8, 2.6, 150),
+        ]))  # fmt: skip
+    xyz = np.vstack(parts)
+    tree = Tree("t0", np.array([700_005.0, 4_100_003.0, 0.0]), xyz, np.full(len(xyz), 0.04))
+    assert gaps_heading_deg(xyz[:, :2]) == pytest.approx(-25.0, abs=0.5)
+    world = given_tree_world("block", tree)
+    assert world is not None and world.frame is not None
+    assert [t.id for t in world.trees] == ["t0-r0", "t0-r1", "t0-r2"]
+    assert world.row_spacing_m == pytest.approx(3.5, abs=0.1)
+    assert sum(t.n_apples for t in world.trees) == 450
