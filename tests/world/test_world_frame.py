@@ -32,8 +32,9 @@ def test_map_coordinates_go_there_and_back_to_the_same_floats() -> None:
     assert np.array_equal(frame.to_world(inner), xyz)
 
 
-def test_a_world_with_a_frame_plans_its_trees_turned_and_keeps_them_as_given() -> None:
-    tree = Tree(
+def _stick() -> Tree:
+    """Two apples by a 2 m stick standing at (3, 4)."""
+    return Tree(
         id="t0",
         base_xyz=np.array([3.0, 4.0, 0.0]),
         apple_xyz=np.array([[3.0, 5.0, 1.0], [4.0, 4.0, 2.0]]),
@@ -42,6 +43,10 @@ def test_a_world_with_a_frame_plans_its_trees_turned_and_keeps_them_as_given() -
         branch_p1=np.array([[3.0, 4.0, 2.0]]),
         branch_radius_m=np.array([0.05]),
     )
+
+
+def test_a_world_with_a_frame_plans_its_trees_turned_and_keeps_them_as_given() -> None:
+    tree = _stick()
     frame = RowFrame(90.0, np.array([3.0, 4.0]))
     world = World("w", (tree,), frame=frame)
     inner = row_frame_world(world)
@@ -59,13 +64,7 @@ def test_tasks_of_a_world_with_a_frame_are_in_its_rows_frame() -> None:
     from orchard.params import PlanParams
     from orchard.plan.tasks import tree_tasks
 
-    tree = Tree(
-        id="t0",
-        base_xyz=np.array([3.0, 4.0, 0.0]),
-        apple_xyz=np.array([[3.0, 5.0, 1.0], [4.0, 4.0, 2.0]]),
-        apple_radius_m=np.full(2, 0.04),
-    )
-    world = World("w", (tree,), frame=RowFrame(90.0, np.array([3.0, 4.0])))
+    world = World("w", (_stick(),), frame=RowFrame(90.0, np.array([3.0, 4.0])))
     (task,) = tree_tasks(world, load_robot("ur5-lift"), PlanParams())
     inner = row_frame_world(world).trees[0]
     assert np.array_equal(task.tree.apple_xyz, inner.apple_xyz)
