@@ -112,30 +112,33 @@ def _drift_y(trees: list[tuple[int, Tree]], frame: RowFrame | None = None) -> fl
 
 
 def rows_heading_deg(trees: list[tuple[int, Tree]]) -> float | None:
-    """The direction of the rows, in degrees from the world's x axis, from the trees'
-    bases (each row's centred on its own mean; the principal axis of them all), or,
-    when no row has two trees, from the apple lines of the trees shaped like rows
-    (hedges given whole, a row each); turned so that the rows' numbers grow across it
-    as y grows in the row frame. None when neither says."""
-    by_row: dict[int, list[np.ndarray]] = {}
+    """The direction of the rows, in degrees from the world's x axis: the principal axis
+    of the apples of every row of two trees or more, or of one tree shaped like a row (a
+    hedge given whole), each row's centred on its own mean (its trees' bases for a row
+    without apples); turned so that the rows' numbers grow across it as y grows in the
+    row frame. None when no row says."""
+    by_row: dict[int, list[Tree]] = {}
     for r, t in trees:
-        by_row.setdefault(r, []).append(np.asarray(t.base_xyz[:2], dtype=np.float64))
-    parts = [np.array(b) - np.mean(b, axis=0) for b in by_row.values() if len(b) > 1]
-    if parts and np.any(np.vstack(parts)):
-        u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
-    else:  # a tree per row: the rows run along the row-shaped trees' apple lines
-        lines = [apple_line(t) for _, t in trees if t.n_apples > 1]
-        angles = [np.radians(a) for a, length, width in lines if line_is_a_row(length, width)]
-        if not angles:
-            return None
-        doubled = np.mean([[np.cos(2 * a), np.sin(2 * a)] for a in angles], axis=0)
-        half = 0.5 * float(np.arctan2(doubled[1], doubled[0]))  # a mean of line directions
-        u = np.array([np.cos(half), np.sin(half)])
+        by_row.setdefault(r, []).append(t)
+    parts = []
+    for row in by_row.values():
+        if len(row) < 2 and not shaped_like_a_row(row[0]):
+            continue
+        xy = np.vstack([t.apple_xyz[:, :2] for t in row])
+        if len(xy) < 2:
+            xy = np.array([t.base_xyz[:2] for t in row], dtype=np.float64)
+        parts.append(xy - xy.mean(axis=0))
+    if not parts or not np.any(np.vstack(parts)):
+        return None
+    u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
     heading = float(np.degrees(np.arctan2(u[1], u[0])))
     across = np.array([-u[1], u[0]])
     order = sorted(by_row)
     if len(order) > 1:
-        first, last = (float(np.mean(by_row[r], axis=0) @ across) for r in (order[0], order[-1]))
+        first, last = (
+            float(np.mean([t.base_xyz[:2] for t in by_row[r]], axis=0) @ across)
+            for r in (order[0], order[-1])
+        )
         if last < first:
             heading += 180.0
     return (heading + 180.0) % 360.0 - 180.0

@@ -111,10 +111,11 @@ def test_rows_at_an_angle_are_planted_in_their_frame_and_validate_clean(tmp_path
     frame; the plan keeps every apple where it was given, its rows' ends lie on the
     trees' line, and it validates clean (no move crosses a row)."""
     world = load_world(str(_slanted_block(tmp_path, 30.0)))
-    # (the bases, the centres of the trees' lowest wood, stand a few cm off the line)
-    assert world.frame is not None and world.frame.heading_deg == pytest.approx(30.0, abs=2.0)
+    # (the rows' apples give the direction: 3 bases a row, the centres of the trees'
+    # lowest wood a few cm off the line, would give it 1.8 degrees off)
+    assert world.frame is not None and world.frame.heading_deg == pytest.approx(30.0, abs=0.5)
     assert [r.tree_ids for r in world.rows] == [("r0t0", "r0t1", "r0t2"), ("r1t0", "r1t1", "r1t2")]
-    assert world.row_spacing_m == pytest.approx(ROW_SPACING_M, abs=0.1)
+    assert world.row_spacing_m == pytest.approx(ROW_SPACING_M, abs=0.05)
     assert world.tree_spacing_m == pytest.approx(TREE_SPACING_M, abs=0.06)
     given = tree_from_files("r1t2", apples_csv=str(tmp_path / "r1t2.csv"), units="cm").apple_xyz
     assert np.array_equal(world.tree("r1t2").apple_xyz, given)  # as given, not turned back
@@ -122,7 +123,7 @@ def test_rows_at_an_angle_are_planted_in_their_frame_and_validate_clean(tmp_path
     assert plan.metrics.unreachable == 0 and plan.world is world
     out = write_plan(plan, tmp_path / "out")
     data = json.loads((out / "plan.json").read_text(encoding="utf-8"))
-    assert data["world"]["row_frame"]["heading_deg"] == pytest.approx(30.0, abs=2.0)
+    assert data["world"]["row_frame"]["heading_deg"] == pytest.approx(30.0, abs=0.5)
     xyz = {a["id"]: a["xyz"] for a in data["apples"]}
     assert np.allclose([xyz[f"r1t2-a{i}"] for i in range(len(given))], given, rtol=0, atol=1e-9)
     bases = {t["id"]: np.array(t["base"][:2]) for t in data["world"]["tree_list"]}
