@@ -9,7 +9,7 @@ zones that leaves on the table: one row of each catalog block is planned
 - as it is: its trees zoned apart (a world of that row alone; each tree's wood
   includes its neighbours', as in the block);
 - as one tree: the row's apples and branch capsules joined into a single tree, a
-  row of its own as a hedge given whole is (``orchard/world/planted.py:
+  row of its own as a hedge given whole is (``orchard/world/given.py:
   row_of_one``: worked from the row's two aisles, its shoulders on their side of the
   row's line), so the reach-aware cover runs over the whole row, cut into windows of
   at least 6 m as any long tree is (``orchard/reach/windows.py``).
@@ -40,7 +40,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.validate import validate_plan
 from orchard.world import load_world
-from orchard.world.planted import row_of_one
+from orchard.world.given import row_of_one
 from orchard.world.tree import Tree, World
 
 BLOCKS = ("tall-spindle-block", "fruiting-wall-block")

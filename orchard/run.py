@@ -20,7 +20,7 @@ from orchard.plan.store import TreeStore
 from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
-from orchard.world.planted import given_tree_world
+from orchard.world.given import given_tree_world
 from orchard.world.tree import World
 
 TREE_STORE = ".trees"

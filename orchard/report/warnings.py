@@ -2,7 +2,7 @@
 
 A free-standing tree (a world without rows) is worked from all around, and its
 shoulder moves may pass anywhere the wood leaves room. A hedge given whole along x is
-planted as a row of its own (:func:`orchard.world.planted.row_of_one`); one that runs
+planted as a row of its own (:func:`orchard.world.given.row_of_one`); one that runs
 along y, or a tree made free by hand (``single_tree_world``), stays free, and its
 moves then cross the row's line between posts and wires, which a ground robot working
 from the aisles cannot do. So does a hedge whose line runs at an angle to x (a scan in
@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.plan.results import Plan
-from orchard.world.planted import apple_line, line_along_x, line_is_a_row
+from orchard.world.row_shape import apple_line, line_along_x, line_is_a_row
 
 
 def _crossings(path: np.ndarray, y: float, x_lo: float, x_hi: float) -> bool:

@@ -21,7 +21,7 @@ Schema (every length in metres; unknown keys are errors)::
 
     [tree]                   # one tree, given by exactly one of (free-standing, or a
                              # row of its own when shaped like one: a hedge given whole,
-                             # orchard/world/planted.py; then row_spacing_m and
+                             # orchard/world/given.py; then row_spacing_m and
                              # headland_m may be given at the top level):
     preset = "paper-tree"    #   a preset (paper-tree: 349 apples, HOPP-like)
     form = "wide"            #   a procedural form, with optional n_apples = 300
@@ -31,7 +31,7 @@ Schema (every length in metres; unknown keys are errors)::
     ground_z = 0.0           #   files: the ground's z in the files (units), default 0
     id = "t0"                # optional tree id, default "t0"
 
-    # or a block of trees from files, each in its row (rows run along x; see
+    # or a block of trees from files, each in its row (rows in any direction; see
     # orchard/world/planted.py for how rows and spacings are found and checked):
     row_spacing_m = 3.5      # optional (required for a single row)
     headland_m = 5.0         # optional, > 0, default 5.0
@@ -55,9 +55,10 @@ import numpy as np
 
 from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
+from orchard.world.given import given_tree_world
 from orchard.world.loaders import tree_from_files
 from orchard.world.orchard import single_tree_world, tile_orchard
-from orchard.world.planted import given_tree_world, planted_world
+from orchard.world.planted import planted_world
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
 from orchard.world.tree import Tree, World
 from orchard.world.units import UNITS_M

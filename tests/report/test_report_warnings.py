@@ -14,7 +14,7 @@ from orchard.report.summary import summary_rows
 from orchard.report.warnings import plan_warnings
 from orchard.world import load_world
 from orchard.world.orchard import single_tree_world
-from orchard.world.planted import row_like, shaped_like_a_row
+from orchard.world.row_shape import row_like, shaped_like_a_row
 from orchard.world.tree import Tree
 
 

@@ -16,7 +16,8 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.validate import validate_plan
 from orchard.world import load_world
-from orchard.world.planted import DEFAULT_ROW_SPACING_M, row_like
+from orchard.world.given import DEFAULT_ROW_SPACING_M
+from orchard.world.row_shape import row_like
 
 LENGTH_M = 6.0
 
@@ -177,7 +178,7 @@ def test_a_scan_of_two_hedges_in_one_file_is_cut_into_its_rows(tmp_path: Path) -
 
 def test_apples_in_parts_that_are_no_rows_stand_free() -> None:
     """Two 2 m clumps of apples 3 m apart across y are not rows: one free tree."""
-    from orchard.world.planted import given_tree_world, rows_in
+    from orchard.world.given import given_tree_world, rows_in
     from orchard.world.tree import Tree
 
     rng = np.random.default_rng(1)
@@ -256,7 +257,8 @@ def test_a_scan_of_three_rows_about_as_wide_as_long_is_cut_in_the_frame_of_its_a
     """Three 10 m rows 3.5 m apart, 25 degrees south of east, in one set of apples: their
     line runs along neither the rows nor across them (the block is nearly square), so
     the rows' direction comes from the empty strips between them."""
-    from orchard.world.planted import gaps_heading_deg, given_tree_world
+    from orchard.world.given import given_tree_world
+    from orchard.world.row_shape import gaps_heading_deg
     from orchard.world.tree import Tree
 
     rng = np.random.default_rng(4)
