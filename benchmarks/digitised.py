@@ -39,6 +39,8 @@ import numpy as np
 import trimesh
 from _common import load_note, machine, say, write_results
 
+from orchard.world.frame import RowFrame
+
 OFFSET_M = np.array([512_345.0, 5_412_345.0, 250.0])  # easting, northing, ground elevation
 TURNED_DEG = 23.5  # the turned case's row direction, anticlockwise from east
 WIRES_Z_M = (0.8, 1.6, 2.4)
@@ -74,27 +76,19 @@ def row_geometry(length_m: float, n_apples: int) -> tuple[np.ndarray, np.ndarray
     return np.array(apples), diameters, wood
 
 
-def _turn(p: np.ndarray, degrees: float) -> np.ndarray:
-    a = np.radians(degrees)
-    out = np.array(p, dtype=np.float64)
-    out[:, 0] = np.cos(a) * p[:, 0] - np.sin(a) * p[:, 1]
-    out[:, 1] = np.sin(a) * p[:, 0] + np.cos(a) * p[:, 1]
-    return out
-
-
 def write_case(folder: Path, xyz: np.ndarray, diam: np.ndarray, wood: trimesh.Trimesh,
                offset: np.ndarray, degrees: float = 0.0) -> Path:  # fmt: skip
     """The row turned by ``degrees`` about z and moved by ``offset`` (metres), written in
     centimetres; its world TOML."""
     folder.mkdir(parents=True)
-    cm = (_turn(xyz, degrees) + offset) * 100.0
+    cm = (RowFrame(degrees).to_world(xyz) + offset) * 100.0
     lines = ["id;label;X;Y;Z;diameter_cm"]
     lines += [
         f"{i + 1};{'ripe' if i % 3 else 'green'};{p[0]:.2f};{p[1]:.2f};{p[2]:.2f};{100 * d:.2f}"
         for i, (p, d) in enumerate(zip(cm, diam, strict=True))
     ]
     (folder / "apples.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    v = (_turn(wood.vertices, degrees) + offset) * 100.0
+    v = (RowFrame(degrees).to_world(wood.vertices) + offset) * 100.0
     obj = [f"v {a:.3f} {b:.3f} {c:.3f}" for a, b, c in v]
     obj += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in wood.faces]
     (folder / "wood.obj").write_text("\n".join(obj) + "\n", encoding="utf-8")
@@ -120,16 +114,13 @@ def run(argv: list[str]) -> tuple[float, str]:
 
 def crossings(plan: dict[str, Any]) -> int:
     """Moves whose path crosses the row's line between its ends, in the rows' frame."""
-    frame = plan["world"].get("row_frame")
+    given = plan["world"].get("row_frame")
+    frame = RowFrame(0.0) if given is None else RowFrame(given["heading_deg"], given["origin_xy"])
     (row,) = plan["world"]["rows"]
     n = 0
     for robot in plan["robots"]:
         for step in robot["route"]:
-            p = np.asarray(step["move"]["path"], dtype=np.float64).reshape(-1, 3)
-            if frame is not None:
-                p = p.copy()
-                p[:, :2] -= np.asarray(frame["origin_xy"], dtype=np.float64)
-                p = _turn(p, -float(frame["heading_deg"]))
+            p = frame.to_frame(np.asarray(step["move"]["path"], dtype=np.float64).reshape(-1, 3))
             y = p[:, 1] - row["y_m"]
             k = np.flatnonzero(y[:-1] * y[1:] < 0)
             x = p[k, 0] + y[k] / (y[k] - y[k + 1]) * (p[k + 1, 0] - p[k, 0])

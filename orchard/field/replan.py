@@ -348,7 +348,9 @@ def continuation(
     )
     metrics = replace(metrics, wait_s=wait_s)
     made = Plan(planning, robot, params, float(plan["beta_m"]), tuple(trees), all_routes, metrics)
-    data = plan_to_dict(made if frame is None else in_world_frame(made, in_world(planning, frame)))
+    data = plan_to_dict(
+        made if frame is None else in_world_frame(replace(made, world=in_world(planning, frame)))
+    )
     _rename(data, ids)
     radius_of = {a: r for apples in remaining.values() for a, _, r in apples}
     given_xyz = {e.apple: e.xyz for e in given_events if e.event == "found"}

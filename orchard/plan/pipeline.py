@@ -11,7 +11,6 @@ from orchard.plan.results import Plan, TreePlan, TreeStats
 from orchard.plan.store import TreeStore
 from orchard.plan.tasks import run_task, tree_tasks, zone_diameter_m
 from orchard.plan.world_frame import in_world_frame
-from orchard.world.frame import row_frame_world
 from orchard.world.tree import World
 
 
@@ -73,9 +72,7 @@ def plan_world(
     turned back into the world's coordinates (:mod:`orchard.plan.world_frame`)."""
     params = params or PlanParams()
     beta_m = zone_diameter_m(params, robot)
-    inner = row_frame_world(world)
-    trees = plan_trees(inner, robot, params, engine=engine, progress=progress, store=store)
-    routes, lower_bound_s = fleet_routes(inner, robot, params, trees)
+    trees = plan_trees(world, robot, params, engine=engine, progress=progress, store=store)
+    routes, lower_bound_s = fleet_routes(world, robot, params, trees)
     metrics = plan_metrics(trees, routes, lower_bound_s)
-    plan = Plan(inner, robot, params, beta_m, tuple(trees), routes, metrics)
-    return in_world_frame(plan, world)
+    return in_world_frame(Plan(world, robot, params, beta_m, tuple(trees), routes, metrics))

@@ -25,7 +25,6 @@ from orchard.plan.results import Plan
 from orchard.plan.store import TreeStore
 from orchard.plan.tasks import zone_diameter_m
 from orchard.plan.world_frame import in_world_frame
-from orchard.world.frame import row_frame_world
 from orchard.world.tree import World
 
 MAX_FLEET = 1000
@@ -105,18 +104,17 @@ def size_fleet(
     """Plan the trees once, the fleet stage for each size in ``fleets``; see the module."""
     if not fleets:
         raise InputError("--fleet needs at least one fleet size")
-    inner = row_frame_world(world)  # rows not along x: planned in their frame
-    trees = plan_trees(inner, robot, params, engine=engine, progress=progress, store=store)
+    trees = plan_trees(world, robot, params, engine=engine, progress=progress, store=store)
     beta_m = zone_diameter_m(params, robot)
     rows, plans = [], {}
     for m in fleets:
         p = replace(params, fleet=m)
-        result = fleet_result(inner, robot, p, trees)
+        result = fleet_result(world, robot, p, trees)
         metrics = plan_metrics(trees, result.routes, result.bound.value_s)
         rows.append(SizeRow(m, metrics.makespan_s, result.bound.value_s, result.bound.old_s))
-        plans[m] = Plan(inner, robot, p, beta_m, tuple(trees), result.routes, metrics)
+        plans[m] = Plan(world, robot, p, beta_m, tuple(trees), result.routes, metrics)
     chosen, meets = choose_fleet(rows, deadline_s)
-    return Sizing(tuple(rows), deadline_s, chosen, meets, in_world_frame(plans[chosen], world))
+    return Sizing(tuple(rows), deadline_s, chosen, meets, in_world_frame(plans[chosen]))
 
 
 def _hours(seconds: float) -> str:

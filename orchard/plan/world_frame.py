@@ -1,9 +1,10 @@
 """A plan made in a world's row frame, turned back into the world's coordinates.
 
 A world whose rows do not run along x is planned in its row frame
-(:mod:`orchard.world.frame`); every point the plan holds (zone centres, access points,
-shoulder paths, depots, the bases' stands) is then turned back, and the plan's world
-is the world as given. Lengths, times and everything else are the same in both.
+(:mod:`orchard.world.frame`; :func:`orchard.plan.tasks.tree_tasks` turns its trees);
+every point the plan holds (zone centres, access points, shoulder paths, depots, the
+bases' stands) is then turned back. Lengths, times and everything else are the same
+in both.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from orchard.plan.results import (
     TreePlan,
 )
 from orchard.world.frame import RowFrame
-from orchard.world.tree import World
 
 
 def _move(m: PlannedMove, frame: RowFrame) -> PlannedMove:
@@ -50,14 +50,14 @@ def _route(route: RobotRoute, frame: RowFrame) -> RobotRoute:
     )
 
 
-def in_world_frame(plan: Plan, world: World) -> Plan:
-    """``plan`` (made in ``world``'s row frame) in the coordinates of ``world``."""
-    frame = world.frame
+def in_world_frame(plan: Plan) -> Plan:
+    """``plan``, whose points are in its world's row frame, in the world's coordinates
+    (a world without a frame: the plan as it is)."""
+    frame = plan.world.frame
     if frame is None:
         return plan
     return replace(
         plan,
-        world=world,
         trees=tuple(_tree(tp, frame) for tp in plan.trees),
         routes=tuple(_route(r, frame) for r in plan.routes),
     )

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.plan.results import Plan
+from orchard.world.frame import RowFrame
 from orchard.world.row_shape import apple_line, line_along_x, line_is_a_row
 
 
@@ -42,13 +43,12 @@ def plan_warnings(plan: Plan) -> list[str]:
         angle, length, width = apple_line(tree)
         if not line_is_a_row(length, width):
             continue
-        turn = np.radians(-angle)  # into the frame where its line runs along x
-        rot = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
-        xy = tree.apple_xyz[:, :2] @ rot.T
+        along = RowFrame(angle)  # the frame in which its line runs along x
+        xy = along.to_frame(tree.apple_xyz[:, :2])
         lo, hi = xy[:, 0].min(), xy[:, 0].max()
         line = float(np.median(xy[:, 1]))
         moves = [m for side in planned[tree.id].sides for m in side.moves]
-        crossing = sum(_crossings(m.path[:, :2] @ rot.T, line, lo, hi) for m in moves)
+        crossing = sum(_crossings(along.to_frame(m.path[:, :2]), line, lo, hi) for m in moves)
         hint = (
             f"; its apples lie along a line {angle:.1f} degrees from the x axis: rotate the "
             f"files by {-angle:.1f} degrees about z to plan it as a row"

@@ -99,24 +99,23 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
         t["id"]: into_rows(np.asarray(t["base"], dtype=float).reshape(1, -1))[0]
         for t in world.get("tree_list", [])
     }
-    near_line = float(world.get("row_spacing_m", 0.0)) / 4.0  # a planted row's tolerance
-    on_line = {
-        int(r["index"]): [
-            t for t, b in base.items() if abs(b[1] - float(r["y_m"])) <= max(near_line, 1e-6)
-        ]
+    # a tree of a row stands within a quarter of the row spacing of its line, as a
+    # planted row's trees do
+    near_line = max(float(world.get("row_spacing_m", 0.0)) / 4.0, 1e-6)
+    members = {
+        int(r["index"]): {t for t, b in base.items() if abs(b[1] - float(r["y_m"])) <= near_line}
         for r in rows
     }
-    only = {r: ids[0] for r, ids in on_line.items() if len(ids) == 1}  # a row's only tree
     findings: list[Finding] = []
     for robot in plan["robots"]:
         previous_tree: str | None = None
         for i, step in enumerate(robot["route"]):
             tree = tree_of_zone.get(step["zone"])
-            allowed = [base[t] for t in (previous_tree, tree) if t in base]
             path = into_rows(np.asarray(step["move"]["path"], dtype=float).reshape(-1, 3))
             for row in rows:
                 y = float(row["y_m"])
                 lo, hi = float(row["x_start_m"]) - half, float(row["x_end_m"]) + half
+                own = members[int(row["index"])]
                 s = path[:, 1] - y
                 s = np.where(s == 0.0, 1e-12, s)  # a waypoint on the line counts as north
                 for k in np.flatnonzero(s[:-1] * s[1:] < 0):
@@ -124,17 +123,14 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
                     x = float(path[k, 0] + t * (path[k + 1, 0] - path[k, 0]))
                     if not lo <= x <= hi:
                         continue
-                    # the cell of a tree of this row (one within a quarter of the row
-                    # spacing of its line, as a planted row's trees are)
+                    # inside the cell of a tree of this row that the move leaves or
+                    # enters; with no tree spacing (hedges given whole) a row's only
+                    # tree's cell is the whole row
                     ok = any(
-                        abs(b[1] - y) <= max(near_line, 1e-6) and abs(x - b[0]) <= half
-                        for b in allowed
-                    )
-                    # a row of one tree and no tree spacing (a hedge given whole): the
-                    # tree's cell is the row
-                    owner = only.get(int(row["index"]))
-                    ok = ok or (
-                        half <= 0.0 and owner is not None and owner in (previous_tree, tree)
+                        t_id in own
+                        and (abs(x - base[t_id][0]) <= half or (half <= 0.0 and len(own) == 1))
+                        for t_id in (previous_tree, tree)
+                        if t_id is not None
                     )
                     if not ok:
                         findings.append(

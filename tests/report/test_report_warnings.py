@@ -6,13 +6,14 @@ import re
 
 import numpy as np
 import pytest
-import trimesh
+from hedges import trellis
 
 from orchard import load_robot, plan_world
 from orchard.params import PlanParams
 from orchard.report.summary import summary_rows
 from orchard.report.warnings import plan_warnings
 from orchard.world import load_world
+from orchard.world.frame import RowFrame
 from orchard.world.orchard import single_tree_world
 from orchard.world.row_shape import row_like, shaped_like_a_row
 from orchard.world.tree import Tree
@@ -21,17 +22,7 @@ from orchard.world.tree import Tree
 def _hedge(length_m: float = 5.0, n: int = 120) -> Tree:
     """Apples along a hedge on y = 0 with posts every metre and two wires."""
     rng = np.random.default_rng(2)
-    parts = [
-        trimesh.creation.box(
-            [0.08, 0.08, 3.0], trimesh.transformations.translation_matrix([x, 0, 1.5])
-        )
-        for x in np.arange(0.0, length_m + 1e-9, 1.0)
-    ]
-    for z in (1.0, 2.0):
-        wire = trimesh.creation.box([length_m, 0.01, 0.01])
-        wire.apply_translation([length_m / 2, 0.0, z])
-        parts.append(wire)
-    wood = trimesh.util.concatenate(parts)
+    wood = trellis(length_m)
     xyz = np.column_stack(
         [rng.uniform(0.2, length_m - 0.2, n), rng.normal(0, 0.25, n), rng.uniform(0.6, 2.8, n)]
     )
@@ -95,18 +86,7 @@ def test_a_hedge_along_y_is_told_to_turn() -> None:
 
 
 def test_a_hedge_at_an_angle_is_told_how_far_to_turn() -> None:
-    hedge = _hedge()
-    t = np.radians(30.0)
-    rot = np.array([[np.cos(t), -np.sin(t), 0.0], [np.sin(t), np.cos(t), 0.0], [0.0, 0.0, 1.0]])
-    turned = Tree(
-        id="t0",
-        base_xyz=rot @ hedge.base_xyz,
-        apple_xyz=hedge.apple_xyz @ rot.T,
-        apple_radius_m=hedge.apple_radius_m,
-        wood_vertices=hedge.wood_vertices @ rot.T,
-        wood_faces=hedge.wood_faces,
-        form="loaded",
-    )
+    turned = RowFrame(30.0).tree_to_world(_hedge())
     assert shaped_like_a_row(turned) and not row_like(turned)
     plan = plan_world(single_tree_world("turned", turned), load_robot("ur5-lift"), PlanParams())
     (warning,) = plan_warnings(plan)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from hedges import trellis
 
 from orchard.errors import InputError
 from orchard.fleet import load_robot
@@ -29,16 +30,7 @@ def _hedge_files(
     turned by ``degrees`` about the z axis through (0, 0) and moved 300 m east, 200 m
     north when ``degrees`` is not 0."""
     rng = np.random.default_rng(8)
-    parts = []
-    for x in np.arange(0.0, length_m + 1e-9, 1.0):
-        post = trimesh.creation.box([0.08, 0.08, 3.0])
-        post.apply_translation([x, 0.0, 1.5])
-        parts.append(post)
-    for z in (1.0, 2.0):
-        wire = trimesh.creation.box([length_m, 0.01, 0.01])
-        wire.apply_translation([length_m / 2, 0.0, z])
-        parts.append(wire)
-    wood = trimesh.util.concatenate(parts)
+    wood = trellis(length_m)
     xyz = np.column_stack(
         [rng.uniform(0.2, length_m - 0.2, n), rng.normal(0, 0.25, n), rng.uniform(0.6, 2.8, n)]
     )
