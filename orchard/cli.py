@@ -65,6 +65,17 @@ def _parser() -> argparse.ArgumentParser:
         help="z of the ground in --apples and --wood, in --units (default: 0); subtracted",
     )
     plan.add_argument(
+        "--ground",
+        choices=("auto", "wood", "flat"),
+        help="the ground under --apples: the wood's when it slopes (auto, default), the "
+        "wood's always, or flat at z = 0",
+    )
+    plan.add_argument(
+        "--ground-csv",
+        metavar="CSV",
+        help="surveyed ground points (x, y, z in --units, --ground-z subtracted) for --apples",
+    )
+    plan.add_argument(
         "--robot", default="ur5-lift", help="catalog robot name or robot TOML (default: ur5-lift)"
     )
     plan.add_argument("--beta", type=float, help="zone diameter in m (default: 2 x arm reach)")
@@ -275,6 +286,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         apples_csv=args.apples,
         units=args.units,
         ground_z=args.ground_z,
+        ground=args.ground,
+        ground_csv=args.ground_csv,
         wood_mesh=args.wood,
         robot=args.robot,
         params_file=args.params,

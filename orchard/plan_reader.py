@@ -115,6 +115,7 @@ _ROW: list[Spec] = [
 ]
 _FRAME: list[Spec] = [("heading_deg", _NUM, "core"), ("origin_xy", _XY, "core")]
 _TREE: list[Spec] = [("id", _STR, "core"), ("base", _POINT, "core")]
+_GROUND: list[Spec] = [("source", _STR, "opt"), ("points_xyz", ("points",), "core")]
 _WORLD: list[Spec] = [
     ("name", _STR, "full"),
     ("trees", _INT, "full"),
@@ -124,6 +125,7 @@ _WORLD: list[Spec] = [
     ("tree_spacing_m", _NONNEG, "opt"),
     ("headland_m", _NONNEG, "opt"),
     ("row_frame", ("obj", _FRAME), "opt"),  # rows not along x: the frame they are in
+    ("ground", ("obj", _GROUND), "opt"),  # ground not flat at z = 0: points it runs through
     ("tree_list", ("list", _TREE), "opt"),
 ]
 _APPLE: list[Spec] = [
@@ -176,6 +178,8 @@ _ROBOT: list[Spec] = [
     ("shoulder_radius_m", _NONNEG, "full"),
     ("clearance_m", _NONNEG, "opt"),
     ("arm_clearance_m", _NONNEG, "opt"),
+    ("lift_min_m", _NONNEG, "opt"),
+    ("lift_max_m", _POS, "opt"),
     ("shoulder_speed_m_s", _POS, "full"),
     ("drive_speed_m_s", _POS, "full"),
     ("arm_speed_m_s", _POS, "full"),

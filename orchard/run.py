@@ -21,6 +21,7 @@ from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
 from orchard.world.given import given_tree_world
+from orchard.world.terrain import load_ground_csv, with_ground
 from orchard.world.tree import World
 
 TREE_STORE = ".trees"
@@ -34,6 +35,8 @@ class PlanRequest:
     apples_csv: str | None = None
     units: str | None = None  # length unit of apples_csv (None: metres)
     ground_z: float | None = None  # the ground's z in apples_csv and wood_mesh (units)
+    ground: str | None = None  # ground mode for apples_csv (None: auto; terrain.MODES)
+    ground_csv: str | None = None  # surveyed ground points for apples_csv (units)
     wood_mesh: str | None = None
     robot: str = "ur5-lift"
     params_file: str | None = None
@@ -67,6 +70,12 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
         world = given_tree_world(name, tree, source=str(request.apples_csv)) or single_tree_world(
             name, tree
         )
+        points = (
+            load_ground_csv(request.ground_csv, request.units or "m", request.ground_z or 0.0)
+            if request.ground_csv is not None
+            else None
+        )
+        world = with_ground(world, request.ground or "auto", points)
     else:
         world = load_world(str(request.world))
     robot = load_robot(request.robot)
@@ -84,6 +93,8 @@ def check_request(request: PlanRequest) -> None:
             ("--wood", request.wood_mesh),
             ("--units", request.units),
             ("--ground-z", request.ground_z),
+            ("--ground", request.ground),
+            ("--ground-csv", request.ground_csv),
         ):
             if value is not None:
                 raise InputError(

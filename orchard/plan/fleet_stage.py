@@ -33,6 +33,8 @@ from orchard.params import PlanParams
 from orchard.plan.results import RobotRoute, SidePlan, TreePlan, ZonePlan
 from orchard.plan.routes import DrivePath, expand_route
 from orchard.reach.sides import carry_height_m
+from orchard.world.frame import frame_ground
+from orchard.world.ground import Ground
 from orchard.world.tree import World
 
 
@@ -94,10 +96,17 @@ def _aisle_of(layout: AisleLayout, xyz: np.ndarray) -> int:
     return int(round((float(xyz[1]) - layout.row0_y_m) / layout.row_spacing_m + 0.5))
 
 
-def _aisle_drive(layout: AisleLayout, z_m: float, faces: Sequence[int]) -> DrivePath:
+def _above_ground(x_m: float, y_m: float, z_m: float, ground: Ground) -> np.ndarray:
+    return np.array([x_m, y_m, z_m + ground.height_m(np.array([x_m, y_m]))])
+
+
+def _aisle_drive(
+    layout: AisleLayout, z_m: float, ground: Ground, faces: Sequence[int]
+) -> DrivePath:
     """The drives of one robot's route, in order: ``faces[i]`` is the heading its base
     needs at its ``i``-th unit (0: either), so a drive between opposite headings on one
-    aisle turns in a headland (:func:`orchard.fleet.drive_path`)."""
+    aisle turns in a headland (:func:`orchard.fleet.drive_path`). The shoulder rides
+    ``z_m`` above the ground."""
     headings = iter([0, *faces])
     previous = [next(headings)]
 
@@ -108,7 +117,7 @@ def _aisle_drive(layout: AisleLayout, z_m: float, faces: Sequence[int]) -> Drive
         face = next(headings)
         xy, _ = drive_path(layout, point(a), point(b), turn=previous[0] * face < 0)
         previous[0] = face
-        return np.column_stack([xy, np.full(len(xy), z_m)])
+        return np.column_stack([xy, z_m + ground.heights_m(xy)])
 
     return drive
 
@@ -135,6 +144,7 @@ def _row_routes(
 ) -> FleetResult:
     layout = AisleLayout.from_world(world)
     z = carry_height_m(robot)
+    ground = frame_ground(world)
     row_of = {t.id: t.row for t in world.trees}
     work = [
         WorkUnit(
@@ -151,7 +161,7 @@ def _row_routes(
     if starts is None:
         home = headland_depots(layout, params.fleet)
         starts = _default_starts(
-            [np.array([d.x_m, float(layout.aisle_y(d.aisle)), z]) for d in home]
+            [_above_ground(d.x_m, float(layout.aisle_y(d.aisle)), z, ground) for d in home]
         )
     depots = tuple(
         AislePoint(
@@ -173,7 +183,7 @@ def _row_routes(
     for start, timeline in zip(starts, fleet.timelines, strict=True):
         chosen = [(units[s.unit][1], units[s.unit][2]) for s in timeline.steps]
         arrive = [s.work_start_s for s in timeline.steps]
-        drive = _aisle_drive(layout, z, [work[s.unit].face for s in timeline.steps])
+        drive = _aisle_drive(layout, z, ground, [work[s.unit].face for s in timeline.steps])
         routes.append(_started_route(start, chosen, arrive, drive, robot))
     reduced = [
         replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))

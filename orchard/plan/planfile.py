@@ -84,6 +84,8 @@ def _route(route: RobotRoute, plan: Plan, lazy: bool) -> dict[str, Any]:
         ),
         "shoulder_radius_m": _r(robot.shoulder_radius_m),
         "clearance_m": _r(robot.clearance_m),
+        "lift_min_m": _r(robot.lift_min_m),
+        "lift_max_m": _r(robot.lift_max_m),
         "shoulder_speed_m_s": robot.shoulder_speed_m_s,
         "drive_speed_m_s": robot.drive_speed_m_s,
         "arm_speed_m_s": robot.arm_speed_m_s,
@@ -152,6 +154,18 @@ def _frame(world: World) -> dict[str, Any]:
     }
 
 
+def _ground(world: World) -> dict[str, Any]:
+    """``ground`` for a world whose ground is not flat at z = 0 (none otherwise)."""
+    if world.ground.is_flat:
+        return {}
+    return {
+        "ground": {
+            "source": world.ground.source,
+            "points_xyz": [_xyz(p) for p in world.ground.points_xyz],
+        }
+    }
+
+
 def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
     """The plan's fields; with ``lazy`` its long lists are :class:`_Lazy` generators."""
 
@@ -171,6 +185,7 @@ def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
             "tree_spacing_m": _r(world.tree_spacing_m),
             "headland_m": _r(world.headland_m),
             **_frame(world),
+            **_ground(world),
             "tree_list": [{"id": t.id, "base": _xyz(t.base_xyz)} for t in world.trees],
         },
         "beta_m": _r(plan.beta_m),

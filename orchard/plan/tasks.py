@@ -52,6 +52,7 @@ def layout_of(world: World) -> Layout:
     return Layout(
         row_spacing_m=world.row_spacing_m if world.rows else 0.0,
         tree_spacing_m=world.tree_spacing_m,
+        ground=world.ground,
     )
 
 

@@ -1,8 +1,9 @@
 """Candidate shoulder positions for one tree side.
 
-A candidate lies in the side's workspace: inside its box (the lift range in z), on
-the side's own half of the row line, and within ``beta/2`` of at least one of its
-apples. Three sources, in this order (the order is the set cover's tie-break):
+A candidate lies in the side's workspace: inside its box (the lift range in z, above
+the ground under it), on the side's own half of the row line, and within ``beta/2``
+of at least one of its apples. Three sources, in this order (the order is the set
+cover's tie-break):
 
 1. a lattice of spacing ``spacing_m`` (``GRID_SPACING_M``) over the box, aligned to
    the box's corner;
@@ -26,7 +27,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from orchard.reach.sides import Side
+from orchard.reach.sides import Side, in_lift
 
 GRID_SPACING_M = 0.3
 REFINE_LEVELS_M: tuple[float, ...] = (0.15, 0.075)
@@ -50,6 +51,12 @@ def workspace(side: Side) -> tuple[np.ndarray, np.ndarray]:
 def in_workspace(xyz: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     p = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
     return np.all((p >= lo) & (p <= hi), axis=1)
+
+
+def in_side(side: Side, xyz: np.ndarray) -> np.ndarray:
+    """Mask of points in the side's workspace: its box cut at the row line, at heights
+    the lift reaches above the ground under them."""
+    return in_workspace(xyz, *workspace(side)) & in_lift(side, xyz)
 
 
 def lattice(lo: np.ndarray, hi: np.ndarray, spacing_m: float) -> np.ndarray:
@@ -94,7 +101,7 @@ def near_apples(cands: np.ndarray, apples: np.ndarray, reach_m: float) -> np.nda
 def base_candidates(side: Side, apples: np.ndarray, reach_m: float, spacing_m: float) -> np.ndarray:
     """Source 1: the lattice over the workspace, where it is near apples."""
     pts = lattice(*workspace(side), spacing_m)
-    return pts[near_apples(pts, apples, reach_m)]
+    return pts[near_apples(pts, apples, reach_m) & in_lift(side, pts)]
 
 
 def neighbours(points: np.ndarray, spacing_m: float) -> np.ndarray:
@@ -118,6 +125,5 @@ def neighbours(points: np.ndarray, spacing_m: float) -> np.ndarray:
 
 def refine_candidates(side: Side, hard: np.ndarray, reach_m: float) -> np.ndarray:
     """Source 2: positions around the ``hard`` apples, in the workspace."""
-    lo, hi = workspace(side)
     pts = around_apples(hard, reach_m)
-    return pts[in_workspace(pts, lo, hi)]
+    return pts[in_side(side, pts)]

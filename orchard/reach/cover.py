@@ -31,10 +31,9 @@ from orchard.reach.candidates import (
     REFINE_BELOW,
     REFINE_LEVELS_M,
     base_candidates,
-    in_workspace,
+    in_side,
     neighbours,
     refine_candidates,
-    workspace,
 )
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.search import shrink_cover
@@ -170,7 +169,7 @@ def tree_coverage(
         parts = [c]
         for s, side in enumerate(sides):
             pts = neighbours(c.cands[support[c.side_of[support] == s]], h)
-            parts.append(_side_coverage(oracle, s, pts[in_workspace(pts, *workspace(side))],
+            parts.append(_side_coverage(oracle, s, pts[in_side(side, pts)],
                                         xyz, radius_m, reach_m))  # fmt: skip
         c = _joined(parts, n)
     return c

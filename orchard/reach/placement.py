@@ -11,7 +11,7 @@ zones whose apples other zones can all pick are dropped, smallest first.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -59,6 +59,7 @@ def place_zones(
     ``scene`` answers both the shoulder's checks (its sphere radius) and the arm's
     (``segment_free_radius`` with the arm's radius)."""
     shoulder = arm = scene
+    side = _banded(side)
     zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
     ctx = _SideContext(tree, side, shoulder, arm, robot, params, beta_m, seed)
     work, gone, orphans, moved, split, reassigned = ctx.reachable_zones(
@@ -101,6 +102,17 @@ def place_zones(
 
 
 ORPHAN_ROUNDS = 2
+
+
+def _banded(side: Side) -> Side:
+    """``side`` with its box's heights those the lift reaches all over it (on a slope,
+    narrower than its box): zone centres are clipped into the box."""
+    band = side.lift_band_m()
+    if band == (float(side.lo[2]), float(side.hi[2])):
+        return side
+    lo, hi = side.lo.copy(), side.hi.copy()
+    lo[2], hi[2] = band[0], max(band)
+    return replace(side, lo=lo, hi=hi)
 
 
 @dataclass(frozen=True, eq=False)

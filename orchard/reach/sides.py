@@ -5,15 +5,22 @@ the row and the others from the aisle north of it; each side is a unit of
 work that starts and ends at an access point in its aisle, in front of the
 tree. A free-standing tree (no rows) is one unit reached from a point just
 south of its canopy.
+
+Heights are above the ground under the shoulder (:mod:`orchard.world.ground`): the
+lift range bounds ``z - ground(x, y)``, and access points stand at carry height above
+the ground. On flat ground a side's box is that range; on a slope the box spans the
+range over the box's lowest and highest ground, and :func:`in_lift` tells which of its
+points the lift reaches.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from orchard.fleet.robot import Robot
+from orchard.world.ground import FLAT, Ground
 from orchard.world.tree import Tree
 
 FREE_TREE_STANDOFF_M = 1.0
@@ -29,6 +36,27 @@ class Side:
     lo: np.ndarray  # (3,) box the shoulder stays in while working this side
     hi: np.ndarray
     row_y_m: float = float("nan")  # the row line (nan: a free tree); shoulders stay on its side
+    ground: Ground = FLAT
+    lift_m: tuple[float, float] = (-np.inf, np.inf)  # shoulder heights above the ground
+
+    def lift_band_m(self) -> tuple[float, float]:
+        """Heights (z) the lift reaches everywhere in the side's box: its box's on flat
+        ground, narrower on a slope (the paper's zoning, which clips a zone's height,
+        keeps to it)."""
+        if self.ground.is_flat:
+            return float(self.lo[2]), float(self.hi[2])
+        g_lo, g_hi = self.ground.span_m(self.lo, self.hi)
+        return g_hi + self.lift_m[0], g_lo + self.lift_m[1]
+
+
+def in_lift(side: Side, xyz: np.ndarray) -> np.ndarray:
+    """Mask of points whose height above the ground lies in the side's lift range
+    (all, on flat ground: there the box is the range)."""
+    p = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+    if side.ground.is_flat:
+        return np.ones(len(p), dtype=bool)
+    h = p[:, 2] - side.ground.heights_m(p)
+    return (h >= side.lift_m[0]) & (h <= side.lift_m[1])
 
 
 @dataclass(frozen=True)
@@ -37,6 +65,7 @@ class Layout:
 
     row_spacing_m: float = 0.0  # 0: the tree stands free
     tree_spacing_m: float = 0.0
+    ground: Ground = FLAT  # in the frame the tree is planned in
 
 
 def carry_height_m(robot: Robot) -> float:
@@ -45,11 +74,25 @@ def carry_height_m(robot: Robot) -> float:
     return float(np.clip(CARRY_HEIGHT_M, robot.lift_min_m, robot.lift_max_m))
 
 
+def _box_z(side: Side) -> Side:
+    """``side`` with its box's z spanning its lift range over the ground under the box."""
+    if side.ground.is_flat:
+        return side
+    g_lo, g_hi = side.ground.span_m(side.lo, side.hi)
+    lo, hi = side.lo.copy(), side.hi.copy()
+    lo[2], hi[2] = g_lo + side.lift_m[0], g_hi + side.lift_m[1]
+    access = side.access_xyz.copy()
+    access[2] += side.ground.height_m(access)
+    return replace(side, lo=lo, hi=hi, access_xyz=access)
+
+
 def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> list[Side]:
     """The sides of ``tree`` with apples on them, south before north."""
     box = tree.bounds()
     z_lo = max(robot.lift_min_m, robot.swept_radius_m)
     z_hi = robot.lift_max_m
+    lift = (z_lo, z_hi)
+    ground = layout.ground
     if layout.row_spacing_m <= 0 or tree.row < 0:
         apples = np.arange(tree.n_apples)
         access = np.array(
@@ -62,7 +105,7 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         lo = np.minimum(box[0], access) - margin_m
         hi = np.maximum(box[1], access) + margin_m
         lo[2], hi[2] = z_lo, z_hi
-        return [Side("all", apples, access, lo, hi)]
+        return [_box_z(Side("all", apples, access, lo, hi, ground=ground, lift_m=lift))]
     row_y = float(tree.base_xyz[1])
     half_row = layout.row_spacing_m / 2.0
     x = float(tree.base_xyz[0])
@@ -86,5 +129,5 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_row
         lo = np.array([x - half_cell, y_lo, z_lo])
         hi = np.array([x + half_cell, y_hi, z_hi])
-        sides.append(Side(name, apples, access, lo, hi, row_y))
+        sides.append(_box_z(Side(name, apples, access, lo, hi, row_y, ground, lift)))
     return sides

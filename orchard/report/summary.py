@@ -6,12 +6,32 @@ from collections.abc import Sequence
 
 from orchard.plan.results import Plan
 from orchard.report.warnings import plan_warnings
+from orchard.world.tree import World
 
 
 def _fmt_s(seconds: float) -> str:
     h, rest = divmod(seconds, 3600.0)
     m, s = divmod(rest, 60.0)
     return f"{int(h)}:{int(m):02d}:{s:04.1f}" if h else f"{int(m)}:{s:04.1f}"
+
+
+_GROUND_FROM = {"wood": "the wood's feet (trunks' bases, posts)", "file": "the ground points given"}
+
+
+def _ground_rows(world: World) -> list[tuple[str, str]]:
+    """A ``ground`` row for a ground that is not flat at z = 0 (none otherwise)."""
+    g = world.ground
+    if g.is_flat:
+        return []
+    z = g.points_xyz[:, 2]
+    return [
+        (
+            "ground",
+            f"sloped, through {len(z)} points from {_GROUND_FROM.get(g.source, g.source)}, "
+            f"z {float(z.min()):.2f} to {float(z.max()):.2f} m; lift and carry heights are "
+            "above it",
+        )
+    ]
 
 
 def summary_rows(plan: Plan) -> list[tuple[str, str]]:
@@ -31,6 +51,7 @@ def summary_rows(plan: Plan) -> list[tuple[str, str]]:
             if world.frame is not None
             else []
         ),
+        *_ground_rows(world),
         ("robot", f"{plan.robot.name} x {len(plan.routes)}"),
         (
             "setup per zone",

@@ -40,6 +40,14 @@ Schema (every length in metres; unknown keys are errors)::
     row = 0                  # required, integer >= 0, rows numbered south to north
     apples_csv = "r0t0.csv"  # and the file keys of [tree]
 
+    # the ground (any world; orchard/world/terrain.py): optional, default "auto", the
+    # ground the wood shows when it slopes more than 0.5 m, else flat at z = 0
+    ground = "auto"          # or "wood" (always the wood's) or "flat" (z = 0), or:
+    [ground]                 # surveyed ground points
+    csv = "ground.csv"       #   x, y, z per line (header optional)
+    units = "m"              #   optional, default m
+    ground_z = 0.0           #   optional, subtracted, as a tree's ground_z
+
 Every problem raises :class:`~orchard.errors.InputError` whose message starts
 with the TOML file's path.
 """
@@ -56,15 +64,20 @@ import numpy as np
 from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
 from orchard.world.given import given_tree_world
+from orchard.world.ground import Ground
 from orchard.world.loaders import tree_from_files
 from orchard.world.orchard import single_tree_world, tile_orchard
 from orchard.world.planted import planted_world
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
+from orchard.world.terrain import MODES, load_ground_csv, with_ground
 from orchard.world.tree import Tree, World
 from orchard.world.units import UNITS_M
 
 PRESETS = ("paper-tree",)
-_TOP_KEYS = {"name", "description", "seed", "orchard", "tree", "row_spacing_m", "headland_m"}
+_TOP_KEYS = {
+    "name", "description", "seed", "orchard", "tree", "row_spacing_m", "headland_m", "ground",
+}  # fmt: skip
+_GROUND_KEYS = {"csv", "units", "ground_z"}
 _ORCHARD_KEYS = {
     "rows",
     "trees_per_row",
@@ -124,15 +137,15 @@ def _typed(
     return value
 
 
-def _file(table: dict[str, Any], key: str, path: Path) -> Path | None:
+def _file(table: dict[str, Any], key: str, path: Path, where: str = "[tree] ") -> Path | None:
     if key not in table:
         return None
-    text = _typed(table, key, str, "[tree] ", path)
+    text = _typed(table, key, str, where, path)
     file = Path(text).expanduser()
     if not file.is_absolute():
         file = path.parent / file
     if not file.is_file():
-        raise InputError(f"[tree] {key} file not found: {file}", path)
+        raise InputError(f"{where}{key} file not found: {file}", path)
     return file
 
 
@@ -223,6 +236,43 @@ def world_from_toml(path: str | Path) -> World:
     path = Path(path)
     data = _read(path)
     _unknown(data, _TOP_KEYS, "the top level", path)
+    mode, ground = _ground(data, path)
+    world = _world(data, path)
+    try:
+        return with_ground(world, mode, ground)
+    except InputError as exc:
+        raise InputError(exc.problem, path) from None
+
+
+def _ground(data: dict[str, Any], path: Path) -> tuple[str, Ground | None]:
+    """``ground``: a mode (``"auto"``, ``"wood"``, ``"flat"``) or a table naming a CSV of
+    ground points (``csv``, with ``units`` and ``ground_z`` as a tree's files have)."""
+    if "ground" not in data:
+        return "auto", None
+    value = _typed(data, "ground", (str, dict), "", path)
+    if isinstance(value, str):
+        if value not in MODES:
+            raise InputError(
+                f"ground must be one of {', '.join(MODES)} or a table, got {value!r}", path
+            )
+        return value, None
+    _unknown(value, _GROUND_KEYS, "[ground]", path)
+    if "csv" not in value:
+        raise InputError("[ground] needs csv (a file of ground points x, y, z)", path)
+    file = _file(value, "csv", path, "[ground] ")
+    units = _typed(value, "units", str, "[ground] ", path) if "units" in value else "m"
+    z0 = (
+        float(_typed(value, "ground_z", (int, float), "[ground] ", path))
+        if "ground_z" in value
+        else 0.0
+    )
+    if not np.isfinite(z0):
+        raise InputError(f"[ground] ground_z must be finite, got {z0!r}", path)
+    assert file is not None
+    return "auto", load_ground_csv(file, units=units, ground_z=z0)
+
+
+def _world(data: dict[str, Any], path: Path) -> World:
     name = _typed(data, "name", str, "", path) if "name" in data else path.stem
     if "description" in data:
         _typed(data, "description", str, "", path)

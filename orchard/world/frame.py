@@ -26,6 +26,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from orchard.world.ground import Ground
 from orchard.world.tree import Tree, World
 
 
@@ -95,11 +96,26 @@ def row_frame_world(world: World) -> World:
     if world.frame is None:
         return world
     frame = world.frame
-    return replace(world, trees=tuple(frame.tree_to_frame(t) for t in world.trees), frame=None)
+    return replace(
+        world,
+        trees=tuple(frame.tree_to_frame(t) for t in world.trees),
+        frame=None,
+        ground=world.ground.mapped(frame.to_frame),
+    )
+
+
+def frame_ground(world: World) -> Ground:
+    """The world's ground in its row frame (no frame: as it is)."""
+    return world.ground if world.frame is None else world.ground.mapped(world.frame.to_frame)
 
 
 def in_world(world: World, frame: RowFrame) -> World:
     """A world planned in ``frame`` (its trees in the row frame) as the world the user
     gave: its trees turned back into the world's coordinates, its rows left in
     ``frame``."""
-    return replace(world, trees=tuple(frame.tree_to_world(t) for t in world.trees), frame=frame)
+    return replace(
+        world,
+        trees=tuple(frame.tree_to_world(t) for t in world.trees),
+        frame=frame,
+        ground=world.ground.mapped(frame.to_world),
+    )

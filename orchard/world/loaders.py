@@ -117,6 +117,57 @@ def _header_columns(fields: list[str], path: Path, line_no: int) -> tuple[list[i
     return cols, kind
 
 
+def csv_rows(path: str | Path, what: str) -> np.ndarray:
+    """Points ``(n, 3)`` (x, y, z, in the file's units) from a CSV of ``what``: the
+    separators and comment lines of the apples' CSV; a header, when there is one, names
+    x, y and z among any other columns; without one, exactly 3 columns."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("file not found", path)
+    try:
+        lines = path.read_text(encoding="utf-8-sig").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read file: {exc}", path) from None
+    cols: list[int] | None = None
+    width = 3
+    rows: list[list[float]] = []
+    for line_no, line in enumerate(lines, start=1):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        if _decimal_comma(text):
+            raise InputError(
+                f"line {line_no}: numbers must use a decimal point, not a decimal comma: {text!r}",
+                path,
+            )
+        fields = _split(text)
+        if cols is None:
+            names = [_column_name(f) for f in fields]
+            if not any(_is_number(f) for f in fields):
+                missing = [c for c in ("x", "y", "z") if names.count(c) != 1]
+                if missing:
+                    raise InputError(
+                        f"line {line_no}: header needs one column each of x, y, z "
+                        f"(missing or repeated: {', '.join(missing)})",
+                        path,
+                    )
+                cols, width = [names.index(c) for c in ("x", "y", "z")], len(fields)
+                continue
+            cols = [0, 1, 2]
+        if len(fields) != width:
+            raise InputError(f"line {line_no}: expected {width} columns, got {len(fields)}", path)
+        try:
+            values = [float(fields[c]) for c in cols]
+        except ValueError:
+            raise InputError(f"line {line_no}: not a number in {text!r}", path) from None
+        if not all(np.isfinite(values)):
+            raise InputError(f"line {line_no}: values must be finite, got {text!r}", path)
+        rows.append(values)
+    if not rows:
+        raise InputError(f"no {what} in file", path)
+    return np.asarray(rows, dtype=np.float64)
+
+
 def load_apples_csv(
     path: str | Path, units: str = "m", default_radius_m: float = 0.0375
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -1,6 +1,7 @@
 """Trees and worlds: the geometry every later stage reads.
 
-Conventions: metres; the ground is ``z = 0``; orchard rows run along the x
+Conventions: metres; the ground is ``z = 0`` unless the world's ``ground`` slopes
+(:mod:`orchard.world.ground`); orchard rows run along the x
 axis (of the world's row frame, when its rows do not: :mod:`orchard.world.frame`);
 a row's trees stand on the line ``y = row.y_m``. Identifiers are stable
 strings: tree ``t12``, apple ``t12-a40`` (index into ``apple_xyz``).
@@ -12,6 +13,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from orchard.world.ground import FLAT, Ground
 
 if TYPE_CHECKING:
     from orchard.world.frame import RowFrame
@@ -122,6 +125,9 @@ class World:
     # rows not along x: the frame in which they are (see orchard.world.frame); the trees
     # stay in the world's coordinates
     frame: RowFrame | None = None
+    # the ground's height (orchard.world.ground): flat at z = 0 unless it slopes; in the
+    # world's coordinates, as the trees are
+    ground: Ground = FLAT
 
     @property
     def n_apples(self) -> int:
