@@ -12,12 +12,16 @@ process:
   given to orchard with ``ground_z``; the mesh as OBJ text (a float32 PLY that far out
   would hold the wood only to the nearest 0.5 m);
 - ``map, turned``: that row running 23.5 degrees from east (a row in map coordinates
-  seldom runs along an axis): planned in its rows' frame.
+  seldom runs along an axis): planned in its rows' frame;
+- ``map, 10 % slope``: the map row on a hillside, rising 10 % from west to east (2.4 m
+  over 24 m), its apples and posts with it: planned on the ground its posts' feet
+  show (``ground = "auto"``), and again on a flat ground (``ground = "flat"``), which
+  leaves the upper apples of its high end out of the lift's reach.
 
-All must pick every apple and validate clean; the zones may differ by a few (the
-candidate lattice is anchored in absolute coordinates). "crossings" counts, from
-``plan.json`` alone, the moves whose path crosses the row's line between its ends
-(in the rows' frame when the plan gives one).
+All but the flat-ground case must pick every apple and validate clean; the zones may
+differ by a few (the candidate lattice is anchored in absolute coordinates).
+"crossings" counts, from ``plan.json`` alone, the moves whose path crosses the row's
+line between its ends (in the rows' frame when the plan gives one).
 
 Run: python benchmarks/digitised.py [--length-m 24] [--apples 1400]
 Writes benchmarks/results/digitised.md and digitised.json.
@@ -43,6 +47,7 @@ from orchard.world.frame import RowFrame
 
 OFFSET_M = np.array([512_345.0, 5_412_345.0, 250.0])  # easting, northing, ground elevation
 TURNED_DEG = 23.5  # the turned case's row direction, anticlockwise from east
+SLOPE = 0.10  # the hillside case's rise along the row
 WIRES_Z_M = (0.8, 1.6, 2.4)
 POST_RADIUS_M = 0.05
 WIRE_RADIUS_M = 0.004
@@ -76,10 +81,21 @@ def row_geometry(length_m: float, n_apples: int) -> tuple[np.ndarray, np.ndarray
     return np.array(apples), diameters, wood
 
 
+def sloped(
+    xyz: np.ndarray, wood: trimesh.Trimesh, slope: float
+) -> tuple[np.ndarray, trimesh.Trimesh]:
+    """The row on ground rising ``slope`` along x: every point raised by ``slope * x``."""
+    up = xyz.copy()
+    up[:, 2] += slope * up[:, 0]
+    v = wood.vertices.copy()
+    v[:, 2] += slope * v[:, 0]
+    return up, trimesh.Trimesh(v, wood.faces, process=False)
+
+
 def write_case(folder: Path, xyz: np.ndarray, diam: np.ndarray, wood: trimesh.Trimesh,
-               offset: np.ndarray, degrees: float = 0.0) -> Path:  # fmt: skip
+               offset: np.ndarray, degrees: float = 0.0, top: str = "") -> Path:  # fmt: skip
     """The row turned by ``degrees`` about z and moved by ``offset`` (metres), written in
-    centimetres; its world TOML."""
+    centimetres; its world TOML (``top``: lines at its top level)."""
     folder.mkdir(parents=True)
     cm = (RowFrame(degrees).to_world(xyz) + offset) * 100.0
     lines = ["id;label;X;Y;Z;diameter_cm"]
@@ -94,7 +110,7 @@ def write_case(folder: Path, xyz: np.ndarray, diam: np.ndarray, wood: trimesh.Tr
     (folder / "wood.obj").write_text("\n".join(obj) + "\n", encoding="utf-8")
     toml = folder / "row.toml"
     toml.write_text(
-        f'name = "hedge-{folder.name}"\n[tree]\napples_csv = "apples.csv"\n'
+        f'name = "hedge-{folder.name}"\n{top}[tree]\napples_csv = "apples.csv"\n'
         f'wood_mesh = "wood.obj"\nunits = "cm"\nground_z = {100 * offset[2]:.1f}\n',
         encoding="utf-8",
     )
@@ -149,6 +165,7 @@ def case(name: str, toml: Path, out: Path) -> dict[str, Any]:
         "obstacle_precision": "double" if "property double x" in header else "float",
         "first_apple": plan["apples"][0]["xyz"],
         "row_frame_deg": plan["world"].get("row_frame", {}).get("heading_deg"),
+        "ground": plan["world"].get("ground", {}).get("source", "flat"),
         "crossings": crossings(plan),
         "moves": sum(len(r["route"]) for r in plan["robots"]),
     }
@@ -166,21 +183,25 @@ def markdown(rows: list[dict[str, Any]], args: argparse.Namespace, start: dict[s
         "`ur5-lift`, default parameters) and checked by `orchard validate`, each a fresh "
         "process. 'map': the same row 512 km east and 5,412 km north of the origin with z as "
         "an elevation (ground 250 m up, given as `ground_z`); 'map, turned': that row "
-        f"running {TURNED_DEG:g} degrees from east. Rows' frame: the heading orchard planned "
+        f"running {TURNED_DEG:g} degrees from east; 'map, {100 * SLOPE:g} % slope': the map "
+        "row on a hillside rising that much west to east, planned on the ground its posts' "
+        'feet show (default `ground = "auto"`), and on a flat ground (`ground = "flat"`). '
+        "Ground: the ground the plan stood on. Rows' frame: the heading orchard planned "
         "the row in (- for along x). Crossings: moves whose path crosses the row's line "
         "between its ends, of all moves. Peak MB: the largest child process so far "
         "(`getrusage`).",
         "",
-        "| case | apples | zones | candidate bound | unreachable | rows' frame | crossings | "
-        "plan | validate | peak MB | valid | obstacle file | first apple (plan coordinates) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| case | apples | zones | candidate bound | unreachable | ground | rows' frame | "
+        "crossings | plan | validate | peak MB | valid | obstacle file | "
+        "first apple (plan coordinates) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         xyz = ", ".join(f"{v:.2f}" for v in r["first_apple"])
         frame = "-" if r["row_frame_deg"] is None else f"{r['row_frame_deg']:.1f} deg"
         lines.append(
             f"| {r['case']} | {r['apples']} | {r['zones']} | {r['candidate_bound']} | "
-            f"{r['unreachable']} | {frame} | {r['crossings']} of {r['moves']} | "
+            f"{r['unreachable']} | {r['ground']} | {frame} | {r['crossings']} of {r['moves']} | "
             f"{r['plan_s']} s | {r['validate_s']} s | "
             f"{r['peak_mb_so_far']} | {'yes' if r['valid'] else 'NO'} | "
             f"{r['obstacle_precision']} | ({xyz}) |"
@@ -198,16 +219,25 @@ def main() -> int:
     start = machine()
     rows = []
     with tempfile.TemporaryDirectory(prefix="orchard-digitised-") as tmp:
-        cases = (("local", np.zeros(3), 0.0), ("map", OFFSET_M, 0.0),
-                 ("map, turned", OFFSET_M, TURNED_DEG))  # fmt: skip
-        for name, offset, degrees in cases:
-            toml = write_case(Path(tmp) / name.replace(", ", "-"), xyz, diam, wood, offset,
-                              degrees)  # fmt: skip
+        up_xyz, up_wood = sloped(xyz, wood, SLOPE)
+        hill = f"map, {100 * SLOPE:g} % slope"
+        cases = (
+            ("local", xyz, wood, np.zeros(3), 0.0, ""),
+            ("map", xyz, wood, OFFSET_M, 0.0, ""),
+            ("map, turned", xyz, wood, OFFSET_M, TURNED_DEG, ""),
+            (hill, up_xyz, up_wood, OFFSET_M, 0.0, ""),
+            (f"{hill}, flat ground", up_xyz, up_wood, OFFSET_M, 0.0, 'ground = "flat"\n'),
+        )
+        for name, pts, mesh, offset, degrees, top in cases:
+            folder = Path(tmp) / name.replace(", ", "-").replace(" ", "-").replace("%", "pc")
+            toml = write_case(folder, pts, diam, mesh, offset, degrees, top)
             rows.append(case(name, toml, Path(tmp) / f"{toml.parent.name}-out"))
-            say(f"  {rows[-1]['zones']} zones, valid {rows[-1]['valid']}")
+            say(f"  {rows[-1]['zones']} zones, {rows[-1]['unreachable']} unreachable, "
+                f"valid {rows[-1]['valid']}")  # fmt: skip
     end = machine()
     write_results("digitised", {"rows": rows, "machine": start}, markdown(rows, args, start, end))
-    return 0 if all(r["valid"] and r["unreachable"] == 0 for r in rows) else 1
+    must = [r for r in rows if not r["case"].endswith("flat ground")]
+    return 0 if all(r["valid"] and r["unreachable"] == 0 for r in must) else 1
 
 
 if __name__ == "__main__":

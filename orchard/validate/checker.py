@@ -22,6 +22,7 @@ from orchard.validate.arm import ArmSummary, check_arm
 from orchard.validate.continuation import check_continuation, is_continuation
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
+from orchard.validate.lift import check_lift
 from orchard.validate.moves import check_moves, check_rows
 from orchard.validate.queries import QueryBook, answer, resolve
 from orchard.validate.robots import (
@@ -98,6 +99,7 @@ def _check_rules(
         before.extend(check_coverage(plan))
         before.extend(check_reach(plan))
         before.extend(check_pick_reach(plan))
+        before.extend(check_lift(plan))
         after.extend(check_rows(plan))
         after.extend(check_timing(plan))
         after.extend(check_safety(plan))

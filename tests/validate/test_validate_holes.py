@@ -100,8 +100,9 @@ def test_raised_beta_and_reach_hide_no_centre_moved_3_m(good: GoodPlan, plan: Pl
     assert {("robot", "r0"), ("robot", "r1")} <= {(f.kind, f.where) for f in found}
     robot = [f for f in found if f.kind == "robot"]
     assert all("reach_m 1000000000.0 but the robot file says 0.85" in f.message for f in robot)
-    # anything else is a consequence of the moved centre itself (its arm approaches)
-    assert {f.kind for f in found} <= {"robot", "arm", "collision"}
+    # anything else is a consequence of the moved centre itself (its arm approaches, and
+    # a shoulder 3 m higher than the lift reaches)
+    assert {f.kind for f in found} <= {"robot", "arm", "collision", "lift"}
 
 
 def test_raised_beta_alone_is_a_reach_finding(good: GoodPlan, plan: Plan) -> None:

@@ -1,0 +1,52 @@
+"""Lift: every zone's shoulder stands at a height the robot's lift reaches, measured
+above the ground under it (the plan's ``world.ground`` points, flat at z = 0 when it
+gives none; :mod:`orchard.world.ground` defines the surface through them).
+
+Checked for robots that give ``lift_min_m`` and ``lift_max_m`` (plans written before
+those fields have none, and are not checked).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from orchard.validate.findings import Finding
+from orchard.world.ground import FLAT, Ground
+
+LIFT_TOL_M = 1e-6
+
+
+def plan_ground(plan: dict[str, Any]) -> Ground:
+    """The ground a plan gives (flat when it gives none)."""
+    given = plan["world"].get("ground")
+    if not given:
+        return FLAT
+    return Ground(np.asarray(given["points_xyz"], dtype=np.float64), "file")
+
+
+def check_lift(plan: dict[str, Any]) -> list[Finding]:
+    ground = plan_ground(plan)
+    centres = {str(z["id"]): z["center"] for z in plan["zones"]}
+    findings = []
+    for robot in plan["robots"]:
+        lo, hi = robot.get("lift_min_m"), robot.get("lift_max_m")
+        if lo is None or hi is None:
+            continue
+        ids = [str(s["zone"]) for s in robot["route"] if str(s["zone"]) in centres]
+        if not ids:
+            continue
+        xyz = np.array([centres[z] for z in ids], dtype=np.float64).reshape(-1, 3)
+        h = xyz[:, 2] - ground.heights_m(xyz)
+        for zone, height in zip(ids, h, strict=True):
+            if not (lo - LIFT_TOL_M <= height <= hi + LIFT_TOL_M):
+                findings.append(
+                    Finding(
+                        "lift",
+                        zone,
+                        f"shoulder {height:.3f} m above the ground, outside robot "
+                        f"{robot['id']}'s lift range {lo:g}-{hi:g} m",
+                    )
+                )
+    return findings

@@ -1,0 +1,53 @@
+"""The validator's lift rule: each zone's shoulder height above the plan's ground lies
+in its robot's lift range."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+import pytest
+from validate_world import GoodPlan
+
+from orchard.validate import validate_plan_data
+
+
+@pytest.fixture
+def plan(good: GoodPlan) -> dict[str, Any]:
+    return copy.deepcopy(good.data)
+
+
+def _lifted_ground(plan: dict[str, Any], dz: float) -> None:
+    """A level ground ``dz`` above z = 0 under the whole plan."""
+    xy = np.array([z["center"][:2] for z in plan["zones"]])
+    lo, hi = xy.min(axis=0) - 10.0, xy.max(axis=0) + 10.0
+    corners = [[lo[0], lo[1], dz], [hi[0], lo[1], dz], [hi[0], hi[1], dz], [lo[0], hi[1], dz]]
+    plan["world"]["ground"] = {"source": "file", "points_xyz": corners}
+
+
+def test_zones_below_the_lift_over_a_higher_ground_are_lift_findings(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    _lifted_ground(plan, 1.0)
+    found = validate_plan_data(plan, good.mesh)
+    assert {f.kind for f in found} == {"lift"}
+    low = {z["id"] for z in plan["zones"] if z["center"][2] - 1.0 < plan["robots"][0]["lift_min_m"]}
+    assert low and {f.where for f in found} == low
+
+
+def test_a_zone_raised_above_the_lift_is_a_lift_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    zone = plan["zones"][0]
+    _lifted_ground(plan, zone["center"][2] - plan["robots"][0]["lift_max_m"] - 0.01)
+    found = [f for f in validate_plan_data(plan, good.mesh) if f.kind == "lift"]
+    assert zone["id"] in {f.where for f in found}
+    assert "above the ground" in found[0].message
+
+
+def test_plans_without_a_lift_range_are_not_checked(good: GoodPlan, plan: dict[str, Any]) -> None:
+    _lifted_ground(plan, 1.0)
+    for robot in plan["robots"]:
+        del robot["lift_min_m"], robot["lift_max_m"]
+    assert [f for f in validate_plan_data(plan, good.mesh) if f.kind == "lift"] == []
