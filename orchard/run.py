@@ -75,7 +75,9 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
             if request.ground_csv is not None
             else None
         )
-        world = with_ground(world, request.ground or "auto", points)
+        world = with_ground(
+            world, request.ground or "auto", points, request.ground_csv or request.apples_csv
+        )
     else:
         world = load_world(str(request.world))
     robot = load_robot(request.robot)

@@ -48,6 +48,38 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         lambda f: ["plan", "demo", "--ground-z", "250"],
         ("--ground-z", "250"),
     ),
+    "ground mode with a world": (
+        lambda f: ["plan", "demo", "--ground", "flat"],
+        ("--ground", "flat"),
+    ),
+    "ground points with a world": (
+        lambda f: ["plan", "demo", "--ground-csv", str(_ground_csv(f, "0,0,0\n"))],
+        ("--ground-csv", "ground.csv"),
+    ),
+    "ground points not finite": (
+        lambda f: [
+            "plan",
+            "--apples",
+            str(small_csv(f)),
+            "--units",
+            "cm",
+            "--ground-csv",
+            str(_ground_csv(f, "0,0,0\n100,0,inf\n")),
+        ],  # fmt: skip
+        ("ground.csv", "line 2", "finite"),
+    ),
+    "ground points of another place": (
+        lambda f: [
+            "plan",
+            "--apples",
+            str(small_csv(f)),
+            "--units",
+            "cm",
+            "--ground-csv",
+            str(_ground_csv(f, "0,0,2500\n1000,0,2500\n0,1000,2600\n")),
+        ],  # fmt: skip
+        ("ground.csv", "lowest apple", "ground given"),
+    ),
     "apples given as elevations": (
         lambda f: ["plan", "--apples", str(_elevation_csv(f))],
         ("high.csv", "above the ground", "--ground-z"),
@@ -73,6 +105,12 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         ("ids.csv", "radius 1 m"),
     ),
 }
+
+
+def _ground_csv(folder: Path, text: str) -> Path:
+    path = folder / "ground.csv"
+    path.write_text(text, encoding="utf-8")
+    return path
 
 
 def _elevation_csv(folder: Path) -> Path:

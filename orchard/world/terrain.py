@@ -181,10 +181,16 @@ def check_ground_covers(world: World, source: str | Path | None = None) -> None:
             )
 
 
-def with_ground(world: World, mode: str = "auto", ground: Ground | None = None) -> World:
+def with_ground(
+    world: World,
+    mode: str = "auto",
+    ground: Ground | None = None,
+    source: str | Path | None = None,
+) -> World:
     """``world`` with its ground: ``ground`` when given (points from a file), else the
-    ground of ``mode`` estimated from its trees."""
+    ground of ``mode`` estimated from its trees. ``source``: the file a refusal names
+    (default: the world's)."""
     chosen = ground if ground is not None else ground_of(world, mode)
     out = replace(world, ground=chosen)
-    check_ground_covers(out, world.source or None)
+    check_ground_covers(out, source or world.source or None)
     return out

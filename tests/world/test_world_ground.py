@@ -164,3 +164,24 @@ def test_bad_ground_csvs_are_refused_naming_the_file(
     with pytest.raises(InputError, match=problem) as err:
         load_ground_csv(csv)
     assert "ground.csv" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("top", "problem"),
+    [
+        ('ground = "hills"', "ground must be one of auto, wood, flat or a table, got 'hills'"),
+        ("ground = 3", "ground must be a string or a table, got 3"),
+        ('[ground]\nunits = "cm"', "[ground] needs csv"),
+        ('[ground]\ncsv = "nowhere.csv"', "[ground] csv file not found"),
+        ('[ground]\ncsv = "g.csv"\nslope = 2', "unknown key(s) 'slope' in [ground]"),
+    ],
+)
+def test_bad_ground_keys_are_refused_naming_the_world_file(
+    tmp_path: Path, top: str, problem: str
+) -> None:
+    (tmp_path / "g.csv").write_text("0,0,0\n", encoding="utf-8")
+    path = tmp_path / "w.toml"
+    path.write_text(f'name = "w"\n{top}\n[tree]\npreset = "paper-tree"\n', encoding="utf-8")
+    with pytest.raises(InputError) as err:
+        load_world(str(path))
+    assert problem in str(err.value) and "w.toml" in str(err.value)
