@@ -74,16 +74,25 @@ def carry_height_m(robot: Robot) -> float:
     return float(np.clip(CARRY_HEIGHT_M, robot.lift_min_m, robot.lift_max_m))
 
 
-def _box_z(side: Side) -> Side:
-    """``side`` with its box's z spanning its lift range over the ground under the box."""
+def fit_box_z(side: Side) -> Side:
+    """``side`` with its box's z spanning its lift range over the ground under the box
+    (on flat ground, the side as it is)."""
     if side.ground.is_flat:
         return side
     g_lo, g_hi = side.ground.span_m(side.lo, side.hi)
     lo, hi = side.lo.copy(), side.hi.copy()
     lo[2], hi[2] = g_lo + side.lift_m[0], g_hi + side.lift_m[1]
+    return replace(side, lo=lo, hi=hi)
+
+
+def _on_ground(side: Side) -> Side:
+    """A new side stood on the ground: its box fitted, its access point at carry height
+    above the ground under it."""
+    if side.ground.is_flat:
+        return side
     access = side.access_xyz.copy()
     access[2] += side.ground.height_m(access)
-    return replace(side, lo=lo, hi=hi, access_xyz=access)
+    return replace(fit_box_z(side), access_xyz=access)
 
 
 def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> list[Side]:
@@ -105,7 +114,7 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         lo = np.minimum(box[0], access) - margin_m
         hi = np.maximum(box[1], access) + margin_m
         lo[2], hi[2] = z_lo, z_hi
-        return [_box_z(Side("all", apples, access, lo, hi, ground=ground, lift_m=lift))]
+        return [_on_ground(Side("all", apples, access, lo, hi, ground=ground, lift_m=lift))]
     row_y = float(tree.base_xyz[1])
     half_row = layout.row_spacing_m / 2.0
     x = float(tree.base_xyz[0])
@@ -129,5 +138,5 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_row
         lo = np.array([x - half_cell, y_lo, z_lo])
         hi = np.array([x + half_cell, y_hi, z_hi])
-        sides.append(_box_z(Side(name, apples, access, lo, hi, row_y, ground, lift)))
+        sides.append(_on_ground(Side(name, apples, access, lo, hi, row_y, ground, lift)))
     return sides

@@ -35,7 +35,7 @@ from scipy.sparse import csr_matrix
 from orchard.reach.cover import Coverage, TreeCover, cover_tree, tree_coverage
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.setops import unique_rows
-from orchard.reach.sides import Side
+from orchard.reach.sides import Side, fit_box_z
 from orchard.reach.zone_fix import WorkZone
 from orchard.zones.setcover import lp_bound
 
@@ -76,7 +76,7 @@ def split(xyz: np.ndarray, sides: list[Side], beta_m: float) -> list[Window] | N
         for side in sides:
             s_lo, s_hi = side.lo.astype(np.float64).copy(), side.hi.astype(np.float64).copy()
             s_lo[axis], s_hi[axis] = max(s_lo[axis], a0), min(s_hi[axis], a1)
-            clipped.append(replace(side, lo=s_lo, hi=s_hi))
+            clipped.append(fit_box_z(replace(side, lo=s_lo, hi=s_hi)))
         out.append(Window(apples, clipped))
     return out
 
