@@ -26,9 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import trimesh
 
 from orchard.errors import InputError
+from orchard.world.ground import FLAT, SOURCES, Ground
 
 PLAN_FILE = "plan.json"
 DEFAULT_OBSTACLES = "obstacles.ply"
@@ -63,6 +65,18 @@ def read_plan(plan_dir: str | Path) -> dict[str, Any]:
     if not isinstance(plan, dict):
         raise InputError(f"plan must be a JSON object, got {type(plan).__name__}", path)
     return plan
+
+
+def plan_ground(plan: Mapping[str, Any]) -> Ground:
+    """The ground a plan gives in ``world.ground`` (flat at z = 0 when it gives none)."""
+    given = plan.get("world", {}).get("ground")
+    if not given:
+        return FLAT
+    source = given.get("source", "file")
+    return Ground(
+        np.asarray(given["points_xyz"], dtype=np.float64),
+        source if source in SOURCES else "file",
+    )
 
 
 def obstacles_path(plan_dir: str | Path, plan: Mapping[str, Any]) -> Path:

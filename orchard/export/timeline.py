@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from orchard.errors import InputError
-from orchard.plan_reader import PLAN_FILE, read_plan, require_structure
+from orchard.plan_reader import PLAN_FILE, plan_ground, read_plan, require_structure
+from orchard.world.ground import Ground
 
 _SAME_M = 1e-6  # two plan points this close are the same point (plans keep 9 decimals)
 
@@ -82,7 +83,7 @@ class RobotTimeline:
     steps: tuple[Step, ...]
     finish_s: float
     shoulder: Knots
-    base: Knots  # z = 0: the base on the ground
+    base: Knots  # on the ground (z = 0, or the plan's ground)
     tip: Knots  # the arm tip; at the shoulder when the arm is not working
     waits: tuple[tuple[float, float], ...]  # (from_s, to_s)
 
@@ -187,7 +188,10 @@ def read_timeline(plan_dir: str | Path) -> PlanTimeline:
     )
     zone_ids = {z.id for z in zones}
     done, at_s = _past(plan, apples, source)
-    robots = tuple(_robot(r, apples, zone_ids, at_s or 0.0, source) for r in plan["robots"])
+    ground = plan_ground(plan)
+    robots = tuple(
+        _on_ground(_robot(r, apples, zone_ids, at_s or 0.0, source), ground) for r in plan["robots"]
+    )
     makespan = float(plan["metrics"]["makespan_s"])
     return PlanTimeline(
         folder=folder,
@@ -200,6 +204,15 @@ def read_timeline(plan_dir: str | Path) -> PlanTimeline:
         done=done,
         at_s=at_s,
     )
+
+
+def _on_ground(robot: RobotTimeline, ground: Ground) -> RobotTimeline:
+    """The robot with its base on the plan's ground (built at z = 0)."""
+    if ground.is_flat:
+        return robot
+    xyz = robot.base.xyz.copy()
+    xyz[:, 2] = ground.heights_m(xyz)
+    return replace(robot, base=Knots(robot.base.t_s, xyz))
 
 
 def _past(

@@ -12,18 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from orchard.plan_reader import plan_ground
 from orchard.validate.findings import Finding
-from orchard.world.ground import FLAT, Ground
 
 LIFT_TOL_M = 1e-6
-
-
-def plan_ground(plan: dict[str, Any]) -> Ground:
-    """The ground a plan gives (flat when it gives none)."""
-    given = plan["world"].get("ground")
-    if not given:
-        return FLAT
-    return Ground(np.asarray(given["points_xyz"], dtype=np.float64), "file")
 
 
 def check_lift(plan: dict[str, Any]) -> list[Finding]:

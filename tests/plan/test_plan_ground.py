@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hedges import trellis
 
+from orchard.export.timeline import read_timeline
 from orchard.fleet import load_robot
 from orchard.output import write_plan
 from orchard.params import PlanParams
@@ -93,6 +94,10 @@ def test_a_hillside_row_is_picked_whole_from_the_ground_under_it(
     assert data["robots"][0]["lift_max_m"] == robot.lift_max_m
     assert "ground" in (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
     assert validate_plan(tmp_path / "out") == []
+    # the exports draw the base on that ground
+    base = read_timeline(tmp_path / "out").robots[0].base.xyz
+    assert np.allclose(base[:, 2], world.ground.heights_m(base), atol=1e-9)
+    assert np.ptp(base[:, 2]) > 1.0
 
 
 def test_the_same_row_on_a_flat_ground_loses_its_high_ends_upper_apples(folder: Path) -> None:
