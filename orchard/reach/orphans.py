@@ -10,6 +10,8 @@ such apples (greedy, in apple order: deterministic).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from orchard.collision import FclScene, reachable_from
@@ -28,13 +30,14 @@ def orphan_zones(
     beta_m: float,
     shoulder: FclScene,
     arm: FclScene,
-    lo: np.ndarray,
-    hi: np.ndarray,
+    box: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
     *,
     arm_radius_m: float,
     stem_allowance_m: float,
 ) -> tuple[list[WorkZone], list[int]]:
-    """Zones that pick as many ``orphans`` as possible; returns (zones, apples left over)."""
+    """Zones that pick as many ``orphans`` as possible; returns (zones, apples left over).
+    ``box(apple_xyz)``: the box a shoulder picking that apple stays in (the side's, its
+    heights the lift's there)."""
     half = beta_m / 2.0
     directions = fibonacci_sphere(N_DIRECTIONS)
     left = sorted(orphans)
@@ -56,6 +59,7 @@ def orphan_zones(
         if a not in todo:
             continue
         cands = np.vstack([xyz[a] + f * half * directions for f in DISTANCE_FRACTIONS])
+        lo, hi = box(xyz[a])
         inside = np.all((cands >= lo) & (cands <= hi), axis=1)
         cands = cands[inside]
         free = [c for c in cands if shoulder.point_free(c)]

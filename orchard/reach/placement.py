@@ -11,7 +11,7 @@ zones whose apples other zones can all pick are dropped, smallest first.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -59,7 +59,6 @@ def place_zones(
     ``scene`` answers both the shoulder's checks (its sphere radius) and the arm's
     (``segment_free_radius`` with the arm's radius)."""
     shoulder = arm = scene
-    side = _banded(side)
     zoning = fit_zones(tree.apple_xyz[side.apples], beta_m, method=params.zoning, seed=seed)
     ctx = _SideContext(tree, side, shoulder, arm, robot, params, beta_m, seed)
     work, gone, orphans, moved, split, reassigned = ctx.reachable_zones(
@@ -83,8 +82,7 @@ def place_zones(
         beta_m,
         shoulder,
         arm,
-        side.lo,
-        side.hi,
+        lambda near: _banded(side, near, beta_m),
         arm_radius_m=arm_radius_m(robot),
         stem_allowance_m=stem_m(params, robot),
     )
@@ -104,15 +102,14 @@ def place_zones(
 ORPHAN_ROUNDS = 2
 
 
-def _banded(side: Side) -> Side:
-    """``side`` with its box's heights those the lift reaches all over it (on a slope,
-    narrower than its box): zone centres are clipped into the box."""
-    band = side.lift_band_m()
-    if band == (float(side.lo[2]), float(side.hi[2])):
-        return side
+def _banded(side: Side, near: np.ndarray, beta_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The side's box with its heights those the lift reaches all around ``near`` (within
+    ``beta / 2`` seen from above; on flat ground, the box itself): a zone's centre is
+    clipped into it."""
+    band = side.lift_band_m(near, beta_m / 2.0)
     lo, hi = side.lo.copy(), side.hi.copy()
-    lo[2], hi[2] = band[0], max(band)
-    return replace(side, lo=lo, hi=hi)
+    lo[2], hi[2] = band
+    return lo, hi
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,6 +133,7 @@ class _SideContext:
         Returns (zones, lost apples, orphans, centres moved, zones split, reassigned)."""
         tree, side = self.tree, self.side
         groups = [apples[labels == z] for z in range(len(centers))]
+        boxes = [_banded(side, c, self.beta_m) for c in centers]
         placed = np.array(
             [
                 best_center(
@@ -145,8 +143,7 @@ class _SideContext:
                     tree.base_xyz,
                     side.name,
                     _reach_score(self.shoulder, self.arm, tree, g, self.robot, self.params),
-                    side.lo,
-                    side.hi,
+                    *boxes[z],
                 )
                 for z, g in enumerate(groups)
             ]
@@ -157,7 +154,7 @@ class _SideContext:
             placed,
             self.beta_m,
             self.shoulder,
-            (side.lo[2], side.hi[2]),
+            [(float(lo[2]), float(hi[2])) for lo, hi in boxes],
             self.seed,
         )
         work, blocked, reassigned = assign_reach(

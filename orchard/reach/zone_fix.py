@@ -36,16 +36,18 @@ def free_zones(
     centers: np.ndarray,
     beta_m: float,
     scene: FclScene,
-    z_range_m: tuple[float, float],
+    z_ranges_m: list[tuple[float, float]],
     seed: int,
 ) -> tuple[list[WorkZone], list[tuple[int, str]], int, int]:
-    """Move each centre to free space keeping its apples in reach; split zones that cannot."""
+    """Move each centre to free space keeping its apples in reach, at a height of its
+    ``z_ranges_m`` (the lift's, one per zone); split zones that cannot (the parts keep
+    their zone's range)."""
     out: list[WorkZone] = []
     lost: list[tuple[int, str]] = []
     moved = split = 0
-    stack = [(centers[i], groups[i], beta_m, 0) for i in range(len(groups))][::-1]
+    stack = [(centers[i], groups[i], beta_m, 0, z_ranges_m[i]) for i in range(len(groups))][::-1]
     while stack:
-        center, apples, beta, depth = stack.pop()
+        center, apples, beta, depth, z_range_m = stack.pop()
         fix = relocate_center(center, xyz[apples], beta_m, scene, z_range_m=z_range_m, seed=seed)
         if fix.feasible:
             moved += int(fix.moved)
@@ -60,7 +62,7 @@ def free_zones(
         sub = fit_zones(xyz[apples], beta, method="cover", seed=seed)
         split += 1
         for z in reversed(range(sub.k)):
-            stack.append((sub.centers[z], apples[sub.members(z)], beta, depth + 1))
+            stack.append((sub.centers[z], apples[sub.members(z)], beta, depth + 1, z_range_m))
     return out, lost, moved, split
 
 

@@ -108,3 +108,17 @@ def test_the_same_row_on_a_flat_ground_loses_its_high_ends_upper_apples(folder: 
     assert len(high) > 0
     tree = world.trees[0]
     assert tree.apple_xyz[high, 2].min() > 3.5  # above the lift's reach over z = 0
+
+
+def test_the_papers_zoning_keeps_each_zone_in_the_lift_range_of_its_own_ground(
+    folder: Path, tmp_path: Path
+) -> None:
+    world = _world(folder, 'ground = "auto"')
+    robot = load_robot("ur5-lift")
+    plan = plan_world(world, robot, PlanParams(seed=2, zoning="hopp"))
+    flat = plan_world(_world(folder, 'ground = "flat"'), robot, PlanParams(seed=2, zoning="hopp"))
+    assert plan.metrics.unreachable < flat.metrics.unreachable
+    centres, _ = _heights(plan, world.ground)
+    assert centres.min() >= robot.lift_min_m - 1e-9 and centres.max() <= robot.lift_max_m + 1e-9
+    write_plan(plan, tmp_path / "out")
+    assert validate_plan(tmp_path / "out") == []
