@@ -117,6 +117,27 @@ def _header_columns(fields: list[str], path: Path, line_no: int) -> tuple[list[i
     return cols, kind
 
 
+def text_lines(path: Path) -> list[str]:
+    """The lines of a text file as spreadsheets write them: UTF-8 (with or without a
+    byte-order mark), UTF-16 with its mark (Excel's "Unicode text"), else a single-byte
+    code page (cp1252, then Latin-1), whose digits and separators are ASCII: only the
+    header's words (a degree sign, an umlaut) can differ, and they are only names."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror}", path) from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        encodings = ["utf-16"]
+    else:
+        encodings = ["utf-8-sig", "cp1252", "latin-1"]
+    for encoding in encodings:
+        try:
+            return data.decode(encoding).splitlines()
+        except UnicodeDecodeError:
+            continue
+    raise InputError(f"cannot read file: not text in {' or '.join(encodings)}", path)
+
+
 def csv_rows(path: str | Path, what: str) -> np.ndarray:
     """Points ``(n, 3)`` (x, y, z, in the file's units) from a CSV of ``what``: the
     separators and comment lines of the apples' CSV; a header, when there is one, names
@@ -124,10 +145,7 @@ def csv_rows(path: str | Path, what: str) -> np.ndarray:
     path = Path(path)
     if not path.is_file():
         raise InputError("file not found", path)
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read file: {exc}", path) from None
+    lines = text_lines(path)
     cols: list[int] | None = None
     width = 3
     rows: list[list[float]] = []
@@ -178,10 +196,7 @@ def load_apples_csv(
         raise InputError(f"default_radius_m must be > 0, got {default_radius_m!r}", path)
     if not path.is_file():
         raise InputError("file not found", path)
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read file: {exc}", path) from None
+    lines = text_lines(path)
     cols: list[int] | None = None
     kind: str | None = None
     width = 0

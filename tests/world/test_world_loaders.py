@@ -153,3 +153,15 @@ def test_other_named_columns_are_skipped(tmp_path: Path) -> None:
     colours.write_text("x,y,z,r,g,b\n0.1,0,1.5,255,0,0\n", encoding="utf-8")
     _, radius = load_apples_csv(colours)
     assert np.allclose(radius, [0.0375])  # the default: no size column
+
+
+@pytest.mark.parametrize("encoding", ["utf-8-sig", "utf-16", "cp1252", "latin-1"])
+def test_csvs_from_spreadsheets_load_whatever_their_encoding(tmp_path: Path, encoding: str) -> None:
+    """Excel's "Unicode text" is UTF-16 with a byte-order mark; older exports use a code
+    page, whose header words (a degree sign, an umlaut) are not UTF-8."""
+    text = "x;y;z;Höhe °;diameter\n0.1;0.2;1.5;x;0.070\n0.4;0.2;1.6;y;0.072\n"
+    path = tmp_path / "apples.csv"
+    path.write_bytes(text.encode(encoding))
+    xyz, radius = load_apples_csv(path)
+    assert np.allclose(xyz, [[0.1, 0.2, 1.5], [0.4, 0.2, 1.6]])
+    assert np.allclose(radius, [0.035, 0.036])
