@@ -9,7 +9,11 @@ the rows' median base y, and the tree spacing the median gap between neighbours'
 base x along a row (a gap of two or more spacings is a missing tree). Refused, with
 the trees named: a row whose trees do not stand on a line along x (one farther than
 a quarter of the row spacing from it), rows not evenly spaced (a gap more than 10 %
-off the spacing), and two trees of a row closer than 60 % of the tree spacing.
+off the spacing), and two trees of a row closer than a quarter of the tree spacing (a
+tree given twice, two files of one tree). Closer neighbours than the spacing are
+common in real rows (a replanted tree, an irregular planting) and are planted as
+given: each tree is worked from its own cell, the spacing wide, which may overlap its
+neighbour's.
 
 Rows that run at an angle to x (data in map coordinates, a row scanned along y) are
 rows of their *row frame*, the world turned about z so that they run along x
@@ -31,7 +35,7 @@ from orchard.world.tree import Row, Tree, World
 
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
-MIN_GAP_FRACTION = 0.6  # of the tree spacing: closer neighbours are refused
+MIN_GAP_FRACTION = 0.25  # of the tree spacing: closer neighbours are refused
 
 
 def planted_world(

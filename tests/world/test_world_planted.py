@@ -174,3 +174,29 @@ def test_trees_scattered_about_rows_along_x_are_not_turned(tmp_path: Path) -> No
     stay along x, since no turn straightens them by half."""
     world = load_world(str(_block(tmp_path, rows=2, per_row=6, jitter=0.15)))
     assert world.frame is None and len(world.rows) == 2
+
+
+def _row_at(folder: Path, xs: list[float]) -> Path:
+    lines = ['name = "irregular"', "row_spacing_m = 3.5"]
+    for j, x in enumerate(xs):
+        _write_tree(folder, f"t{j}", x, 0.0, seed=j)
+        lines += ["[[tree]]", f'id = "t{j}"', "row = 0", f'apples_csv = "t{j}.csv"',
+                  f'wood_mesh = "t{j}.ply"', 'units = "cm"']  # fmt: skip
+    path = folder / "row.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def test_an_irregular_row_with_a_replanted_tree_plans_as_given(tmp_path: Path) -> None:
+    """Trees 1.1, 0.5 and 1.3 m apart (a young tree planted in a gap): planted as given,
+    every apple picked, valid."""
+    world = load_world(str(_row_at(tmp_path, [0.0, 1.1, 1.6, 2.9])))
+    assert world.tree_spacing_m == pytest.approx(1.1, abs=0.01)
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=1))
+    assert plan.metrics.unreachable == 0
+    assert validate_plan(write_plan(plan, tmp_path / "out")) == []
+
+
+def test_a_tree_given_twice_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match=r"trees 't1' and 't2' of row 0 stand 0.10 m apart"):
+        load_world(str(_row_at(tmp_path, [0.0, 1.0, 1.1, 2.0])))
