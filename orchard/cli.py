@@ -254,7 +254,11 @@ def _add_size(sub: argparse._SubParsersAction) -> None:
     size = sub.add_parser("size", help="how many robots: makespan and efficiency per fleet size")
     size.add_argument("world", help="catalog world name or path to a world TOML")
     size.add_argument("--robot", default="ur5-lift", help="catalog robot name or robot TOML")
-    size.add_argument("--fleet", default="1-16", help="fleet sizes, e.g. 1-16 or 1,2,4 (1-16)")
+    size.add_argument(
+        "--fleet",
+        help="fleet sizes, e.g. 1-16 or 1,2,4 (default: 1-16, or up to as many robots as "
+        "the aisles hold at the safety distance)",
+    )
     size.add_argument("--deadline", help="e.g. 8h, 90m, 2d: pick the smallest fleet meeting it")
     size.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
     size.add_argument("--out", metavar="DIR", help="output folder (default: out/WORLD-size)")

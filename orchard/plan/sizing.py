@@ -16,6 +16,7 @@ from pathlib import Path
 from orchard.durations import parse_duration_s as parse_any_duration_s
 from orchard.engine.local import Engine, Progress
 from orchard.errors import InputError
+from orchard.fleet.layout import AisleLayout, fleet_capacity
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.fleet_stage import fleet_result
@@ -196,10 +197,22 @@ class SizeResult:
     text: str
 
 
+DEFAULT_MAX_FLEET = 16
+
+
+def default_fleets(world: World, robot: Robot) -> list[int]:
+    """1 .. 16 robots, or as many as the world's aisles hold at the robots' safety
+    distance when that is fewer (a small block)."""
+    top = DEFAULT_MAX_FLEET
+    if world.rows:
+        top = min(top, fleet_capacity(AisleLayout.from_world(world), robot.safety_distance_m))
+    return list(range(1, max(top, 1) + 1))
+
+
 def run_size(
     world_name: str,
     robot_name: str,
-    fleets_text: str,
+    fleets_text: str | None,
     deadline_text: str | None,
     out_dir: str | None,
     *,
@@ -218,7 +231,7 @@ def run_size(
 
     world = load_world(world_name)
     robot = load_robot(robot_name)
-    fleets = parse_fleets(fleets_text)
+    fleets = parse_fleets(fleets_text) if fleets_text is not None else default_fleets(world, robot)
     deadline = parse_duration_s(deadline_text) if deadline_text is not None else None
     check_fleet(world, max(fleets), robot)
     if workers is not None and (isinstance(workers, bool) or workers < 1):

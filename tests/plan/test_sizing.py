@@ -73,3 +73,16 @@ def test_orchard_size_bad_input_one_line(cli: Any, tmp_path: Path) -> None:
     run = cli("size", "demo", "--fleet", "3-1", "--out", str(tmp_path / "o"), "--quiet")
     assert run.code == 2 and run.err.count("\n") == 1 and "--fleet" in run.err
     assert not (tmp_path / "o").exists()
+
+
+def test_the_default_sizes_stop_at_what_the_aisles_hold() -> None:
+    from orchard.fleet.layout import AisleLayout, fleet_capacity
+    from orchard.plan.sizing import default_fleets
+    from orchard.world import load_world
+
+    robot = load_robot("ur5-lift")
+    demo = load_world("demo")  # 2 rows of 3 trees: its aisles hold 6 robots
+    room = fleet_capacity(AisleLayout.from_world(demo), robot.safety_distance_m)
+    assert room == 6 and default_fleets(demo, robot) == list(range(1, 7))
+    assert default_fleets(load_world("tall-spindle-block"), robot) == list(range(1, 17))
+    assert default_fleets(load_world("paper-tree"), robot) == list(range(1, 17))
