@@ -49,6 +49,7 @@ MAX_SPAN_M = 10_000.0  # no orchard block is 10 km across
 MAX_HEIGHT_SPAN_M = 100.0  # no apple tree is 100 m tall
 MAX_LOWEST_APPLE_M = 15.0  # no tree's lowest apple hangs higher above the ground
 MAX_BELOW_GROUND_M = 0.5  # scan noise below the ground, not apples under it
+MAX_WOOD_GAP_M = 5.0  # apples hang on their wood: a mesh farther off is another place
 MAX_GROUND_Z_M = 10_000.0  # no orchard grows 10 km above or below sea level
 
 _RADIUS_NAMES = {"r", "radius", "rad"}
@@ -360,6 +361,24 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
     return vertices, faces
 
 
+def check_wood_near(wood: np.ndarray, apples: np.ndarray, source: str | Path) -> None:
+    """Refuse wood whose box lies more than ``MAX_WOOD_GAP_M`` from the apples' box:
+    apples hang on their tree's wood, so such a mesh is in another frame or place."""
+    if len(wood) == 0 or len(apples) == 0:
+        return
+    lo_w, hi_w = wood.min(axis=0), wood.max(axis=0)
+    lo_a, hi_a = apples.min(axis=0), apples.max(axis=0)
+    gap = float(np.linalg.norm(np.maximum(0.0, np.maximum(lo_w - hi_a, lo_a - hi_w))))
+    if gap > MAX_WOOD_GAP_M:
+        raise InputError(
+            f"the wood lies {gap:g} m from the apples (wood x {lo_w[0]:g}..{hi_w[0]:g}, "
+            f"y {lo_w[1]:g}..{hi_w[1]:g}, z {lo_w[2]:g}..{hi_w[2]:g} m; apples x "
+            f"{lo_a[0]:g}..{hi_a[0]:g}, y {lo_a[1]:g}..{hi_a[1]:g}, z {lo_a[2]:g}..{hi_a[2]:g} "
+            "m); are both files in the same frame and units?",
+            source,
+        )
+
+
 def base_of(wood: np.ndarray, apples: np.ndarray) -> np.ndarray:
     """Trunk base guess: centre of the lowest 2 % of wood (else under the apples' centre)."""
     if len(wood):
@@ -402,6 +421,7 @@ def tree_from_files(
     check_apple_span(xyz, apples_csv if apples_csv is not None else whole_obj)
     if wood_mesh is not None:
         v, f = load_wood_mesh(wood_mesh, units=units)
+        check_wood_near(v, xyz, wood_mesh)
         parts_v.append(v)
         parts_f.append(f)
     offset = np.cumsum([0] + [len(v) for v in parts_v])

@@ -165,3 +165,18 @@ def test_csvs_from_spreadsheets_load_whatever_their_encoding(tmp_path: Path, enc
     xyz, radius = load_apples_csv(path)
     assert np.allclose(xyz, [[0.1, 0.2, 1.5], [0.4, 0.2, 1.6]])
     assert np.allclose(radius, [0.035, 0.036])
+
+
+def test_wood_in_another_place_than_its_apples_is_refused(tmp_path: Path) -> None:
+    apples = tmp_path / "apples.csv"
+    apples.write_text("x,y,z\n0,0,1.5\n0.3,0.1,1.8\n", encoding="utf-8")
+    for shift, refused in ((1000.0, True), (3.0, False)):
+        trunk = trimesh.creation.cylinder(radius=0.1, height=2.0)
+        trunk.apply_translation([shift, 0.0, 1.0])
+        wood = tmp_path / f"wood{shift:g}.ply"
+        trunk.export(wood)
+        if refused:
+            with pytest.raises(InputError, match=r"wood1000.ply: the wood lies 999.* same frame"):
+                tree_from_files("t0", apples_csv=apples, wood_mesh=wood)
+        else:
+            assert tree_from_files("t0", apples_csv=apples, wood_mesh=wood).has_mesh
