@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import tempfile
 from dataclasses import fields, is_dataclass
@@ -32,6 +33,7 @@ SUFFIX = ".json"
 FORMAT = "orchard-tree/1"
 MAX_BYTES = 1 << 30  # a stored tree larger than this is not read, only planned again
 _FAMILY = dataclass_family(TreePlan)
+_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 
 def _feed(h: Any, value: Any) -> None:
@@ -77,7 +79,12 @@ class TreeStore:
         shutil.rmtree(self.folder, ignore_errors=True)
 
     def _path(self, task: TreeTask) -> Path:
-        return self.folder / f"{task.tree.id}{SUFFIX}"
+        """The tree's file: its id names it, so an id that is not a plain file name (a
+        path separator, a leading dot) never reaches the file system."""
+        name = task.tree.id
+        if not _SAFE_NAME.fullmatch(name):
+            raise ValueError(f"tree id {name!r} cannot name a store file")
+        return self.folder / f"{name}{SUFFIX}"
 
     def stored_ids(self) -> list[str]:
         """Ids of the trees that have a stored plan (fresh or stale), sorted."""
@@ -103,13 +110,14 @@ class TreeStore:
     def save(self, task: TreeTask, plan: TreePlan) -> None:
         data = encode_tree(plan, fingerprint(task))
         self.folder.mkdir(parents=True, exist_ok=True)
+        target = self._path(task)
         fd, tmp = tempfile.mkstemp(prefix=f".{task.tree.id}.", dir=self.folder)
         try:
             with os.fdopen(fd, "wb") as f:
                 f.write(data)
                 f.flush()
                 os.fsync(f.fileno())
-            os.replace(tmp, self._path(task))
+            os.replace(tmp, target)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise

@@ -54,6 +54,7 @@ with the TOML file's path.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -74,6 +75,7 @@ from orchard.world.tree import Tree, World
 from orchard.world.units import UNITS_M
 
 PRESETS = ("paper-tree",)
+TREE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 _TOP_KEYS = {
     "name", "description", "seed", "orchard", "tree", "row_spacing_m", "headland_m", "ground",
 }  # fmt: skip
@@ -189,6 +191,12 @@ def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
     _unknown(table, _TREE_KEYS, "[tree]", path)
     w = "[tree] "
     tree_id = _typed(table, "id", str, w, path) if "id" in table else "t0"
+    if not TREE_ID.fullmatch(tree_id):
+        raise InputError(
+            f"{w}id {tree_id!r} must be 1-64 letters, digits, '_', '-' or '.', starting "
+            "with a letter or digit (ids name files and apples: t12-a40)",
+            path,
+        )
     sources = [k for k in ("preset", "form") if k in table] + (
         ["files"] if any(k in table for k in _FILE_KEYS) else []
     )

@@ -358,7 +358,27 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
             f"got {int(faces.min())}..{int(faces.max())}",
             path,
         )
+    used, faces = np.unique(faces, return_inverse=True)  # drop vertices no face uses
+    vertices, faces = vertices[used], faces.reshape(-1, 3).astype(np.int64)
+    check_wood_span(vertices, path)
     return vertices, faces
+
+
+def check_wood_span(vertices: np.ndarray, source: str | Path) -> None:
+    """Refuse wood spread over more than ``MAX_SPAN_M`` across or ``MAX_HEIGHT_SPAN_M``
+    in height (the wrong unit, or a stray point of a scan), naming the point farthest
+    from the wood's median."""
+    span = np.ptp(vertices, axis=0)
+    for d, axis in enumerate("xyz"):
+        limit = MAX_HEIGHT_SPAN_M if axis == "z" else MAX_SPAN_M
+        if span[d] > limit:
+            far = vertices[int(np.argmax(np.abs(vertices[:, d] - np.median(vertices[:, d]))))]
+            raise InputError(
+                f"the wood spans {span[d]:g} m in {axis}, more than the {limit:g} m any "
+                f"orchard spans; its farthest point ({far[0]:g}, {far[1]:g}, {far[2]:g}) "
+                "is a stray point, or the units are wrong",
+                source,
+            )
 
 
 def check_wood_near(wood: np.ndarray, apples: np.ndarray, source: str | Path) -> None:

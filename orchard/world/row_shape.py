@@ -131,7 +131,7 @@ def gaps_heading_deg(xy: np.ndarray, step_deg: float = 1.0) -> float | None:
     total of empty strips at least ``ROW_GAP_M`` wide (the aisles), searched every
     ``step_deg`` and then to a twentieth of that around the best; then the principal
     axis of the strips' apples, each strip centred on its own mean. None when no
-    heading leaves such a strip."""
+    heading leaves such a strip, or every strip holds a single apple."""
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     if len(xy) < 2:
         return None
@@ -157,5 +157,7 @@ def gaps_heading_deg(xy: np.ndarray, step_deg: float = 1.0) -> float | None:
     order = np.argsort(across, kind="stable")
     cut = np.flatnonzero(np.diff(across[order]) >= ROW_GAP_M) + 1
     parts = [xy[i] - xy[i].mean(axis=0) for i in np.split(order, cut) if len(i) > 1]
+    if not parts:  # every strip holds one apple: no row to take a direction from
+        return None
     u = np.linalg.svd(np.vstack(parts), full_matrices=False)[2][0]
     return (float(np.degrees(np.arctan2(u[1], u[0]))) + 90.0) % 180.0 - 90.0

@@ -146,3 +146,15 @@ def test_a_tree_file_may_name_its_ground(tmp_path: Path) -> None:
     toml.write_text('[tree]\napples_csv = "a.csv"\nground_z = "low"\n', encoding="utf-8")
     with pytest.raises(InputError, match="ground_z must be a number"):
         load_world(str(toml))
+
+
+@pytest.mark.parametrize("tree_id", ["a b/c", "../../outside", ".hidden", "", "x" * 65, "t\n1"])
+def test_tree_ids_that_are_not_plain_names_are_refused(tmp_path: Path, tree_id: str) -> None:
+    """Ids name the tree store's files: a path in an id would write outside the plan
+    folder."""
+    path = tmp_path / "w.toml"
+    escaped = tree_id.replace("\n", "\\n")
+    path.write_text(f'[tree]\npreset = "paper-tree"\nid = "{escaped}"\n', encoding="utf-8")
+    with pytest.raises(InputError, match="id .* must be 1-64 letters") as err:
+        load_world(str(path))
+    assert "w.toml" in str(err.value)

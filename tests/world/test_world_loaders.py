@@ -180,3 +180,21 @@ def test_wood_in_another_place_than_its_apples_is_refused(tmp_path: Path) -> Non
                 tree_from_files("t0", apples_csv=apples, wood_mesh=wood)
         else:
             assert tree_from_files("t0", apples_csv=apples, wood_mesh=wood).has_mesh
+
+
+def test_a_stray_point_of_a_scan_far_off_is_refused_naming_it(tmp_path: Path) -> None:
+    """A scan in map coordinates with one triangle left at the origin (unset points)."""
+    trunk = trimesh.creation.cylinder(radius=0.1, height=2.0)
+    trunk.apply_translation([512_345.0, 5_412_345.0, 1.0])
+    stray = trimesh.Trimesh([[0, 0, 0], [0.01, 0, 0], [0, 0.01, 0]], [[0, 1, 2]])
+    path = tmp_path / "scan.ply"
+    trimesh.util.concatenate([trunk, stray]).export(path)
+    with pytest.raises(InputError, match=r"scan.ply: the wood spans .* farthest point \(0, 0, 0\)"):
+        load_wood_mesh(path)
+
+
+def test_vertices_no_face_uses_are_dropped(tmp_path: Path) -> None:
+    path = tmp_path / "wood.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1e30 0 0\nf 1 2 3\n", encoding="utf-8")
+    v, f = load_wood_mesh(path)
+    assert len(v) == 3 and f.tolist() == [[0, 1, 2]]
