@@ -10,6 +10,8 @@ from orchard.collision.move import Move
 
 __all__ = ["Move", "MovePlanner"]
 
+ESCALATION = (10, 100)  # budgets of the searches again, as multiples of budget_checks
+
 
 class MovePlanner:
     """Plans shoulder moves inside the box ``lo..hi`` and counts its work.
@@ -18,6 +20,11 @@ class MovePlanner:
     scene: ``key`` (a stable integer such as a pair index) is mixed into the seed,
     so results do not depend on the order of calls. Endpoints in wood give an
     infeasible move; a blocked straight move is handed to :func:`plan_detour`.
+
+    A detour that finds no path within ``budget_checks`` is searched again with
+    ``ESCALATION`` times that budget (a narrow passage, as between the canopies of a
+    super-spindle row, needs more samples than an open one), before the move is called
+    infeasible; moves found at the first budget are as before.
 
     ``confirm``: an exact checker (FCL) for what the plan keeps; ``checker`` then only
     drives OMPL's search (e.g. the faster :class:`~orchard.collision.fast.KernelChecker`).
@@ -79,6 +86,16 @@ class MovePlanner:
         return move
 
     def _detour(self, a: np.ndarray, b: np.ndarray, key: int, checker: Checker) -> Move:
+        move = self._search(a, b, key, checker, self.budget_checks)
+        for factor in ESCALATION:
+            if move.status != "infeasible":
+                break
+            move = self._search(a, b, key, checker, self.budget_checks * factor)
+        return move
+
+    def _search(
+        self, a: np.ndarray, b: np.ndarray, key: int, checker: Checker, budget: int
+    ) -> Move:
         return plan_detour(
             a,
             b,
@@ -86,7 +103,7 @@ class MovePlanner:
             self.lo,
             self.hi,
             seed=ompl_seed(self.seed, key),
-            budget_checks=self.budget_checks,
+            budget_checks=budget,
             optimize_checks=self.optimize_checks,
             simplify_checks=self.simplify_checks,
             resolution_m=self.resolution_m,

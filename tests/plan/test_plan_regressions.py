@@ -13,7 +13,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.plan.planfile import plan_to_dict
 from orchard.validate import validate_plan_data
-from orchard.world import obstacles_mesh, single_tree_world
+from orchard.world import obstacles_mesh, single_tree_world, tile_orchard
 
 
 def test_zone_centre_outside_the_planning_box_does_not_crash(ur5: Robot) -> None:
@@ -60,3 +60,16 @@ def test_wood_mesh_with_bad_face_index_names_the_file(tmp_path: Path, capsys: An
     err = capsys.readouterr().err
     assert code == 2 and len(err.splitlines()) == 1
     assert "wood.ply" in err, err
+
+
+def test_a_super_spindle_block_loses_no_apple_to_a_narrow_passage(ur5: Robot) -> None:
+    """Tall spindles 0.5 m apart (a super-spindle planting): a detour through the
+    canopies needed more than the first OMPL budget, and its zone's 20 apples were
+    left unreachable; the search is now tried again with a larger budget."""
+    world = tile_orchard(
+        "super-spindle", rows=2, trees_per_row=3, row_spacing_m=3.5, tree_spacing_m=0.5,
+        form="tall-spindle", seed=0, headland_m=5.0,
+    )  # fmt: skip
+    plan = plan_world(world, ur5, PlanParams())
+    assert plan.metrics.unreachable == 0
+    assert validate_plan_data(plan_to_dict(plan), obstacles_mesh(world)) == []
