@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from orchard.catalog import resolve
 from orchard.engine.local import Engine, LocalEngine
 from orchard.errors import InputError
 from orchard.fleet import load_robot
@@ -17,6 +18,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan
 from orchard.plan.store import TreeStore
+from orchard.plan.tasks import check_approach
 from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
@@ -83,6 +85,12 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
     robot = load_robot(request.robot)
     params = PlanParams.from_toml(request.params_file) if request.params_file else PlanParams()
     params = params.with_overrides(**request.overrides)
+    try:
+        check_approach(params, robot)
+    except InputError as exc:  # the params file when it set the allowance, else the robot's
+        changed = params.stem_allowance_m != PlanParams().stem_allowance_m
+        culprit = request.params_file if changed else resolve("robots", request.robot)
+        raise InputError(exc.problem, culprit) from None
     return world, robot, params
 
 

@@ -12,6 +12,8 @@ from test_cli import assert_one_error_line, small_csv
 
 import orchard.plan.pipeline as pipeline
 
+ROBOTS = Path(__file__).resolve().parents[1] / "robots"
+
 
 @pytest.fixture
 def no_tree_planned(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -96,6 +98,14 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         lambda f: ["plan", "demo", *_params(f, 'move_margin_m = "wide"\n')],
         ("params.toml", "move_margin_m", "'wide'"),
     ),
+    "params stem allowance the validator refuses": (
+        lambda f: ["plan", "demo", *_params(f, "stem_allowance_m = 0.2\n")],
+        ("params.toml", "stem_allowance_m 0.2", "0.255 m", "at most 0.25 m"),
+    ),
+    "robot whose arm leaves most of an approach unchecked": (
+        lambda f: ["plan", "demo", "--robot", str(_fat_arm(f))],
+        ("fat.toml", "radius 0.2 m", "at most 0.25 m"),
+    ),
     "params plan not a table": (
         lambda f: ["plan", "demo", *_params(f, "plan = 3\n")],
         ("params.toml", "[plan]"),
@@ -105,6 +115,14 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         ("ids.csv", "radius 1 m"),
     ),
 }
+
+
+def _fat_arm(folder: Path) -> Path:
+    """The catalog robot with a 0.2 m arm radius."""
+    text = (ROBOTS / "ur5-lift.toml").read_text(encoding="utf-8")
+    path = folder / "fat.toml"
+    path.write_text(text.replace("radius_m = 0.045", "radius_m = 0.2"), encoding="utf-8")
+    return path
 
 
 def _ground_csv(folder: Path, text: str) -> Path:

@@ -11,6 +11,7 @@ from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.results import TreePlan
 from orchard.plan.tree_stage import Wood, plan_tree
+from orchard.reach.approach import arm_sweep
 from orchard.reach.sides import Layout
 from orchard.world.frame import row_frame_world
 from orchard.world.tree import Tree, World
@@ -44,6 +45,23 @@ def zone_diameter_m(params: PlanParams, robot: Robot) -> float:
     return beta
 
 
+MAX_UNCHECKED_M = 0.25  # of an approach, before the apple: what a plan's validator allows
+
+
+def check_approach(params: PlanParams, robot: Robot) -> None:
+    """Refuse a stem allowance that, with the arm's radius and clearance, leaves more
+    than ``MAX_UNCHECKED_M`` of every approach unchecked: the plan's validator would
+    refuse every such plan (``stem_allowance_m`` is recorded with the arm's radius)."""
+    stop = arm_sweep(robot.arm_radius_m, robot.arm_clearance_m, params.stem_allowance_m)[1]
+    if stop > MAX_UNCHECKED_M + 1e-12:
+        raise InputError(
+            f"stem_allowance_m {params.stem_allowance_m:g} m with the arm of robot "
+            f"{robot.name!r} (radius {robot.arm_radius_m:g} m, clearance "
+            f"{robot.arm_clearance_m:g} m) leaves the last {stop:g} m of every approach "
+            f"unchecked; at most {MAX_UNCHECKED_M:g} m"
+        )
+
+
 def run_task(task: TreeTask) -> TreePlan:
     return plan_tree(task.tree, task.wood, task.layout, task.robot, task.params, task.beta_m)
 
@@ -63,6 +81,7 @@ def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]
     world = row_frame_world(world)
     layout = layout_of(world)
     beta_m = zone_diameter_m(params, robot)
+    check_approach(params, robot)
     # The tree stage does not use the setup time (the fleet stage charges it per
     # zone), so a stored tree stays valid when only setup_s changes.
     robot = replace(robot, setup_s=None)
