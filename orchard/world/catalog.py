@@ -76,6 +76,7 @@ from orchard.world.units import UNITS_M
 
 PRESETS = ("paper-tree",)
 TREE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+WORLD_NAME = re.compile(r"[^./\\\x00-\x1f\x7f][^/\\\x00-\x1f\x7f]{0,99}")
 _TOP_KEYS = {
     "name", "description", "seed", "orchard", "tree", "row_spacing_m", "headland_m", "ground",
 }  # fmt: skip
@@ -246,6 +247,10 @@ def world_from_toml(path: str | Path) -> World:
     _unknown(data, _TOP_KEYS, "the top level", path)
     mode, ground = _ground(data, path)
     world = _world(data, path)
+    if not world.trees:
+        raise InputError("the world has no trees (every position of its block is missing)", path)
+    if world.n_apples == 0:
+        raise InputError(f"the world's {len(world.trees)} tree(s) hold no apples to pick", path)
     try:
         return with_ground(world, mode, ground)
     except InputError as exc:
@@ -282,6 +287,12 @@ def _ground(data: dict[str, Any], path: Path) -> tuple[str, Ground | None]:
 
 def _world(data: dict[str, Any], path: Path) -> World:
     name = _typed(data, "name", str, "", path) if "name" in data else path.stem
+    if not WORLD_NAME.fullmatch(name) or name.strip(". ") == "":
+        raise InputError(
+            f"name {name!r} must be 1-100 characters without '/', '\\' or control "
+            "characters, not starting with '.' (it names the default output folder)",
+            path,
+        )
     if "description" in data:
         _typed(data, "description", str, "", path)
     seed = _typed(data, "seed", int, "", path) if "seed" in data else 0

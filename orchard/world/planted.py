@@ -35,6 +35,7 @@ from orchard.world.tree import Row, Tree, World
 
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
 ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
+GIVEN_SPACING_TOLERANCE = 0.05  # a given row_spacing_m may differ from the measured by this
 MIN_GAP_FRACTION = 0.25  # of the tree spacing: closer neighbours are refused
 
 
@@ -115,6 +116,16 @@ def _planted_along_x(
     if len(ys) > 1:
         if spacing <= 0:
             raise InputError("rows must be numbered by increasing y (south to north)", source)
+        measured = float(np.median(np.diff(ys)))
+        if (
+            row_spacing_m is not None
+            and abs(measured - spacing) > GIVEN_SPACING_TOLERANCE * spacing
+        ):
+            raise InputError(
+                f"row_spacing_m is {spacing:g} m, but the rows' median tree bases stand "
+                f"{measured:.3f} m apart (gaps {np.diff(ys).round(3).tolist()} m)",
+                source,
+            )
         off = np.abs(np.diff(ys) - spacing) > ROW_GAP_TOLERANCE * spacing
         if off.any():
             raise InputError(

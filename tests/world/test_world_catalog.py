@@ -158,3 +158,30 @@ def test_tree_ids_that_are_not_plain_names_are_refused(tmp_path: Path, tree_id: 
     with pytest.raises(InputError, match="id .* must be 1-64 letters") as err:
         load_world(str(path))
     assert "w.toml" in str(err.value)
+
+
+@pytest.mark.parametrize("name", ["../../escaped", "a/b", "", ".hidden", "x" * 101])
+def test_world_names_that_would_steer_the_output_folder_are_refused(
+    tmp_path: Path, name: str
+) -> None:
+    """The default output folder is out/<name>: a path in a name would write elsewhere."""
+    path = tmp_path / "w.toml"
+    path.write_text(f'name = "{name}"\n[tree]\npreset = "paper-tree"\n', encoding="utf-8")
+    with pytest.raises(InputError, match="name .* must be 1-100 characters") as err:
+        load_world(str(path))
+    assert "w.toml" in str(err.value)
+
+
+def test_a_world_with_nothing_to_pick_is_refused_naming_its_file(tmp_path: Path) -> None:
+    block = (
+        "[orchard]\nrows = 1\ntrees_per_row = 2\nrow_spacing_m = 3.5\ntree_spacing_m = 1.0\n"
+        'form = "tall-spindle"\n'
+    )
+    empty = tmp_path / "empty.toml"
+    empty.write_text(block + "missing = [[0, 0], [0, 1]]\n", encoding="utf-8")
+    with pytest.raises(InputError, match=r"empty.toml: the world has no trees"):
+        load_world(str(empty))
+    bare = tmp_path / "bare.toml"
+    bare.write_text('[tree]\nform = "wide"\nn_apples = 0\n', encoding="utf-8")
+    with pytest.raises(InputError, match=r"bare.toml: the world's 1 tree\(s\) hold no apples"):
+        load_world(str(bare))

@@ -200,3 +200,10 @@ def test_an_irregular_row_with_a_replanted_tree_plans_as_given(tmp_path: Path) -
 def test_a_tree_given_twice_is_refused(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=r"trees 't1' and 't2' of row 0 stand 0.10 m apart"):
         load_world(str(_row_at(tmp_path, [0.0, 1.0, 1.1, 2.0])))
+
+
+def test_a_given_row_spacing_the_rows_do_not_have_is_refused(tmp_path: Path) -> None:
+    path = _block(tmp_path, rows=2, per_row=2)
+    path.write_text("row_spacing_m = 3.0\n" + path.read_text(encoding="utf-8"), encoding="utf-8")
+    with pytest.raises(InputError, match=r"row_spacing_m is 3 m, but the rows' .* stand 3.4"):
+        load_world(str(path))
