@@ -85,6 +85,11 @@ def split_apple_obj(
         raise InputError(f"apple_diameter_range_m must be 0 < low < high, got {(lo, hi)!r}", path)
     if not path.is_file():
         raise InputError("file not found", path)
+    if path.suffix.lower() != ".obj":
+        raise InputError(
+            f"whole_obj must be an OBJ file (apples and wood as its parts), got {path.suffix!r}",
+            path,
+        )
     centres: list[np.ndarray] = []
     radii: list[float] = []
     wood: list[trimesh.Trimesh] = []

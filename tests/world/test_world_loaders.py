@@ -198,3 +198,18 @@ def test_vertices_no_face_uses_are_dropped(tmp_path: Path) -> None:
     path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1e30 0 0\nf 1 2 3\n", encoding="utf-8")
     v, f = load_wood_mesh(path)
     assert len(v) == 3 and f.tolist() == [[0, 1, 2]]
+
+
+def test_an_obj_with_a_latin1_comment_is_read(tmp_path: Path) -> None:
+    """Exporters write their own names and units into comments, in their code page."""
+    path = tmp_path / "wood.obj"
+    path.write_bytes("# Stamm, Höhe 3 m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".encode("latin-1"))
+    v, f = load_wood_mesh(path)
+    assert len(v) == 3 and len(f) == 1
+
+
+def test_whole_obj_must_be_an_obj(tmp_path: Path) -> None:
+    path = tmp_path / "tree.ply"
+    trimesh.creation.icosphere().export(path)
+    with pytest.raises(InputError, match=r"tree.ply: whole_obj must be an OBJ file"):
+        tree_from_files("t0", whole_obj=path)
