@@ -194,6 +194,7 @@ _ROBOT: list[Spec] = [
     ("arm_clearance_m", _NONNEG, "opt"),
     ("lift_min_m", _NONNEG, "opt"),
     ("lift_max_m", _POS, "opt"),
+    ("base_length_m", _POS, "opt"),
     ("shoulder_speed_m_s", _POS, "full"),
     ("drive_speed_m_s", _POS, "full"),
     ("arm_speed_m_s", _POS, "full"),

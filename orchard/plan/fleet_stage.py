@@ -30,6 +30,7 @@ from orchard.fleet.robot import Robot
 from orchard.fleet.split import FleetPlan
 from orchard.fleet.work import UnitArrays
 from orchard.params import PlanParams
+from orchard.plan.base_moves import base_legs_m, base_stops, base_wait_s
 from orchard.plan.results import RobotRoute, SidePlan, TreePlan, ZonePlan
 from orchard.plan.routes import DrivePath, expand_route
 from orchard.reach.sides import carry_height_m
@@ -88,8 +89,27 @@ def _unit_zones(trees: Sequence[TreePlan]) -> list[tuple[str, SidePlan, tuple[Zo
     return out
 
 
-def _exit_s(side: SidePlan, robot: Robot) -> float:
-    return side.moves[-1].length_m / robot.shoulder_speed_m_s
+def _exit_s(side: SidePlan, zones: Sequence[ZonePlan], robot: Robot) -> float:
+    """The side's way out: its last move, the base driving back to the access point."""
+    last = side.moves[-1].length_m
+    return last / robot.shoulder_speed_m_s + base_wait_s(last, _base_legs(side, zones)[-1], robot)
+
+
+def _occupied_xy(side: SidePlan, zones: Sequence[ZonePlan]) -> tuple[tuple[float, float], ...]:
+    """The points a side's work occupies besides its access point: its zone centres,
+    and the base's stops where the base follows the shoulder along the aisle."""
+    points = [(float(z.center[0]), float(z.center[1])) for z in zones]
+    access = side.access_xyz[:2]
+    points += [(float(x), float(y)) for x, y in _stops(side, zones) if abs(x - access[0]) > 0]
+    return tuple(points)
+
+
+def _stops(side: SidePlan, zones: Sequence[ZonePlan]) -> np.ndarray:
+    return base_stops(side.access_xyz, np.array([z.center for z in zones]), side.base_follows_m)
+
+
+def _base_legs(side: SidePlan, zones: Sequence[ZonePlan]) -> np.ndarray:
+    return base_legs_m(side.access_xyz, _stops(side, zones))
 
 
 def _aisle_of(layout: AisleLayout, xyz: np.ndarray) -> int:
@@ -153,7 +173,7 @@ def _row_routes(
             aisle=layout.side_aisle(row_of[tree], side.side),
             x_m=float(side.access_xyz[0]),
             service_s=_service_s(side, zones, robot),
-            shoulder_xy=tuple((float(z.center[0]), float(z.center[1])) for z in zones),
+            shoulder_xy=_occupied_xy(side, zones),
             face=arm_face(robot.side, side.side),
         )
         for tree, side, zones in units
@@ -186,8 +206,8 @@ def _row_routes(
         drive = _aisle_drive(layout, z, ground, [work[s.unit].face for s in timeline.steps])
         routes.append(_started_route(start, chosen, arrive, drive, robot))
     reduced = [
-        replace(w, service_s=max(0.0, w.service_s - _exit_s(side, robot)))
-        for w, (_, side, _) in zip(work, units, strict=True)
+        replace(w, service_s=max(0.0, w.service_s - _exit_s(side, zones, robot)))
+        for w, (_, side, zones) in zip(work, units, strict=True)
     ]
     bound = fleet_lower_bound(
         UnitArrays.of(reduced, layout),
@@ -239,7 +259,7 @@ def _free_routes(
         routes.append(_started_route(start, chosen, arrive, drive, robot))
         if r == worker:
             side, zones = units[0][1], units[0][2]
-            bound = _service_s(side, zones, robot) - _exit_s(side, robot)
+            bound = _service_s(side, zones, robot) - _exit_s(side, zones, robot)
     # One unit on one robot: every term is that unit's work.
     return FleetResult(tuple(routes), FleetBound(bound, bound, bound, bound, bound), None)
 

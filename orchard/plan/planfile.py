@@ -86,6 +86,7 @@ def _route(route: RobotRoute, plan: Plan, lazy: bool) -> dict[str, Any]:
         "clearance_m": _r(robot.clearance_m),
         "lift_min_m": _r(robot.lift_min_m),
         "lift_max_m": _r(robot.lift_max_m),
+        "base_length_m": _r(robot.base_length_m),
         "shoulder_speed_m_s": robot.shoulder_speed_m_s,
         "drive_speed_m_s": robot.drive_speed_m_s,
         "arm_speed_m_s": robot.arm_speed_m_s,

@@ -40,6 +40,9 @@ class SidePlan:
 
     ``moves[0]`` goes from the access point to the first zone, ``moves[i]`` from
     zone ``i-1`` to zone ``i`` and ``moves[-1]`` from the last zone back out.
+    ``base_follows_m``: how far along the aisle the shoulder may work from the base,
+    which follows it that far behind (:mod:`orchard.plan.base_moves`); 0: the base
+    stays at the access point.
     """
 
     unit: str  # "t12:south"
@@ -48,6 +51,7 @@ class SidePlan:
     zones: tuple[int, ...]  # indices into TreePlan.zones, in visiting order
     moves: tuple[PlannedMove, ...]
     service_s: float
+    base_follows_m: float = 0.0
 
 
 @dataclass(frozen=True)

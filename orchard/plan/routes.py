@@ -7,6 +7,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from orchard.fleet.robot import Robot
+from orchard.plan.base_moves import base_legs_m, base_stops, base_wait_s
 from orchard.plan.results import PlannedMove, RobotRoute, RouteStep, SidePlan, ZonePlan
 
 DrivePath = Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -61,23 +62,35 @@ def expand_route(
     base_here = lead[-1]
     previous: SidePlan | None = None
     clock = float(clock_s)
+    exit_wait_s = 0.0  # the previous unit's way out, when its base drives back slower
     for (unit, unit_zones), arrive_s in zip(units, access_s, strict=True):
         tree = unit.unit.split(":")[0]
         exit_move = previous.moves[-1].path if previous else lead
         drive_path = drive(base_here, unit.access_xyz)
         drive_m = _length(drive_path)
+        stops = base_stops(
+            unit.access_xyz, np.array([z.center for z in unit_zones]), unit.base_follows_m
+        )
+        legs = base_legs_m(unit.access_xyz, stops)
         for k, zone in enumerate(unit_zones):
             move = unit.moves[k]
+            wait_s = base_wait_s(move.length_m, float(legs[k]), robot)
             if k == 0:
                 path = _join(exit_move, drive_path, move.path)
                 shoulder_m = (previous.moves[-1].length_m if previous else lead_m) + move.length_m
                 leg_drive_m = drive_m
-                move_s = shoulder_m / robot.shoulder_speed_m_s + drive_m / robot.drive_speed_m_s
-                start = max(clock, arrive_s - (move_s - move.length_m / robot.shoulder_speed_m_s))
+                move_s = (
+                    shoulder_m / robot.shoulder_speed_m_s
+                    + drive_m / robot.drive_speed_m_s
+                    + exit_wait_s
+                    + wait_s
+                )
+                entry_s = move.length_m / robot.shoulder_speed_m_s + wait_s
+                start = max(clock, arrive_s - (move_s - entry_s))
                 status = _leg_status(previous, move, drive_m)
             else:
                 path, shoulder_m, leg_drive_m = move.path, move.length_m, 0.0
-                move_s = shoulder_m / robot.shoulder_speed_m_s
+                move_s = shoulder_m / robot.shoulder_speed_m_s + wait_s
                 start = clock
                 status = move.status
             work_s = (
@@ -98,11 +111,12 @@ def expand_route(
                     arm_m=zone.arm_m,
                     start_s=start,
                     end_s=end,
-                    base_xy=unit.access_xyz[:2].copy(),
+                    base_xy=stops[k].copy(),
                 )
             )
             clock = end
         shoulder_here = unit_zones[-1].center if unit_zones else unit.access_xyz
         base_here = unit.access_xyz
+        exit_wait_s = base_wait_s(unit.moves[-1].length_m, float(legs[-1]), robot)
         previous = unit
     return RobotRoute(robot_id, np.asarray(depot, dtype=np.float64), tuple(steps), clock)

@@ -19,6 +19,7 @@ from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
+from orchard.plan.base_moves import base_follows_m, side_service_s
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.reach.approach import arm_sweep
 from orchard.reach.oracle import MARGIN_M, ReachOracle
@@ -244,10 +245,15 @@ def _route_side(
                     float(apple_tour.length),
                 )
             )
-        service_s = (
-            sum(m.length_m for m in moves) / robot.shoulder_speed_m_s
-            + sum(z.arm_m for z in zone_plans) / robot.arm_speed_m_s
-            + sum(len(z.picks) for z in zone_plans) * robot.pick_s
+        follows = base_follows_m(robot, math.isfinite(side.row_y_m))
+        service_s = side_service_s(
+            side.access_xyz,
+            [m.length_m for m in moves],
+            np.array([z.center for z in zone_plans]).reshape(-1, 3),
+            sum(z.arm_m for z in zone_plans),
+            sum(len(z.picks) for z in zone_plans),
+            robot,
+            follows,
         )
         plan = SidePlan(
             f"{tree.id}:{side.name}",
@@ -256,6 +262,7 @@ def _route_side(
             tuple(range(first_zone, first_zone + len(zone_plans))),
             tuple(moves),
             service_s,
+            follows,
         )
         return plan, zone_plans, dropped
     return None, [], dropped

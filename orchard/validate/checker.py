@@ -19,6 +19,7 @@ from orchard.engine import Engine
 from orchard.errors import InputError
 from orchard.plan_reader import plan_obstacles_file, read_plan, structure_problems
 from orchard.validate.arm import ArmSummary, check_arm
+from orchard.validate.base import check_base
 from orchard.validate.continuation import check_continuation, is_continuation
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
@@ -100,6 +101,7 @@ def _check_rules(
         before.extend(check_reach(plan))
         before.extend(check_pick_reach(plan))
         before.extend(check_lift(plan))
+        before.extend(check_base(plan))
         after.extend(check_rows(plan))
         after.extend(check_timing(plan))
         after.extend(check_safety(plan))

@@ -1,5 +1,6 @@
-"""The validator's lift rule: each zone's shoulder height above the plan's ground lies
-in its robot's lift range."""
+"""The validator's platform rules: each zone's shoulder height above the plan's ground
+lies in its robot's lift range, and in a world of rows the shoulder stays within half
+the base's length of its base along the rows."""
 
 from __future__ import annotations
 
@@ -51,3 +52,13 @@ def test_plans_without_a_lift_range_are_not_checked(good: GoodPlan, plan: dict[s
     for robot in plan["robots"]:
         del robot["lift_min_m"], robot["lift_max_m"]
     assert [f for f in validate_plan_data(plan, good.mesh) if f.kind == "lift"] == []
+
+
+def test_a_shoulder_far_along_the_row_from_its_base_is_a_base_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    step = plan["robots"][0]["route"][0]
+    step["base"] = [step["base"][0] + 2.0, step["base"][1]]
+    found = [f for f in validate_plan_data(plan, good.mesh) if f.kind == "base"]
+    assert [f.where for f in found] == [f"r0 step 0 ({step['zone']})"]
+    assert "more than half the base's length (0.9 m)" in found[0].message
