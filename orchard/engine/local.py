@@ -19,10 +19,6 @@ importing never prints a traceback. On an interrupt or any error the parent
 cancels what is queued and terminates its workers. Workers also exit when the parent dies
 (Linux parent-death signal, plus a check that the parent still runs; the fork
 server exits with its parent, and its workers with it).
-
-While the pool starts, this process takes tasks from the end of the queue itself, one
-at a time, until the first worker's result arrives (:func:`_while_starting`), so the
-cores are not idle during the fork server's import.
 """
 
 from __future__ import annotations
@@ -37,7 +33,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Protocol
 
 _PR_SET_PDEATHSIG = 1
@@ -188,31 +184,12 @@ def pool_map(
     try:
         with _children_ignore_sigint():
             futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
-        yield from _while_starting(fn, tasks, futures)
         for future in as_completed(futures):
-            if not future.cancelled():
-                yield futures[future], future.result()
+            yield futures[future], future.result()
     except BaseException:
         _stop(pool)
         raise
     pool.shutdown(wait=True)
-
-
-def _while_starting(
-    fn: Callable[[Any], Any], tasks: Sequence[Any], futures: dict[Future[Any], int]
-) -> Iterator[tuple[int, Any]]:
-    """Tasks this process runs itself while the pool starts (its fork server imports
-    the tree stage, most of a second, before any worker exists): from the end of the
-    queue, each one a worker has not taken yet, until the first worker's result is in.
-    Results are the same wherever a task runs."""
-    queue = list(futures)
-    while queue and not any(f.done() for f in futures if not f.cancelled()):
-        future = queue.pop()
-        if future.cancel():
-            i = futures[future]
-            yield i, fn(tasks[i])
-        else:
-            break  # taken: the workers have reached the end of the queue
 
 
 class LocalEngine:

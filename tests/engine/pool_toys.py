@@ -19,17 +19,3 @@ def note_pid_then_sleep(folder: str) -> int:
     (Path(folder) / f"{os.getpid()}.pid").write_text(str(os.getppid()))
     time.sleep(600)
     return os.getpid()
-
-
-def square_slowly(x: int) -> tuple[int, int]:
-    """``x * x`` after 50 ms, and the pid that computed it."""
-    time.sleep(0.05)
-    return x * x, os.getpid()
-
-
-def fail_on_last(x: int) -> int:
-    """``x``, except that task 39 raises."""
-    time.sleep(0.02)
-    if x == 39:
-        raise ValueError("task 39 failed")
-    return x

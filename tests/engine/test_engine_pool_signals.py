@@ -102,21 +102,18 @@ def test_ctrl_c_while_workers_start_is_one_line(tmp_path: Path) -> None:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux has a fork server")
 def test_workers_come_from_a_fork_server_that_imported_the_function(tmp_path: Path) -> None:
     """The pool's workers are children of the fork server, which imported the mapped
-    function's module before forking them (so no worker imports it itself); tasks the
-    parent ran while the pool started are the parent's own."""
+    function's module before forking them (so no worker imports it itself)."""
     script = (
         "import os\n"
         "from orchard.engine.local import LocalEngine\n"
         "from pool_toys import where_imported\n"
         "if __name__ == '__main__':\n"
         "    for _, (by, parent, me) in LocalEngine(2)(where_imported, [0] * 4):\n"
-        "        if me != os.getpid():\n"
-        "            print(by == parent, by != me, parent != os.getpid())\n"
+        "        print(by == parent, by != me, parent != os.getpid())\n"
     )
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
     done = subprocess.run(
         [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=DEADLINE_S
     )
     assert done.returncode == 0, done.stderr
-    words = done.stdout.split()
-    assert words and words == ["True"] * len(words)
+    assert done.stdout.split() == ["True"] * 12
