@@ -21,14 +21,20 @@ def reduce_dominated(adj: csr_matrix) -> np.ndarray:
     some maximum independent set avoids v, so v can be deleted; repeated until
     nothing changes. The independence number of the kept subgraph equals the
     original one.
+
+    Graphs above ``BITSET_MAX`` vertices are kept whole: their reduction costs more
+    than it saves (the sparse products on the nearly complete graph of one dense
+    tree's 5,000 apples took minutes), and any independent set of the whole graph is
+    as valid a bound.
     """
-    if 1 < adj.shape[0] <= BITSET_MAX:
-        return reduce_dominated_bitset(adj)
-    return reduce_dominated_sparse(adj)
+    if adj.shape[0] <= 1 or adj.shape[0] > BITSET_MAX:
+        return np.arange(adj.shape[0])
+    return reduce_dominated_bitset(adj)
 
 
 def reduce_dominated_sparse(adj: csr_matrix) -> np.ndarray:
-    """:func:`reduce_dominated` by sparse matrix products (any size)."""
+    """The domination reduction by sparse matrix products, any size: the reference the
+    bit-set reduction is tested against (too slow for the planner on dense graphs)."""
     alive = np.arange(adj.shape[0])
     while len(alive) > 1:
         sub = adj[alive][:, alive].tocsr()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.sparse import csr_matrix
 from scipy.spatial.distance import pdist
 from zones_clouds import shell_cloud
@@ -74,3 +75,15 @@ def test_bitset_domination_reduction_agrees_with_the_sparse_one() -> None:
         reduce_dominated_bitset(_path_adj(9)).tolist()
         == reduce_dominated_sparse(_path_adj(9)).tolist()
     )
+
+
+def test_graphs_above_the_bitset_size_are_kept_whole(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A dense tree's 5,000 apples: the sparse reduction took minutes; the bound is then
+    taken over the whole graph, any independent set of which is as valid."""
+    import orchard.zones.mis as mis
+
+    monkeypatch.setattr(mis, "BITSET_MAX", 5)
+    assert mis.reduce_dominated(_path_adj(9)).tolist() == list(range(9))
+    xyz = np.random.default_rng(0).uniform(0, 3, (40, 3))
+    bound = zone_lower_bound(xyz, 1.0)
+    assert bound.value >= 1 and bound.value <= bound.mis_upper
