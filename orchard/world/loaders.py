@@ -32,6 +32,7 @@ from every z) fixes the first.
 
 from __future__ import annotations
 
+import csv
 import re
 from pathlib import Path
 
@@ -58,11 +59,27 @@ _AMBIGUOUS_SIZE_NAMES = {"size", "width", "caliber", "calibre"}
 _MESH_TYPES = ("obj", "ply", "stl", "glb", "gltf", "off")
 
 
+def _separator(line: str) -> str | None:
+    """The line's field separator (None: white space), ignoring quoted text: a tab or a
+    semicolon before a comma (with them, a comma is a decimal comma)."""
+    bare = re.sub(r'"[^"]*"', '""', line)
+    for sep in ("\t", ";", ","):
+        if sep in bare:
+            return sep
+    return None
+
+
 def _split(line: str) -> list[str]:
-    for sep in (",", ";", "\t"):
-        if sep in line:
-            return [f.strip() for f in line.split(sep)]
-    return line.split()
+    """The fields of a line; a quoted field may hold the separator (``"Gala, ripe"``)."""
+    sep = _separator(line)
+    if '"' in line:
+        fields = next(csv.reader([line], delimiter=sep or " ", skipinitialspace=True))
+        fields = [f.strip() for f in fields]
+        return fields if sep else [f for f in fields if f]
+    if sep:
+        return [f.strip() for f in line.split(sep)]
+    # white space: a unit in brackets stays with its column's name (``x [m] y [m]``)
+    return re.findall(r"[^\s\[(]\S*(?:\s+[\[(][^\])]*[\])])?|\S+", line)
 
 
 def _column_name(field: str) -> str:
@@ -70,12 +87,18 @@ def _column_name(field: str) -> str:
     return re.split(r"[\s_(\[]", name, maxsplit=1)[0]
 
 
+_DECIMAL_COMMA = re.compile(r"[-+]?\d*,\d+([eE][-+]?\d+)?")
+_SPLIT_DECIMAL = re.compile(r"[-+]?\d+\s+[-+]?\d+([eE][-+]?\d+)?")
+
+
 def _decimal_comma(text: str) -> bool:
-    """``1,5;2,3;1,7`` or ``1,5 2,3 1,7``: commas between digits plus another separator."""
-    if not re.search(r"\d,\d", text):
-        return False
-    rest = re.sub(r"(\d),(\d)", r"\1\2", text)
-    return bool(re.search(r"[;\t]", text) or re.search(r"\d\s+[-+.\d]", rest))
+    """``1,5;2,3;1,7`` (a field that is a number with a decimal comma, fields split by
+    ``;`` or a tab) or ``1,5 2,3 1,7`` (split at its commas, a field that is one number's
+    decimals and the next one's units); a date beside comma-separated numbers is not."""
+    sep = _separator(text)
+    if sep == ",":
+        return any(_SPLIT_DECIMAL.fullmatch(f) for f in _split(text)[1:-1])
+    return any(_DECIMAL_COMMA.fullmatch(f) for f in _split(text))
 
 
 def _is_number(text: str) -> bool:

@@ -213,3 +213,21 @@ def test_whole_obj_must_be_an_obj(tmp_path: Path) -> None:
     trimesh.creation.icosphere().export(path)
     with pytest.raises(InputError, match=r"tree.ply: whole_obj must be an OBJ file"):
         tree_from_files("t0", whole_obj=path)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        'x,y,z,label\n0.1,0.2,1.5,"Gala, ripe"\n0.4,0.2,1.6,green\n',  # a quoted separator
+        '"x","y","z"\n"0.1","0.2","1.5"\n"0.4","0.2","1.6"\n',  # every field quoted
+        "x,y,z,seen\n0.1,0.2,1.5,2023-09-12 10:31:00\n0.4,0.2,1.6,2023-09-12 10:32:00\n",
+        "x [m] y [m] z [m]\n0.1 0.2 1.5\n0.4 0.2 1.6\n",  # white space, units in brackets
+        'x;y;z;label\n0.1;0.2;1.5;"a;b"\n0.4;0.2;1.6;c\n',
+    ],
+    ids=["quoted comma", "quoted numbers", "timestamp", "spaced units", "quoted semicolon"],
+)
+def test_csv_shapes_spreadsheets_and_scripts_write(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "apples.csv"
+    path.write_text(text, encoding="utf-8")
+    xyz, _ = load_apples_csv(path)
+    assert np.allclose(xyz, [[0.1, 0.2, 1.5], [0.4, 0.2, 1.6]])
