@@ -188,9 +188,11 @@ def _orchard(name: str, seed: int, table: dict[str, Any], path: Path) -> World:
         raise InputError(f"[orchard] {exc.problem}", path) from None
 
 
-def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
-    _unknown(table, _TREE_KEYS, "[tree]", path)
-    w = "[tree] "
+def _tree(seed: int, table: dict[str, Any], path: Path, where: str = "[tree]") -> Tree:
+    """The tree of a ``[tree]`` table (``where``: how messages name it, e.g. the
+    ``[[tree]]`` entry of a block)."""
+    _unknown(table, _TREE_KEYS, where, path)
+    w = f"{where} "
     tree_id = _typed(table, "id", str, w, path) if "id" in table else "t0"
     if not TREE_ID.fullmatch(tree_id):
         raise InputError(
@@ -203,15 +205,15 @@ def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
     )
     if len(sources) != 1:
         raise InputError(
-            "[tree] needs exactly one of preset, form, or files (apples_csv / whole_obj / "
+            f"{w}needs exactly one of preset, form, or files (apples_csv / whole_obj / "
             f"wood_mesh), got {', '.join(sources) or 'none'}",
             path,
         )
     for key in ("units", "ground_z"):
         if sources[0] != "files" and key in table:
-            raise InputError(f"[tree] {key} applies to files only", path)
+            raise InputError(f"{w}{key} applies to files only", path)
     if sources[0] != "form" and "n_apples" in table:
-        raise InputError("[tree] n_apples applies to procedural trees (form) only", path)
+        raise InputError(f"{w}n_apples applies to procedural trees (form) only", path)
     try:
         if sources[0] == "preset":
             preset = _typed(table, "preset", str, w, path)
@@ -230,7 +232,7 @@ def _tree(seed: int, table: dict[str, Any], path: Path) -> Tree:
         ground = (
             float(_typed(table, "ground_z", (int, float), w, path)) if "ground_z" in table else 0.0
         )
-        files = {k: _file(table, k, path) for k in _FILE_KEYS}
+        files = {k: _file(table, k, path, w) for k in _FILE_KEYS}
         return tree_from_files(tree_id, units=units, ground_z=ground, **files)
     except InputError as exc:  # one "[tree]" and one file name, however deep it was raised
         if exc.source == str(path):
@@ -363,7 +365,7 @@ def _planted(name: str, seed: int, data: dict[str, Any], path: Path) -> World:
             )
         entry = {key: v for key, v in table.items() if key != "row"}
         entry.setdefault("id", f"t{k}")
-        trees.append((row, _tree(seed, entry, path)))
+        trees.append((row, _tree(seed, entry, path, f"[[tree]] {k + 1} ({entry['id']!r})")))
     spacing, headland = _row_keys(data, path)
     try:
         world = planted_world(name, trees, row_spacing_m=spacing, headland_m=headland)

@@ -207,3 +207,11 @@ def test_a_given_row_spacing_the_rows_do_not_have_is_refused(tmp_path: Path) -> 
     path.write_text("row_spacing_m = 3.0\n" + path.read_text(encoding="utf-8"), encoding="utf-8")
     with pytest.raises(InputError, match=r"row_spacing_m is 3 m, but the rows' .* stand 3.4"):
         load_world(str(path))
+
+
+def test_an_error_in_a_block_names_the_tree(tmp_path: Path) -> None:
+    path = _block(tmp_path, rows=1, per_row=2)
+    text = path.read_text(encoding="utf-8").replace('"r0t1.csv"', '"nowhere.csv"')
+    path.write_text("row_spacing_m = 3.5\n" + text, encoding="utf-8")
+    with pytest.raises(InputError, match=r"\[\[tree\]\] 2 \('r0t1'\) apples_csv file not found"):
+        load_world(str(path))
