@@ -14,7 +14,7 @@ Schema (every length in metres; unknown keys are errors)::
     row_spacing_m = 3.5      # required, > 0 (row to row, across y)
     tree_spacing_m = 1.0     # required, >= 0.36 (tree to tree along the row, x)
     form = "tall-spindle"    # required: tall-spindle | fruiting-wall | wide
-    headland_m = 5.0         # optional, >= 0, default 5.0
+    headland_m = 5.0         # optional, > 0 (robots turn there), default 5.0
     missing = [[1, 2]]       # optional [row, position] pairs without a tree
     missing_fraction = 0.0   # optional, in [0, 1): seeded share of extra gaps
     origin = [0.0, 0.0]      # optional x, y of row 0's first tree

@@ -94,7 +94,7 @@ def tile_orchard(
     per_row = _positive_int("trees_per_row", trees_per_row)
     row_spacing = _number("row_spacing_m", row_spacing_m, minimum=0.0, strict=True)
     tree_spacing = _number("tree_spacing_m", tree_spacing_m, minimum=0.0, strict=True)
-    headland = _number("headland_m", headland_m, minimum=0.0, strict=False)
+    headland = _number("headland_m", headland_m, minimum=0.0, strict=True)
     fraction = _number("missing_fraction", missing_fraction, minimum=0.0, strict=False)
     if fraction >= 1.0:
         raise InputError(f"missing_fraction must be < 1, got {missing_fraction!r}")
