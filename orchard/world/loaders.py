@@ -49,7 +49,7 @@ APPLE_RADIUS_RANGE_M = (0.005, 0.125)  # 1 cm to 25 cm across
 MAX_SPAN_M = 10_000.0  # no orchard block is 10 km across
 MAX_HEIGHT_SPAN_M = 100.0  # no apple tree is 100 m tall
 MAX_LOWEST_APPLE_M = 15.0  # no tree's lowest apple hangs higher above the ground
-MAX_BELOW_GROUND_M = 0.5  # scan noise below the ground, not apples under it
+MAX_BELOW_GROUND_M = 0.25  # scan noise below the ground, not apples under it
 MAX_WOOD_GAP_M = 5.0  # apples hang on their wood: a mesh farther off is another place
 MAX_GROUND_Z_M = 10_000.0  # no orchard grows 10 km above or below sea level
 

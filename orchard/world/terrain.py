@@ -165,7 +165,7 @@ def load_ground_csv(path: str | Path, units: str = "m", ground_z: float = 0.0) -
 
 def check_ground_covers(world: World, source: str | Path | None = None) -> None:
     """Refuse a ground that leaves a tree's lowest apple (measured above the ground
-    under it) more than 15 m above it or 0.5 m under it: ground points from another
+    under it) more than 15 m above it or 0.25 m under it: ground points from another
     place or in other units."""
     if world.ground.is_flat:
         return

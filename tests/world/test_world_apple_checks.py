@@ -129,3 +129,11 @@ def test_apples_under_the_ground_are_refused(tmp_path: Path) -> None:
     csv = write(tmp_path, "x,y,z\n0,1.5,-0.8\n0,1.6,0.7\n0,2.0,-0.2\n")
     with pytest.raises(InputError, match=r"1 apple\(s\) lie below the ground .* -0\.8 m"):
         tree_from_files("t0", apples_csv=csv)
+
+
+def test_a_small_tree_given_y_up_is_refused(tmp_path: Path) -> None:
+    """A 1 m tree scanned y-up: its apples lie about its trunk's axis, up to 0.4 m under
+    z = 0 (found by fuzzing; 0.5 m of scan noise under the ground let it through)."""
+    rows = "".join(f"{0.1 * i:.1f},{0.6 + 0.01 * i:.2f},{-0.4 + 0.03 * i:.2f}\n" for i in range(25))
+    with pytest.raises(InputError, match=r"lie below the ground .* is the file y-up"):
+        tree_from_files("t0", apples_csv=write(tmp_path, rows))
