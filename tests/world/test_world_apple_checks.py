@@ -135,5 +135,5 @@ def test_a_small_tree_given_y_up_is_refused(tmp_path: Path) -> None:
     """A 1 m tree scanned y-up: its apples lie about its trunk's axis, up to 0.4 m under
     z = 0 (found by fuzzing; 0.5 m of scan noise under the ground let it through)."""
     rows = "".join(f"{0.1 * i:.1f},{0.6 + 0.01 * i:.2f},{-0.4 + 0.03 * i:.2f}\n" for i in range(25))
-    with pytest.raises(InputError, match=r"lie below the ground .* is the file y-up"):
+    with pytest.raises(InputError, match=r"lie below the ground .* \(is the file y-up"):
         tree_from_files("t0", apples_csv=write(tmp_path, rows))
