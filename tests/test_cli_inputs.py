@@ -59,27 +59,11 @@ CASES: dict[str, tuple[Callable[[Path], list[str]], tuple[str, ...]]] = {
         ("--ground-csv", "ground.csv"),
     ),
     "ground points not finite": (
-        lambda f: [
-            "plan",
-            "--apples",
-            str(small_csv(f)),
-            "--units",
-            "cm",
-            "--ground-csv",
-            str(_ground_csv(f, "0,0,0\n100,0,inf\n")),
-        ],  # fmt: skip
+        lambda f: _with_ground(f, "0,0,0\n100,0,inf\n"),
         ("ground.csv", "line 2", "finite"),
     ),
     "ground points of another place": (
-        lambda f: [
-            "plan",
-            "--apples",
-            str(small_csv(f)),
-            "--units",
-            "cm",
-            "--ground-csv",
-            str(_ground_csv(f, "0,0,2500\n1000,0,2500\n0,1000,2600\n")),
-        ],  # fmt: skip
+        lambda f: _with_ground(f, "0,0,2500\n1000,0,2500\n0,1000,2600\n"),
         ("ground.csv", "lowest apple", "ground given"),
     ),
     "apples given as elevations": (
@@ -123,6 +107,12 @@ def _fat_arm(folder: Path) -> Path:
     path = folder / "fat.toml"
     path.write_text(text.replace("radius_m = 0.045", "radius_m = 0.2"), encoding="utf-8")
     return path
+
+
+def _with_ground(folder: Path, text: str) -> list[str]:
+    """``plan --apples`` of the small tree (cm) on the ground points ``text``."""
+    ground = str(_ground_csv(folder, text))
+    return ["plan", "--apples", str(small_csv(folder)), "--units", "cm", "--ground-csv", ground]
 
 
 def _ground_csv(folder: Path, text: str) -> Path:

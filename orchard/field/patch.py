@@ -20,7 +20,7 @@ import numpy as np
 from orchard.collision import FclScene
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
-from orchard.plan.base_moves import side_service_s
+from orchard.plan.base_moves import zones_service_s
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.plan.tree_stage import Wood, reach_oracle
 from orchard.reach.oracle import ReachOracle
@@ -136,15 +136,7 @@ def patched_tree(
         cuts = [0, *[p + 1 for p in pos], len(side.moves)]
         moves = tuple(_chain(side.moves[a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
         mine = zones[first:]
-        service_s = side_service_s(
-            side.access_xyz,
-            [m.length_m for m in moves],
-            np.array([z.center for z in mine]).reshape(-1, 3),
-            sum(z.arm_m for z in mine),
-            sum(len(z.picks) for z in mine),
-            robot,
-            side.base_follows_m,
-        )
+        service_s = zones_service_s(side.access_xyz, moves, mine, robot, side.base_follows_m)
         sides.append(
             SidePlan(
                 side.unit,

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from orchard.fleet.robot import Robot
+from orchard.plan.results import PlannedMove, ZonePlan
 
 
 def base_follows_m(robot: Robot, in_row: bool) -> float:
@@ -54,6 +55,25 @@ def base_wait_s(shoulder_m: float, base_m: float, robot: Robot) -> float:
     """What a shoulder move of ``shoulder_m`` takes longer than the shoulder's own time
     because the base drives ``base_m`` at the same time (0 when the base is as quick)."""
     return max(0.0, base_m / robot.drive_speed_m_s - shoulder_m / robot.shoulder_speed_m_s)
+
+
+def zones_service_s(
+    access_xyz: np.ndarray,
+    moves: Sequence[PlannedMove],
+    zones: Sequence[ZonePlan],
+    robot: Robot,
+    follows_m: float,
+) -> float:
+    """:func:`side_service_s` of a side's planned moves and zones."""
+    return side_service_s(
+        access_xyz,
+        [m.length_m for m in moves],
+        np.array([z.center for z in zones]).reshape(-1, 3),
+        sum(z.arm_m for z in zones),
+        sum(len(z.picks) for z in zones),
+        robot,
+        follows_m,
+    )
 
 
 def side_service_s(

@@ -19,7 +19,7 @@ from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
-from orchard.plan.base_moves import base_follows_m, side_service_s
+from orchard.plan.base_moves import base_follows_m, zones_service_s
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.reach.approach import arm_sweep
 from orchard.reach.oracle import MARGIN_M, ReachOracle
@@ -246,15 +246,7 @@ def _route_side(
                 )
             )
         follows = base_follows_m(robot, math.isfinite(side.row_y_m))
-        service_s = side_service_s(
-            side.access_xyz,
-            [m.length_m for m in moves],
-            np.array([z.center for z in zone_plans]).reshape(-1, 3),
-            sum(z.arm_m for z in zone_plans),
-            sum(len(z.picks) for z in zone_plans),
-            robot,
-            follows,
-        )
+        service_s = zones_service_s(side.access_xyz, moves, zone_plans, robot, follows)
         plan = SidePlan(
             f"{tree.id}:{side.name}",
             side.name,

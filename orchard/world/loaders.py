@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import csv
 import re
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -162,18 +163,12 @@ def text_lines(path: Path) -> list[str]:
     raise InputError(f"cannot read file: not text in {' or '.join(encodings)}", path)
 
 
-def csv_rows(path: str | Path, what: str) -> np.ndarray:
-    """Points ``(n, 3)`` (x, y, z, in the file's units) from a CSV of ``what``: the
-    separators and comment lines of the apples' CSV; a header, when there is one, names
-    x, y and z among any other columns; without one, exactly 3 columns."""
-    path = Path(path)
+def _fields(path: Path) -> Iterator[tuple[int, str, list[str]]]:
+    """(line number, line, fields) of a CSV's lines that are neither blank nor comments;
+    a line written with decimal commas is refused."""
     if not path.is_file():
         raise InputError("file not found", path)
-    lines = text_lines(path)
-    cols: list[int] | None = None
-    width = 3
-    rows: list[list[float]] = []
-    for line_no, line in enumerate(lines, start=1):
+    for line_no, line in enumerate(text_lines(path), start=1):
         text = line.strip()
         if not text or text.startswith("#"):
             continue
@@ -182,7 +177,18 @@ def csv_rows(path: str | Path, what: str) -> np.ndarray:
                 f"line {line_no}: numbers must use a decimal point, not a decimal comma: {text!r}",
                 path,
             )
-        fields = _split(text)
+        yield line_no, text, _split(text)
+
+
+def csv_rows(path: str | Path, what: str) -> np.ndarray:
+    """Points ``(n, 3)`` (x, y, z, in the file's units) from a CSV of ``what``: the
+    separators and comment lines of the apples' CSV; a header, when there is one, names
+    x, y and z among any other columns; without one, exactly 3 columns."""
+    path = Path(path)
+    cols: list[int] | None = None
+    width = 3
+    rows: list[list[float]] = []
+    for line_no, text, fields in _fields(path):
         if cols is None:
             names = [_column_name(f) for f in fields]
             if not any(_is_number(f) for f in fields):
@@ -218,24 +224,12 @@ def load_apples_csv(
     factor = unit_factor(units, path)
     if not (np.isfinite(default_radius_m) and default_radius_m > 0):
         raise InputError(f"default_radius_m must be > 0, got {default_radius_m!r}", path)
-    if not path.is_file():
-        raise InputError("file not found", path)
-    lines = text_lines(path)
     cols: list[int] | None = None
     kind: str | None = None
     width = 0
     rows: list[list[float]] = []
     line_nos: list[int] = []
-    for line_no, line in enumerate(lines, start=1):
-        text = line.strip()
-        if not text or text.startswith("#"):
-            continue
-        if _decimal_comma(text):
-            raise InputError(
-                f"line {line_no}: numbers must use a decimal point, not a decimal comma: {text!r}",
-                path,
-            )
-        fields = _split(text)
+    for line_no, _, fields in _fields(path):
         if cols is None:
             if not any(_is_number(f) for f in fields):
                 cols, kind = _header_columns(fields, path, line_no)

@@ -63,7 +63,8 @@ def _wood_points(tree: Tree) -> np.ndarray:
 
 
 def _lower_outline(t: np.ndarray, z: np.ndarray, i: int) -> float:
-    """The lower convex outline at ``t[i]`` of the points ``(t, z)`` (sorted by t)."""
+    """The lower convex outline at ``t[i]`` of the points ``(t, z)``: the lowest chord
+    between a point on each side of it, or its own height."""
     best = float(z[i])
     left, right = np.flatnonzero(t < t[i]), np.flatnonzero(t > t[i])
     if len(left) and len(right):
