@@ -122,3 +122,35 @@ def test_the_papers_zoning_keeps_each_zone_in_the_lift_range_of_its_own_ground(
     assert centres.min() >= robot.lift_min_m - 1e-9 and centres.max() <= robot.lift_max_m + 1e-9
     write_plan(plan, tmp_path / "out")
     assert validate_plan(tmp_path / "out") == []
+
+
+def test_a_block_on_a_hill_stands_on_its_trees_bases(tmp_path: Path) -> None:
+    """Two rows of three scanned trees on a hill rising 15 % along the rows and 20 %
+    across them: the ground runs through the trees' bases (a TIN), every zone's
+    shoulder is in the lift range above it, and the plan validates clean."""
+    from orchard.world import grow_tree, wood_mesh
+
+    lines = ['name = "hill"', "row_spacing_m = 3.5"]
+    for r in range(2):
+        for j in range(3):
+            tree = grow_tree("tall-spindle", seed=10 * r + j, tree_id=f"r{r}t{j}", n_apples=30)
+            shift = np.array([j * 1.0, r * 3.5, 0.15 * j + 0.2 * 3.5 * r])
+            mesh = wood_mesh(tree)
+            mesh.apply_translation(shift)
+            mesh.export(tmp_path / f"r{r}t{j}.ply")
+            rows = [f"{p[0]:.4f},{p[1]:.4f},{p[2]:.4f}" for p in tree.apple_xyz + shift]
+            (tmp_path / f"r{r}t{j}.csv").write_text("x,y,z\n" + "\n".join(rows) + "\n")
+            lines += ["[[tree]]", f'id = "r{r}t{j}"', f"row = {r}",
+                      f'apples_csv = "r{r}t{j}.csv"', f'wood_mesh = "r{r}t{j}.ply"']  # fmt: skip
+    path = tmp_path / "hill.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    world = load_world(str(path))
+    assert world.ground.source == "wood" and len(world.ground.points_xyz) == 6
+    bases = np.array([t.base_xyz for t in world.trees])
+    assert np.allclose(world.ground.heights_m(bases), bases[:, 2], atol=1e-9)
+    robot = load_robot("ur5-lift")
+    plan = plan_world(world, robot, PlanParams(fleet=2))
+    centres, _ = _heights(plan, world.ground)
+    lo = max(robot.lift_min_m, robot.swept_radius_m)
+    assert centres.min() >= lo - 1e-9 and centres.max() <= robot.lift_max_m + 1e-9
+    assert validate_plan(write_plan(plan, tmp_path / "out")) == []
