@@ -51,6 +51,7 @@ MAX_SPAN_M = 10_000.0  # no orchard block is 10 km across
 MAX_HEIGHT_SPAN_M = 100.0  # no apple tree is 100 m tall
 MAX_LOWEST_APPLE_M = 15.0  # no tree's lowest apple hangs higher above the ground
 MAX_BELOW_GROUND_M = 0.25  # scan noise below the ground, not apples under it
+MAX_WOOD_FACES = 5_000_000  # 1.2 million took 2.2 GB and 23 s (docs/inputs.md)
 MAX_WOOD_GAP_M = 5.0  # apples hang on their wood: a mesh farther off is another place
 MAX_GROUND_Z_M = 10_000.0  # no orchard grows 10 km above or below sea level
 
@@ -373,6 +374,14 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
         raise InputError(
             f"faces must index vertices 0..{len(vertices) - 1}, "
             f"got {int(faces.min())}..{int(faces.max())}",
+            path,
+        )
+    if len(faces) > MAX_WOOD_FACES:
+        raise InputError(
+            f"the wood has {len(faces):,} triangles; orchard checks every one exactly, which "
+            f"takes about 2 GB of memory per million, so at most {MAX_WOOD_FACES:,} are "
+            "planned: simplify the mesh first (quadric decimation keeps its shape to "
+            "millimetres)",
             path,
         )
     used, faces = np.unique(faces, return_inverse=True)  # drop vertices no face uses

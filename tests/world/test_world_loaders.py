@@ -231,3 +231,15 @@ def test_csv_shapes_spreadsheets_and_scripts_write(tmp_path: Path, text: str) ->
     path.write_text(text, encoding="utf-8")
     xyz, _ = load_apples_csv(path)
     assert np.allclose(xyz, [[0.1, 0.2, 1.5], [0.4, 0.2, 1.6]])
+
+
+def test_a_mesh_too_fine_to_plan_is_refused_with_its_count(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import orchard.world.loaders as loaders
+
+    monkeypatch.setattr(loaders, "MAX_WOOD_FACES", 100)
+    path = tmp_path / "scan.ply"
+    trimesh.creation.icosphere(subdivisions=3).export(path)  # 1,280 triangles
+    with pytest.raises(InputError, match=r"scan.ply: the wood has 1,280 triangles.*simplify"):
+        load_wood_mesh(path)
