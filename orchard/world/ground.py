@@ -19,6 +19,7 @@ whose lowest wood stands clearly above its neighbours' (a wire between posts).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -86,11 +87,11 @@ class Ground:
         z = np.r_[self.heights_m(q), self.points_xyz[inside, 2]]
         return float(z.min()), float(z.max())
 
-    def mapped(self, f: object) -> Ground:
+    def mapped(self, f: Callable[[np.ndarray], np.ndarray]) -> Ground:
         """The ground with its points moved by ``f`` (a turn about z: heights kept)."""
         if self.is_flat:
             return self
-        return Ground(f(self.points_xyz), self.source)  # type: ignore[operator]
+        return Ground(f(self.points_xyz), self.source)
 
 
 def _merged(pts: np.ndarray) -> np.ndarray:
