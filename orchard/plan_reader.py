@@ -166,6 +166,7 @@ _STEP: list[Spec] = [
     ("zone", _STR, "core"),
     ("unit", _STR, "opt"),
     ("base", _XY, "opt"),
+    ("access", _XY, "opt"),  # the unit's access point, when the base follows the shoulder
     ("move", ("obj", _MOVE), "core"),
     ("picks", _IDS, "full"),
     ("arm_m", _NONNEG, "opt"),

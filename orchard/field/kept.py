@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from orchard.field.state import XY_TOL_M, entry_start
+from orchard.field.state import XY_TOL_M, entry_start, unit_access
 from orchard.fleet.robot import Robot
+from orchard.plan.base_moves import base_follows_m, zones_service_s
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 
 
@@ -70,7 +71,7 @@ def kept_tree(
         ks = [k for _, k in spots]
         first = route[ks[0]]
         path0 = _points(first["move"]["path"])
-        base = np.asarray(first.get("base", path0[0][:2]), dtype=np.float64)[:2]
+        base = np.asarray(unit_access(first, path0), dtype=np.float64)[:2]
         i = entry_start(path0, base)
         moves = [_move(path0[i:], first["move"].get("status", "straight"))]
         moves += [
@@ -101,11 +102,8 @@ def kept_tree(
             )
             arm_m += float(step.get("arm_m", 0.0))
             picks += len(step["picks"])
-        service_s = (
-            sum(m.length_m for m in moves) / robot.shoulder_speed_m_s
-            + arm_m / robot.arm_speed_m_s
-            + picks * robot.pick_s
-        )
+        follows = base_follows_m(robot, bool(plan["world"].get("rows")))
+        service_s = zones_service_s(path0[i], moves, zone_plans[first_zone:], robot, follows)
         sides.append(
             SidePlan(
                 unit,
@@ -114,6 +112,7 @@ def kept_tree(
                 tuple(range(first_zone, len(zone_plans))),
                 tuple(moves),
                 service_s,
+                follows,
             )
         )
     unreachable = tuple(

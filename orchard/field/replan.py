@@ -114,8 +114,9 @@ def _in_frame(plan: Mapping[str, Any], frame: RowFrame) -> dict[str, Any]:
             robot["lead_in"] = turned(robot["lead_in"])
         for step in robot["route"]:
             step["move"]["path"] = turned(step["move"]["path"])
-            if "base" in step:
-                step["base"] = turned(step["base"])
+            for key in ("base", "access"):
+                if key in step:
+                    step[key] = turned(step[key])
     return out
 
 
@@ -334,9 +335,8 @@ def continuation(
     all_routes = tuple(
         by_id.get(r.id) or RobotRoute(r.id, r.lead_in[0].copy(), (), at_s) for r in state.robots
     )
-    all_routes = tuple(
-        replace(r, finish_s=max(r.finish_s, at_s)) if not r.steps else r for r in all_routes
-    )
+    # a robot with no step left finishes at T: the time it comes back up is no work
+    all_routes = tuple(replace(r, finish_s=at_s) if not r.steps else r for r in all_routes)
     metrics = plan_metrics(trees, all_routes, at_s + bound if routes else at_s)
     ready = {r.id: (r.ready_s if r.ready_s is not None else at_s) for r in state.robots}
     wait_s = sum(

@@ -65,6 +65,12 @@ def _points(path: Any) -> np.ndarray:
     return np.asarray(path, dtype=np.float64).reshape(-1, 3)
 
 
+def unit_access(step: Mapping[str, Any], path: np.ndarray) -> Any:
+    """The (x, y) of the access point of the unit whose first step is ``step``: its
+    ``access`` when the base follows the shoulder along the side, else its ``base``."""
+    return step.get("access", step.get("base", path[0][:2]))
+
+
 def entry_start(path: np.ndarray, base_xy: np.ndarray) -> int:
     """Index where a unit's first step enters the tree side: the start of the last run
     of waypoints standing on the base's (x, y) (the aisle access point)."""
@@ -86,7 +92,7 @@ def retrace(route: Sequence[Mapping[str, Any]], k: int) -> np.ndarray:
     while j0 > 0 and unit is not None and route[j0 - 1].get("unit") == unit:
         j0 -= 1
     first = _points(route[j0]["move"]["path"])
-    base = np.asarray(route[j0].get("base", first[0][:2]), dtype=np.float64)
+    base = np.asarray(unit_access(route[j0], first), dtype=np.float64)
     parts = [first[entry_start(first, base) :]]
     parts += [_points(route[j]["move"]["path"]) for j in range(j0 + 1, k + 1)]
     return np.vstack(parts)[::-1].copy()

@@ -55,6 +55,7 @@ def _steps(route: RobotRoute) -> Iterator[dict[str, Any]]:
             "zone": s.zone,
             "unit": s.unit,
             "base": _xyz(s.base_xy),
+            **({} if s.access_xy is None else {"access": _xyz(s.access_xy)}),
             "move": {
                 "path": [_xyz(p) for p in s.move.path],
                 "length_m": _r(s.move.length_m),

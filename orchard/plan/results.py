@@ -102,6 +102,9 @@ class RouteStep:
     start_s: float
     end_s: float
     base_xy: np.ndarray  # where the robot's base stands while it works this zone
+    # the unit's access point, where its first step enters the tree side (None: base_xy,
+    # the base standing there for every zone of the unit)
+    access_xy: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

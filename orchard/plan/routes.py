@@ -112,6 +112,11 @@ def expand_route(
                     start_s=start,
                     end_s=end,
                     base_xy=stops[k].copy(),
+                    access_xy=(
+                        None
+                        if np.array_equal(stops[k], unit.access_xyz[:2])
+                        else unit.access_xyz[:2].copy()
+                    ),
                 )
             )
             clock = end

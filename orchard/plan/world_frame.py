@@ -39,7 +39,13 @@ def _tree(tp: TreePlan, frame: RowFrame) -> TreePlan:
 
 
 def _step(step: RouteStep, frame: RowFrame) -> RouteStep:
-    return replace(step, move=_move(step.move, frame), base_xy=frame.to_world(step.base_xy))
+    access = None if step.access_xy is None else frame.to_world(step.access_xy)
+    return replace(
+        step,
+        move=_move(step.move, frame),
+        base_xy=frame.to_world(step.base_xy),
+        access_xy=access,
+    )
 
 
 def _route(route: RobotRoute, frame: RowFrame) -> RobotRoute:

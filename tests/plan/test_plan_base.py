@@ -72,3 +72,21 @@ def test_a_normal_trees_base_stays_in_front_of_it() -> None:
     for route in plan.routes:
         for step in route.steps:
             assert np.array_equal(step.base_xy, access[step.unit])
+
+
+def test_a_hedges_quick_continuation_keeps_its_base_following(tmp_path: Path) -> None:
+    """The continuation keeps a hedge's zones; its sides' bases must follow the shoulder
+    as in the parent plan (found by fuzzing: every step's base stayed at the access
+    point, and the continuation failed its validation)."""
+    from orchard.field.run import run_replan, run_simulate
+    from orchard.field.simulate import FieldModel
+
+    path = _hedge(tmp_path)
+    plan = plan_world(load_world(str(path)), load_robot("ur5-lift"), PlanParams(seed=1))
+    parent = write_plan(plan, tmp_path / "parent")
+    events = tmp_path / "events.jsonl"
+    run_simulate(parent, events, FieldModel(pick_failure=0.1, seed=3))
+    half = plan.metrics.makespan_s / 2
+    out = tmp_path / "continued"
+    run_replan(parent, events, half, out, world=str(path), pictures=False)
+    assert validate_plan(out) == []
