@@ -3,6 +3,7 @@ hedge given whole), and stays at the access point of a normal tree's side."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -89,4 +90,25 @@ def test_a_hedges_quick_continuation_keeps_its_base_following(tmp_path: Path) ->
     half = plan.metrics.makespan_s / 2
     out = tmp_path / "continued"
     run_replan(parent, events, half, out, world=str(path), pictures=False)
+    assert validate_plan(out) == []
+
+
+def test_a_robot_down_past_t_with_nothing_left_finishes_at_t(tmp_path: Path) -> None:
+    """One hedge, two robots; r1 breaks down before T and comes back after it, and the
+    continuation gives all the work to r0: r1's finish_s is T, not its return (found
+    by fuzzing: the return time became its finish_s and the plan's makespan, and the
+    continuation failed its own validation)."""
+    from orchard.field.run import run_replan, run_simulate
+    from orchard.field.simulate import Breakdown, FieldModel
+
+    path = _hedge(tmp_path)
+    plan = plan_world(load_world(str(path)), load_robot("ur5-lift"), PlanParams(seed=1, fleet=2))
+    parent = write_plan(plan, tmp_path / "parent")
+    events = tmp_path / "events.jsonl"
+    run_simulate(parent, events, FieldModel(seed=3, down=(Breakdown("r1", 60.0, 7200.0),)))
+    out = tmp_path / "continued"
+    run_replan(parent, events, 120.0, out, world=str(path), pictures=False, rezone="all")
+    data = json.loads((out / "plan.json").read_text(encoding="utf-8"))
+    idle = [r for r in data["robots"] if not r["route"]]
+    assert idle and all(r["finish_s"] == 120.0 for r in idle)
     assert validate_plan(out) == []
