@@ -1,8 +1,11 @@
 """The shoulder rides on its base: in a world of rows, every zone's centre lies within
 half the base's length (``base_length_m / 2``) of the step's base along the rows
-(the rows' frame when the plan gives one). A free-standing tree (no rows) is worked
-from around it and is not checked; nor are plans without ``base_length_m`` or steps
-without a ``base``.
+(the rows' frame when the plan gives one), and the base stands on an aisle's centre
+line (half-way between two rows, or half a row spacing outside the first and last),
+give or take a quarter of the row spacing (a tree's side is worked from beside its
+own base, which may stand that far off its row's line). A
+free-standing tree (no rows) is worked from around it and is not checked; nor are
+plans without ``base_length_m`` or steps without a ``base``.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import numpy as np
 from orchard.validate.findings import Finding
 
 ALONG_TOL_M = 1e-6
+AISLE_TOL_M = 1e-6
 
 
 def check_base(plan: dict[str, Any]) -> list[Finding]:
@@ -25,6 +29,12 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
     a = math.radians(float(frame["heading_deg"])) if frame else 0.0
     along = np.array([math.cos(a), math.sin(a)])
     centres = {str(z["id"]): np.asarray(z["center"], dtype=np.float64) for z in plan["zones"]}
+    across = np.array([-along[1], along[0]])
+    origin = np.asarray(frame["origin_xy"], dtype=np.float64)[:2] if frame else np.zeros(2)
+    aisles = _aisle_lines(world)
+    # a tree's side is worked from the aisle beside its own base, which may stand off
+    # its row's line by up to a quarter of the row spacing (as the row rule allows)
+    aisle_tol_m = float(world.get("row_spacing_m") or 0.0) / 4.0 + AISLE_TOL_M
     findings = []
     for robot in plan["robots"]:
         length = robot.get("base_length_m")
@@ -35,9 +45,8 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
             centre = centres.get(str(step["zone"]))
             if centre is None or "base" not in step:
                 continue
-            offset = abs(
-                float((centre[:2] - np.asarray(step["base"], dtype=np.float64)[:2]) @ along)
-            )
+            base = np.asarray(step["base"], dtype=np.float64)[:2]
+            offset = abs(float((centre[:2] - base) @ along))
             if offset > half + ALONG_TOL_M:
                 findings.append(
                     Finding(
@@ -47,4 +56,26 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
                         f"half the base's length ({half:g} m)",
                     )
                 )
+            if aisles is not None:
+                y = float((base - origin) @ across)
+                off = float(np.abs(aisles - y).min())
+                if off > aisle_tol_m:
+                    findings.append(
+                        Finding(
+                            "base",
+                            f"{robot['id']} step {i} ({step['zone']})",
+                            f"base stands {off:.3f} m from the nearest aisle's centre line",
+                        )
+                    )
     return findings
+
+
+def _aisle_lines(world: dict[str, Any]) -> np.ndarray | None:
+    """The aisles' centre lines (y in the rows' frame), or None when the plan does not
+    give the row spacing."""
+    spacing = world.get("row_spacing_m")
+    if not spacing:
+        return None
+    ys = np.sort(np.array([float(r["y_m"]) for r in world["rows"]]))
+    half = float(spacing) / 2.0
+    return np.r_[ys[0] - half, (ys[1:] + ys[:-1]) / 2.0, ys[-1] + half]

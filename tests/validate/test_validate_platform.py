@@ -62,3 +62,14 @@ def test_a_shoulder_far_along_the_row_from_its_base_is_a_base_finding(
     found = [f for f in validate_plan_data(plan, good.mesh) if f.kind == "base"]
     assert [f.where for f in found] == [f"r0 step 0 ({step['zone']})"]
     assert "more than half the base's length (0.9 m)" in found[0].message
+
+
+def test_a_base_standing_off_its_aisle_is_a_base_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    """Moved across the row, into the row itself (found by fuzzing: only the offset
+    along the rows was checked)."""
+    step = plan["robots"][0]["route"][0]
+    step["base"] = [step["base"][0], step["base"][1] + 1.2]
+    found = [f for f in validate_plan_data(plan, good.mesh) if f.kind == "base"]
+    assert any("from the nearest aisle's centre line" in f.message for f in found)
