@@ -86,8 +86,6 @@ def kept_tree(
         moves.append(_move(head, "straight"))
         first_zone = len(zone_plans)
         side = str(unit.split(":")[-1])
-        arm_m = 0.0
-        picks = 0
         for k in ks:
             step = route[k]
             zone = next(z for z in zones_in if z["id"] == step["zone"])
@@ -100,8 +98,6 @@ def kept_tree(
                     float(step.get("arm_m", 0.0)),
                 )
             )
-            arm_m += float(step.get("arm_m", 0.0))
-            picks += len(step["picks"])
         follows = base_follows_m(robot, bool(plan["world"].get("rows")))
         service_s = zones_service_s(path0[i], moves, zone_plans[first_zone:], robot, follows)
         sides.append(

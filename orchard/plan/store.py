@@ -15,7 +15,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import re
 import shutil
 import tempfile
 from dataclasses import fields, is_dataclass
@@ -28,12 +27,12 @@ from orchard._version import __version__
 from orchard.plan.codec import dataclass_family, decode, encode
 from orchard.plan.results import TreePlan
 from orchard.plan.tasks import TreeTask
+from orchard.world.tree import PLAIN_ID
 
 SUFFIX = ".json"
 FORMAT = "orchard-tree/1"
 MAX_BYTES = 1 << 30  # a stored tree larger than this is not read, only planned again
 _FAMILY = dataclass_family(TreePlan)
-_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 
 def _feed(h: Any, value: Any) -> None:
@@ -82,7 +81,7 @@ class TreeStore:
         """The tree's file: its id names it, so an id that is not a plain file name (a
         path separator, a leading dot) never reaches the file system."""
         name = task.tree.id
-        if not _SAFE_NAME.fullmatch(name):
+        if not PLAIN_ID.fullmatch(name):
             raise ValueError(f"tree id {name!r} cannot name a store file")
         return self.folder / f"{name}{SUFFIX}"
 

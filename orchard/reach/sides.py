@@ -39,20 +39,16 @@ class Side:
     ground: Ground = FLAT
     lift_m: tuple[float, float] = (-np.inf, np.inf)  # shoulder heights above the ground
 
-    def lift_band_m(
-        self, near_xy: np.ndarray | None = None, half_m: float = 0.0
-    ) -> tuple[float, float]:
-        """Heights (z) the lift reaches everywhere in the side's box (``near_xy``: in the
-        part of it within ``half_m`` of that point, seen from above): its box's on flat
-        ground, narrower on a slope. The paper's zoning, which clips a zone's height,
-        keeps to the band around each zone."""
+    def lift_band_m(self, near_xy: np.ndarray, half_m: float) -> tuple[float, float]:
+        """Heights (z) the lift reaches everywhere in the part of the side's box within
+        ``half_m`` of ``near_xy`` seen from above: the box's on flat ground, narrower on
+        a slope. The paper's zoning, which clips a zone's height, keeps to the band
+        around each zone."""
         if self.ground.is_flat:
             return float(self.lo[2]), float(self.hi[2])
-        lo, hi = self.lo[:2], self.hi[:2]
-        if near_xy is not None:
-            c = np.asarray(near_xy, dtype=np.float64)[:2]
-            lo, hi = np.maximum(lo, c - half_m), np.minimum(hi, c + half_m)
-            hi = np.maximum(lo, hi)
+        c = np.asarray(near_xy, dtype=np.float64)[:2]
+        lo = np.maximum(self.lo[:2], c - half_m)
+        hi = np.maximum(lo, np.minimum(self.hi[:2], c + half_m))
         g_lo, g_hi = self.ground.span_m(lo, hi)
         return g_hi + self.lift_m[0], max(g_hi + self.lift_m[0], g_lo + self.lift_m[1])
 

@@ -10,12 +10,12 @@ plans without ``base_length_m`` or steps without a ``base``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from orchard.validate.findings import Finding
+from orchard.validate.moves import into_row_frame
 
 ALONG_TOL_M = 1e-6
 AISLE_TOL_M = 1e-6
@@ -25,12 +25,11 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
     world = plan["world"]
     if not world.get("rows"):
         return []
-    frame = world.get("row_frame")
-    a = math.radians(float(frame["heading_deg"])) if frame else 0.0
-    along = np.array([math.cos(a), math.sin(a)])
-    centres = {str(z["id"]): np.asarray(z["center"], dtype=np.float64) for z in plan["zones"]}
-    across = np.array([-along[1], along[0]])
-    origin = np.asarray(frame["origin_xy"], dtype=np.float64)[:2] if frame else np.zeros(2)
+    into_rows = into_row_frame(world.get("row_frame"))
+    centres = {
+        str(z["id"]): into_rows(np.asarray(z["center"], dtype=np.float64)[None, :2])[0]
+        for z in plan["zones"]
+    }
     aisles = _aisle_lines(world)
     # a tree's side is worked from the aisle beside its own base, which may stand off
     # its row's line by up to a quarter of the row spacing (as the row rule allows)
@@ -45,8 +44,8 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
             centre = centres.get(str(step["zone"]))
             if centre is None or "base" not in step:
                 continue
-            base = np.asarray(step["base"], dtype=np.float64)[:2]
-            offset = abs(float((centre[:2] - base) @ along))
+            base = into_rows(np.asarray(step["base"], dtype=np.float64)[None, :2])[0]
+            offset = abs(float(centre[0] - base[0]))
             if offset > half + ALONG_TOL_M:
                 findings.append(
                     Finding(
@@ -57,8 +56,7 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
                     )
                 )
             if aisles is not None:
-                y = float((base - origin) @ across)
-                off = float(np.abs(aisles - y).min())
+                off = float(np.abs(aisles - base[1]).min())
                 if off > aisle_tol_m:
                     findings.append(
                         Finding(

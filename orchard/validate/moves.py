@@ -64,7 +64,7 @@ def check_moves(plan: dict[str, Any], book: QueryBook) -> list[Pending]:
     return findings
 
 
-def _into_row_frame(frame: dict[str, Any] | None) -> Callable[[np.ndarray], np.ndarray]:
+def into_row_frame(frame: dict[str, Any] | None) -> Callable[[np.ndarray], np.ndarray]:
     """Points ``(n, 2+)`` of the plan in the frame its rows are given in: the plan's own
     axes, or for ``row_frame`` (rows not along x) the axes turned by ``heading_deg``
     about ``origin_xy``."""
@@ -94,7 +94,7 @@ def check_rows(plan: dict[str, Any]) -> list[Finding]:
         return []
     half = float(world.get("tree_spacing_m", 0.0)) / 2.0
     tree_of_zone = {z["id"]: z["tree"] for z in plan["zones"]}
-    into_rows = _into_row_frame(world.get("row_frame"))
+    into_rows = into_row_frame(world.get("row_frame"))
     base = {
         t["id"]: into_rows(np.asarray(t["base"], dtype=float).reshape(1, -1))[0]
         for t in world.get("tree_list", [])

@@ -71,11 +71,10 @@ from orchard.world.orchard import single_tree_world, tile_orchard
 from orchard.world.planted import planted_world
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
 from orchard.world.terrain import MODES, load_ground_csv, with_ground
-from orchard.world.tree import Tree, World
+from orchard.world.tree import MAX_ID_CHARS, PLAIN_ID, Tree, World
 from orchard.world.units import UNITS_M
 
 PRESETS = ("paper-tree",)
-TREE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 WORLD_NAME = re.compile(r"[^./\\\x00-\x1f\x7f][^/\\\x00-\x1f\x7f]{0,99}")
 _TOP_KEYS = {
     "name", "description", "seed", "orchard", "tree", "row_spacing_m", "headland_m", "ground",
@@ -194,7 +193,7 @@ def _tree(seed: int, table: dict[str, Any], path: Path, where: str = "[tree]") -
     _unknown(table, _TREE_KEYS, where, path)
     w = f"{where} "
     tree_id = _typed(table, "id", str, w, path) if "id" in table else "t0"
-    if not TREE_ID.fullmatch(tree_id):
+    if not (PLAIN_ID.fullmatch(tree_id) and len(tree_id) <= MAX_ID_CHARS):
         raise InputError(
             f"{w}id {tree_id!r} must be 1-64 letters, digits, '_', '-' or '.', starting "
             "with a letter or digit (ids name files and apples: t12-a40)",

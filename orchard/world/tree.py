@@ -9,6 +9,7 @@ strings: tree ``t12``, apple ``t12-a40`` (index into ``apple_xyz``).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -20,6 +21,10 @@ if TYPE_CHECKING:
     from orchard.world.frame import RowFrame
 
 _EMPTY3 = np.zeros((0, 3), dtype=np.float64)
+#: A tree id names files (the tree store's) and apples (``t12-a40``): letters, digits,
+#: ``_``, ``-`` and ``.``, starting with a letter or digit.
+PLAIN_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+MAX_ID_CHARS = 64
 
 
 def _as_points(a: np.ndarray | list, name: str) -> np.ndarray:
