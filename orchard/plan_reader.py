@@ -270,6 +270,8 @@ class _Walk:
             self.add("number", where, f"must be >= 0, got {v!r}")
 
     def point(self, v: Any, where: str, sizes: tuple[int, ...] = (3,)) -> None:
+        if type(v) is list and len(v) in sizes and all(_plain_in_range(x) for x in v):
+            return  # the common case, settled without building a path per coordinate
         if not isinstance(v, list) or len(v) not in sizes:
             want = " or ".join(f"{n} numbers" for n in sizes)
             self.add("format", where, f"must be a list of {want}, got {_short(v)}")
@@ -330,6 +332,26 @@ def _short(v: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
+def _plain_in_range(x: Any) -> bool:
+    """``x`` is an int or float (not a bool) within +-MAX_MAGNITUDE (so finite)."""
+    return (type(x) is float or type(x) is int) and -MAX_MAGNITUDE <= x <= MAX_MAGNITUDE
+
+
+def _all_finite(v: Any) -> bool:
+    """No NaN or infinite float anywhere in ``v`` (the fast test; no paths built)."""
+    stack = [v]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, float):
+            if not math.isfinite(item):
+                return False
+        elif isinstance(item, dict):
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            stack.extend(item)
+    return True
+
+
 def _non_finite(v: Any, where: str, out: list[Problem]) -> None:
     """Every NaN or infinite number anywhere in the plan, known field or not."""
     if isinstance(v, float):
@@ -349,7 +371,8 @@ def structure_problems(plan: Any, *, full: bool = True) -> list[Problem]:
     walk = _Walk(full)
     walk.obj(plan, _PLAN, "")
     found: list[Problem] = []
-    _non_finite(plan, "", found)
+    if not _all_finite(plan):
+        _non_finite(plan, "", found)
     found += walk.found
     if full and not found and plan["format"] != "orchard-plan/1":
         found.append(Problem("format", "format", f"unknown format {plan['format']!r}"))

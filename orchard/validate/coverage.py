@@ -43,21 +43,25 @@ def check_coverage(plan: dict[str, Any]) -> list[Finding]:
     return findings
 
 
+def distances_m(center: Any, points: list[Any]) -> np.ndarray:
+    """Distances from ``center`` to each of ``points`` (``[x, y, z]`` lists), one pass."""
+    if not points:
+        return np.zeros(0)
+    diff = np.asarray(points, dtype=float).reshape(-1, 3) - np.asarray(center, dtype=float)
+    return np.sqrt(np.einsum("ij,ij->i", diff, diff))
+
+
 def check_reach(plan: dict[str, Any]) -> list[Finding]:
     findings: list[Finding] = []
     radius = float(plan["beta_m"]) / 2.0
-    xyz = {a["id"]: np.asarray(a["xyz"], dtype=float) for a in plan["apples"]}
+    xyz = {a["id"]: a["xyz"] for a in plan["apples"]}
     zones = {z["id"]: z for z in plan["zones"]}
     for zone in plan["zones"]:
-        center = np.asarray(zone["center"], dtype=float)
-        for apple in zone["apples"]:
-            if apple not in xyz:
-                continue
-            d = float(np.linalg.norm(xyz[apple] - center))
-            if d > radius + REACH_TOL_M:
-                findings.append(
-                    Finding("reach", apple, f"{d:.4f} m from centre of {zone['id']} > {radius} m")
-                )
+        known = [a for a in zone["apples"] if a in xyz]
+        d = distances_m(zone["center"], [xyz[a] for a in known])
+        for k in np.flatnonzero(d > radius + REACH_TOL_M):
+            message = f"{d[k]:.4f} m from centre of {zone['id']} > {radius} m"
+            findings.append(Finding("reach", known[k], message))
     for robot in plan["robots"]:
         for i, step in enumerate(robot["route"]):
             where = f"{robot['id']} step {i}"

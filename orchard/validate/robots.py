@@ -18,6 +18,7 @@ import numpy as np
 from orchard.catalog import catalog_names
 from orchard.fleet.robot import Robot
 from orchard.fleet.robot_file import load_robot
+from orchard.validate.coverage import distances_m
 from orchard.validate.findings import Finding
 
 FIGURE_TOL = 1e-8  # the plan rounds to 9 decimals
@@ -130,18 +131,15 @@ def check_pick_reach(plan: dict[str, Any]) -> list[Finding]:
             center = centers.get(step["zone"])
             if center is None:
                 continue
-            c = np.asarray(center, dtype=float)
-            for apple in step["picks"]:
-                if apple not in xyz:
-                    continue
-                d = float(np.linalg.norm(np.asarray(xyz[apple], dtype=float) - c))
-                if d > reach + REACH_TOL_M:
-                    findings.append(
-                        Finding(
-                            "reach",
-                            apple,
-                            f"{d:.4f} m from the shoulder at {step['zone']} > "
-                            f"reach_m {reach} of {robot['id']}",
-                        )
+            picked = [a for a in step["picks"] if a in xyz]
+            d = distances_m(center, [xyz[a] for a in picked])
+            for k in np.flatnonzero(d > reach + REACH_TOL_M):
+                findings.append(
+                    Finding(
+                        "reach",
+                        picked[k],
+                        f"{d[k]:.4f} m from the shoulder at {step['zone']} > "
+                        f"reach_m {reach} of {robot['id']}",
                     )
+                )
     return findings

@@ -16,6 +16,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 
+import highspy
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, linprog, milp
 from scipy.sparse import csr_matrix, vstack
@@ -57,9 +58,12 @@ class CoverSolution:
 def _solve_lp(mat: csr_matrix, fast: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Primal ``x`` and (clipped) dual ``y`` of ``min sum x : mat.T x >= 1, x >= 0``.
 
-    ``fast``: dual simplex without presolve (measured 20 % faster on the reach-aware
-    cover's small dense LPs); it may return another optimal vertex, so callers whose
-    results are pinned keep the default."""
+    ``fast``: HiGHS's dual simplex without presolve, called through ``highspy`` (see
+    :func:`_solve_lp_highspy`); it may return another optimal vertex than the default
+    (``scipy.optimize.linprog``'s HiGHS), so callers whose results are pinned keep the
+    default."""
+    if fast:
+        return _solve_lp_highspy(mat)
     m, n = mat.shape
     res = linprog(
         np.ones(m),
@@ -72,6 +76,41 @@ def _solve_lp(mat: csr_matrix, fast: bool = False) -> tuple[np.ndarray, np.ndarr
     if res.status != 0 or res.x is None:
         raise ValueError(f"set-cover LP failed: {res.message}")
     return np.asarray(res.x), np.maximum(-np.asarray(res.ineqlin.marginals, dtype=np.float64), 0.0)
+
+
+def _solve_lp_highspy(mat: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_solve_lp` by HiGHS's dual simplex, no presolve, the model passed to
+    ``highspy`` column-wise (one column per set). On the reach-aware cover's small dense
+    LPs (about 150 apples by 1,400 sets) this is 16 % faster than the same solver
+    through ``linprog`` (which also validates and converts its input on every call),
+    and dual simplex without presolve beats HiGHS's primal simplex, its interior point
+    method and presolve (measured, ``docs/zoning.md``)."""
+    m, n = mat.shape
+    csc = csr_matrix(mat).T.tocsc()  # (n, m): a column per set
+    csc.sort_indices()
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = m, n
+    lp.col_cost_ = np.ones(m)
+    lp.col_lower_ = np.zeros(m)
+    lp.col_upper_ = np.full(m, highspy.kHighsInf)
+    lp.row_lower_ = np.ones(n)
+    lp.row_upper_ = np.full(n, highspy.kHighsInf)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = csc.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = csc.indices.astype(np.int32)
+    lp.a_matrix_.value_ = np.asarray(csc.data, dtype=np.float64)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve", "off")
+    h.setOptionValue("solver", "simplex")
+    h.setOptionValue("threads", 1)
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        raise ValueError(f"set-cover LP failed: {h.modelStatusToString(h.getModelStatus())}")
+    sol = h.getSolution()
+    x = np.maximum(np.asarray(sol.col_value, dtype=np.float64), 0.0)
+    return x, np.maximum(np.asarray(sol.row_dual, dtype=np.float64), 0.0)
 
 
 def _certify(mat: csr_matrix, y: np.ndarray, x: np.ndarray) -> LPBound:

@@ -257,6 +257,27 @@ def test_wrong_types_are_findings(
     assert all(f.where.startswith(where_of(place)) for f in found)
 
 
+@pytest.mark.parametrize(
+    "value, kind, message",
+    [
+        (True, "format", "must be a number, got True"),
+        ("2.0", "format", "must be a number, got '2.0'"),
+        (2e9, "number", "must be within +-1e+09, got 2000000000.0"),
+    ],
+)
+@pytest.mark.parametrize(
+    "place", [("zones", 1, "center", 2), ("robots", 0, "route", 0, "move", "path", 0, 0)],
+    ids=where_of,
+)  # fmt: skip
+def test_a_bad_coordinate_among_good_points_is_named(
+    good: GoodPlan, plan: Plan, place: tuple[Any, ...], value: Any, kind: str, message: str
+) -> None:
+    # points are checked a whole point at a time; a bad coordinate still gets its own path
+    put(plan, place, value)
+    found = [f for f in findings(good, plan) if f.kind in ("format", "number")]
+    assert [(f.kind, f.where, f.message) for f in found] == [(kind, where_of(place), message)]
+
+
 def test_a_plan_that_is_a_list_is_a_finding(good: GoodPlan) -> None:
     assert [(f.kind, f.where) for f in findings(good, [])] == [("format", "plan")]  # type: ignore[arg-type]
 

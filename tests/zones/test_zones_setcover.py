@@ -52,3 +52,18 @@ def test_lp_bound_certified_on_triangle() -> None:
     assert sol.optimal and sol.rows is not None and len(sol.rows) == 2
     proof = exact_cover(mat, 2, bound, max_ilp_sets=10)
     assert proof.optimal and proof.rows is None and not proof.ilp_ran  # LP: ceil(1.5) = 2
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_lp_agrees_with_linprog(seed: int) -> None:
+    # the fast path (highspy, dual simplex) and linprog's HiGHS: the same LP optimum, and
+    # each certified bound is a dual-feasible sum (never above the optimum)
+    rng = np.random.default_rng(seed)
+    dense = rng.random((int(rng.integers(20, 400)), int(rng.integers(5, 60)))) < 0.15
+    dense[rng.integers(0, len(dense), dense.shape[1]), np.arange(dense.shape[1])] = True
+    mat = csr_matrix(dense.astype(np.float64))
+    slow, fast = lp_bound(mat), lp_bound(mat, fast=True)
+    assert fast.value == pytest.approx(slow.value, abs=1e-7)
+    for bound in (slow, fast):
+        assert np.all(mat.T @ bound.x >= 1 - 1e-7) and bound.x.sum() == pytest.approx(bound.value)
+        assert np.all(bound.reduced_cost >= -1e-12) and np.all(bound.y >= 0)
