@@ -39,7 +39,7 @@ def nearest_other_m(
     np.minimum.at(e_min, cls, e_off)
     aisles = np.arange(3 * layout.n_aisles) // 3
     via = np.minimum(w_off[:, None] + w_min[None, :], e_off[:, None] + e_min[None, :])
-    via = via + np.abs(units.aisle[:, None] - aisles[None, :]) * layout.row_spacing_m
+    via = via + layout.aisles_apart_m(units.aisle[:, None], aisles[None, :])
     via[np.arange(n), cls] = np.inf
     return np.minimum(best, via.min(axis=1))
 

@@ -2,7 +2,10 @@
 
 Rows run along x at ``y = row0_y_m + r * row_spacing_m`` (``r = 0..n_rows-1``).
 Aisle ``a`` (``a = 0..n_rows``) is the line ``y = row0_y_m + (a - 0.5) * row_spacing_m``:
-aisle 0 lies south of the first row, aisle ``n_rows`` north of the last. The rows
+aisle 0 lies south of the first row, aisle ``n_rows`` north of the last. Rows planted
+at uneven gaps (a wider tractor aisle, a row left out) give their aisles' lines
+instead (``aisle_ys_m``): half-way between neighbouring rows, and half the row spacing
+(the median gap) outside the first and the last row. The rows
 occupy ``x_west_m..x_east_m``; the headland lines run north-south at
 ``x_west_m - headland_m / 2`` and ``x_east_m + headland_m / 2``. A base drives only
 on these lines, so it never crosses a tree row.
@@ -19,7 +22,19 @@ import numpy as np
 from orchard.errors import InputError
 from orchard.world.tree import World
 
-_SPACING_TOL_M = 1e-6
+MIN_ROW_GAP_FRACTION = 0.5  # of the row spacing (the median gap): closer rows are refused
+
+
+def aisle_lines_m(world: World) -> tuple[float, ...]:
+    """The aisles' lines (y, south to north) of a world whose rows stand at uneven gaps
+    (:meth:`~orchard.world.tree.World.uneven_row_ys_m`); ``()`` when they are evenly
+    spaced (aisle ``a`` then lies at ``row0 + (a - 0.5) * row_spacing_m``). Between rows
+    an aisle lies half-way; outside the first and the last row, half the row spacing out."""
+    rows = world.uneven_row_ys_m()
+    if not rows:
+        return ()
+    ys, half = np.asarray(rows), float(world.row_spacing_m) / 2.0
+    return tuple(float(y) for y in np.r_[ys[0] - half, (ys[1:] + ys[:-1]) / 2.0, ys[-1] + half])
 
 
 @dataclass(frozen=True)
@@ -44,6 +59,7 @@ class AisleLayout:
     x_west_m: float
     x_east_m: float
     headland_m: float
+    aisle_ys_m: tuple[float, ...] = ()  # rows at uneven gaps: every aisle's line (y)
 
     def __post_init__(self) -> None:
         if isinstance(self.n_rows, bool) or not isinstance(self.n_rows, int) or self.n_rows < 1:
@@ -59,6 +75,15 @@ class AisleLayout:
             raise InputError(
                 f"x_east_m must be >= x_west_m, got {self.x_east_m!r} < {self.x_west_m!r}"
             )
+        if self.aisle_ys_m:
+            ys = np.asarray(self.aisle_ys_m, dtype=np.float64)
+            if len(ys) != self.n_rows + 1 or not np.all(np.isfinite(ys)):
+                raise InputError(
+                    f"aisle_ys_m must hold {self.n_rows + 1} finite numbers, got "
+                    f"{list(self.aisle_ys_m)!r}"
+                )
+            if np.any(np.diff(ys) <= 0):
+                raise InputError(f"aisle_ys_m must increase, got {list(self.aisle_ys_m)!r}")
 
     @classmethod
     def from_world(cls, world: World) -> AisleLayout:
@@ -75,14 +100,13 @@ class AisleLayout:
             )
         ys = np.sort(np.array([r.y_m for r in world.rows], dtype=np.float64))
         spacing = float(world.row_spacing_m)
-        if len(ys) > 1:
-            gaps = np.diff(ys)
-            if np.ptp(gaps) > _SPACING_TOL_M or abs(gaps[0] - spacing) > _SPACING_TOL_M:
-                raise InputError(
-                    f"world {world.name!r}: rows must be {spacing!r} m apart, "
-                    f"got gaps {gaps.round(3).tolist()}",
-                    world.source or None,
-                )
+        lines = aisle_lines_m(world)
+        if lines and np.any(np.diff(ys) < MIN_ROW_GAP_FRACTION * spacing):
+            raise InputError(
+                f"world {world.name!r}: rows {np.diff(ys).round(3).tolist()} m apart leave "
+                f"a gap under {MIN_ROW_GAP_FRACTION:g} x the {spacing:g} m row spacing",
+                world.source or None,
+            )
         return cls(
             n_rows=len(ys),
             row0_y_m=float(ys[0]),
@@ -90,6 +114,7 @@ class AisleLayout:
             x_west_m=min(r.x_start_m for r in world.rows),
             x_east_m=max(r.x_end_m for r in world.rows),
             headland_m=float(world.headland_m),
+            aisle_ys_m=lines,
         )
 
     @property
@@ -108,7 +133,21 @@ class AisleLayout:
 
     def aisle_y(self, aisle: int | np.ndarray) -> np.ndarray:
         """y of aisle centre line(s)."""
+        if self.aisle_ys_m:
+            return np.asarray(self.aisle_ys_m, dtype=np.float64)[np.asarray(aisle, dtype=np.int64)]
         return self.row0_y_m + (np.asarray(aisle, dtype=np.float64) - 0.5) * self.row_spacing_m
+
+    def aisles_apart_m(self, aisle_a: np.ndarray | int, aisle_b: np.ndarray | int) -> np.ndarray:
+        """How far apart (across the rows) aisles ``aisle_a`` and ``aisle_b`` lie."""
+        if self.aisle_ys_m:
+            return np.abs(self.aisle_y(aisle_a) - self.aisle_y(aisle_b))
+        return np.abs(np.asarray(aisle_a) - np.asarray(aisle_b)) * self.row_spacing_m
+
+    def aisle_of_y(self, y_m: float) -> int:
+        """The aisle whose centre line is nearest ``y_m``."""
+        if self.aisle_ys_m:
+            return int(np.argmin(np.abs(np.asarray(self.aisle_ys_m) - float(y_m))))
+        return int(round((float(y_m) - self.row0_y_m) / self.row_spacing_m + 0.5))
 
     @staticmethod
     def side_aisle(row: int, side: str) -> int:

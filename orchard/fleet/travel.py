@@ -39,7 +39,7 @@ def drive_lengths(
     xa, xb = np.asarray(x_a, dtype=np.float64), np.asarray(x_b, dtype=np.float64)
     west = np.abs(xa - layout.west_x_m) + np.abs(xb - layout.west_x_m)
     east = np.abs(layout.east_x_m - xa) + np.abs(layout.east_x_m - xb)
-    across = np.minimum(west, east) + np.abs(aa - ab) * layout.row_spacing_m
+    across = np.minimum(west, east) + layout.aisles_apart_m(aa, ab)
     turn = np.asarray(face_a) * np.asarray(face_b) < 0
     return np.where((aa == ab) & ~turn, np.abs(xa - xb), across)
 

@@ -113,7 +113,7 @@ def _base_legs(side: SidePlan, zones: Sequence[ZonePlan]) -> np.ndarray:
 
 
 def _aisle_of(layout: AisleLayout, xyz: np.ndarray) -> int:
-    return int(round((float(xyz[1]) - layout.row0_y_m) / layout.row_spacing_m + 0.5))
+    return layout.aisle_of_y(float(xyz[1]))
 
 
 def _above_ground(x_m: float, y_m: float, z_m: float, ground: Ground) -> np.ndarray:

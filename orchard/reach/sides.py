@@ -70,6 +70,19 @@ class Layout:
     row_spacing_m: float = 0.0  # 0: the tree stands free
     tree_spacing_m: float = 0.0
     ground: Ground = FLAT  # in the frame the tree is planned in
+    # rows at uneven gaps: every row's line (y), south to north; () when evenly spaced
+    row_ys_m: tuple[float, ...] = ()
+
+    def half_aisles_m(self, row: int) -> tuple[float, float]:
+        """How far south and north of row ``row``'s line its aisles' lines lie: half the
+        gap to the neighbouring row, half the row spacing outside the first and last."""
+        half = self.row_spacing_m / 2.0
+        ys = self.row_ys_m
+        if not ys:
+            return half, half
+        south = (ys[row] - ys[row - 1]) / 2.0 if row > 0 else half
+        north = (ys[row + 1] - ys[row]) / 2.0 if row < len(ys) - 1 else half
+        return south, north
 
 
 def carry_height_m(robot: Robot) -> float:
@@ -120,7 +133,7 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         lo[2], hi[2] = z_lo, z_hi
         return [_on_ground(Side("all", apples, access, lo, hi, ground=ground, lift_m=lift))]
     row_y = float(tree.base_xyz[1])
-    half_row = layout.row_spacing_m / 2.0
+    half_south, half_north = layout.half_aisles_m(tree.row)
     x = float(tree.base_xyz[0])
     if layout.tree_spacing_m > 0:
         half_cell = layout.tree_spacing_m / 2.0
@@ -130,16 +143,16 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
     sides = []
     south = tree.apple_xyz[:, 1] < row_y
     for name, mask, aisle_y in (
-        ("south", south, row_y - half_row),
-        ("north", ~south, row_y + half_row),
+        ("south", south, row_y - half_south),
+        ("north", ~south, row_y + half_north),
     ):
         apples = np.flatnonzero(mask)
         if len(apples) == 0:
             continue
         access = np.array([x, aisle_y, carry_height_m(robot)])
         # The shoulder works its own side: from the aisle to just past the row line.
-        y_lo = row_y - half_row if name == "south" else row_y - ROW_PLANE_SLACK_M
-        y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_row
+        y_lo = row_y - half_south if name == "south" else row_y - ROW_PLANE_SLACK_M
+        y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_north
         lo = np.array([x - half_cell, y_lo, z_lo])
         hi = np.array([x + half_cell, y_hi, z_hi])
         sides.append(_on_ground(Side(name, apples, access, lo, hi, row_y, ground, lift)))

@@ -6,11 +6,15 @@ A single given tree that is a row, or holds rows, is planted by
 Each tree says which row it stands in. Rows run along x, as everywhere in orchard:
 a row's line is ``y = row0 + r * spacing``, with the spacing the median gap between
 the rows' median base y, and the tree spacing the median gap between neighbours'
-base x along a row (a gap of two or more spacings is a missing tree). Refused, with
+base x along a row (a gap of two or more spacings is a missing tree). Rows whose gaps
+are all within 10 % of the spacing are put on an even grid, as they were planted;
+rows at uneven gaps (a wider tractor aisle, a row left out, two plantings side by
+side) keep each its own line (the median base y of its trees), their aisles half-way
+between them and half the spacing outside the first and last row. Refused, with
 the trees named: a row whose trees do not stand on a line along x (one farther than
-a quarter of the row spacing from it), rows not evenly spaced (a gap more than 10 %
-off the spacing), and two trees of a row closer than a quarter of the tree spacing (a
-tree given twice, two files of one tree). Closer neighbours than the spacing are
+a quarter of the row spacing from it), two rows closer than half the spacing (no
+aisle between them), and two trees of a row closer than a quarter of the tree
+spacing (a tree given twice, two files of one tree). Closer neighbours than the spacing are
 common in real rows (a replanted tree, an irregular planting) and are planted as
 given: each tree is worked from its own cell, the spacing wide, which may overlap its
 neighbour's.
@@ -34,7 +38,8 @@ from orchard.world.row_shape import ROW_DRIFT_M, rows_drift_m, rows_heading_deg
 from orchard.world.tree import Row, Tree, World
 
 OFF_LINE_FRACTION = 0.25  # of the row spacing: farther from the row's line is refused
-ROW_GAP_TOLERANCE = 0.10  # rows' gaps may differ from the spacing by this fraction
+ROW_GAP_TOLERANCE = 0.10  # rows whose gaps all differ less from the spacing are even
+MIN_ROW_GAP_FRACTION = 0.5  # of the row spacing: closer rows leave no aisle and are refused
 GIVEN_SPACING_TOLERANCE = 0.05  # a given row_spacing_m may differ from the measured by this
 MIN_GAP_FRACTION = 0.25  # of the tree spacing: closer neighbours are refused
 
@@ -126,20 +131,36 @@ def _planted_along_x(
                 f"{measured:.3f} m apart (gaps {np.diff(ys).round(3).tolist()} m)",
                 source,
             )
-        off = np.abs(np.diff(ys) - spacing) > ROW_GAP_TOLERANCE * spacing
-        if off.any():
+        if np.any(np.diff(ys) <= 0):
             raise InputError(
-                f"rows must be evenly spaced: gaps {np.diff(ys).round(3).tolist()} m "
-                f"between the rows' median tree bases",
+                f"rows must be numbered by increasing y (south to north): their median tree "
+                f"bases stand at y = {ys.round(3).tolist()} m",
                 source,
             )
+        narrow = np.flatnonzero(np.diff(ys) < MIN_ROW_GAP_FRACTION * spacing)
+        if len(narrow):
+            r = int(narrow[0])
+            raise InputError(
+                f"rows {indices[r]} and {indices[r + 1]} stand {ys[r + 1] - ys[r]:.2f} m apart "
+                f"(their median tree bases), less than {MIN_ROW_GAP_FRACTION:g} x the "
+                f"{spacing:.2f} m row spacing: no aisle between them (gaps "
+                f"{np.diff(ys).round(3).tolist()} m)",
+                source,
+            )
+    # evenly spaced rows (every gap within ROW_GAP_TOLERANCE of the spacing) are put on
+    # an even grid, as they were planted; others keep their own lines
+    even = len(ys) < 2 or bool(np.all(np.abs(np.diff(ys) - spacing) <= ROW_GAP_TOLERANCE * spacing))
     row0 = float(ys[0])
+
+    def line_of(r: int) -> float:
+        return row0 + r * spacing if even else float(ys[r])
+
     gaps = []
     for r in indices:
         row_trees = sorted(by_row[r], key=lambda t: float(t.base_xyz[0]))
         x = np.array([t.base_xyz[0] for t in row_trees])
         gaps += np.diff(x).tolist()
-        line = row0 + r * spacing
+        line = line_of(r)
         width = OFF_LINE_FRACTION * spacing
         for t in row_trees:
             if abs(float(t.base_xyz[1]) - line) > width:
@@ -171,8 +192,7 @@ def _planted_along_x(
         return float(box[0, 0]), float(box[1, 0])
 
     rows = tuple(
-        Row(r, row0 + r * spacing, *ends(r), tree_ids=tuple(t.id for t in by_row[r]))
-        for r in indices
+        Row(r, line_of(r), *ends(r), tree_ids=tuple(t.id for t in by_row[r])) for r in indices
     )
     placed = tuple(replace(t, row=r) for r in indices for t in by_row[r])
     return World(

@@ -33,6 +33,9 @@ def _as_points(a: np.ndarray | list, name: str) -> np.ndarray:
     return arr
 
 
+ROW_LINE_TOL_M = 1e-6  # rows this close to even spacing are evenly spaced
+
+
 @dataclass(frozen=True, eq=False)
 class Tree:
     """One tree: wood as capsules and/or a mesh, and its apples.
@@ -115,9 +118,11 @@ class World:
     """Everything the planner needs to know about the place.
 
     ``rows`` is empty for a single free-standing tree (the HOPP setting).
-    Aisles lie half-way between rows and outside the first and last row;
-    headlands of width ``headland_m`` lie west of ``x_start_m`` and east of
-    ``x_end_m`` of the rows.
+    Aisles lie half-way between rows and half ``row_spacing_m`` outside the first and
+    last row; headlands of width ``headland_m`` lie west of ``x_start_m`` and east of
+    ``x_end_m`` of the rows. Rows are usually evenly spaced (``row_spacing_m`` apart);
+    a block planted at uneven gaps keeps each row's own line, and ``row_spacing_m`` is
+    then its median gap (:meth:`uneven_row_ys_m`).
     """
 
     name: str
@@ -137,6 +142,15 @@ class World:
     @property
     def n_apples(self) -> int:
         return sum(t.n_apples for t in self.trees)
+
+    def uneven_row_ys_m(self) -> tuple[float, ...]:
+        """The rows' lines (y, south to north) when they do not stand ``row_spacing_m``
+        apart (within ``ROW_LINE_TOL_M``); ``()`` when they do, or for fewer than 2 rows."""
+        ys = sorted(float(r.y_m) for r in self.rows)
+        gaps = [b - a for a, b in zip(ys, ys[1:], strict=False)]
+        if all(abs(g - self.row_spacing_m) <= ROW_LINE_TOL_M for g in gaps):
+            return ()
+        return tuple(ys)
 
     def tree(self, tree_id: str) -> Tree:
         for t in self.trees:

@@ -125,9 +125,29 @@ def test_from_world() -> None:
         AisleLayout.from_world(World("single", ()))
     with pytest.raises(InputError, match="headland_m must be > 0"):
         AisleLayout.from_world(World("h", (), rows=rows, row_spacing_m=3.5, headland_m=0.0))
-    uneven = (rows[0], rows[1], Row(2, 20.0, 0.0, 30.0, ()))
-    with pytest.raises(InputError, match="apart"):
-        AisleLayout.from_world(World("u", (), rows=uneven, row_spacing_m=3.5, headland_m=8.0))
+    narrow = (rows[0], rows[1], Row(2, 6.9, 0.0, 30.0, ()))  # 1.4 m: no aisle between
+    with pytest.raises(InputError, match=r"apart leave a gap under 0.5 x"):
+        AisleLayout.from_world(World("u", (), rows=narrow, row_spacing_m=3.5, headland_m=8.0))
+
+
+def test_rows_at_uneven_gaps_have_their_aisles_half_way_between() -> None:
+    # rows at y = 2, 5.5 and 20 (a row left out, and more): aisles half-way between
+    # them and half the 3.5 m spacing outside; drives across pay the real distance
+    rows = (Row(0, 2.0, -1.0, 30.0, ()), Row(1, 5.5, -1.0, 30.0, ()), Row(2, 20.0, 0.0, 30.0, ()))
+    world = World("u", (), rows=rows, row_spacing_m=3.5, tree_spacing_m=1.0, headland_m=8.0)
+    layout = AisleLayout.from_world(world)
+    assert layout.aisle_ys_m == (0.25, 3.75, 12.75, 21.75)
+    np.testing.assert_allclose(layout.aisle_y(np.arange(4)), [0.25, 3.75, 12.75, 21.75])
+    assert layout.aisle_of_y(12.0) == 2 and layout.aisle_of_y(4.0) == 1
+    # aisle 1 at x = 5 to aisle 3 at x = 5: west headland line at -5, 10 + 10, then 18 across
+    assert float(drive_lengths(layout, 1, 5.0, 3, 5.0)) == pytest.approx(38.0)
+    path, length = drive_path(layout, AislePoint(1, 5.0), AislePoint(3, 5.0))
+    np.testing.assert_allclose(path, [[5.0, 3.75], [-5.0, 3.75], [-5.0, 21.75], [5.0, 21.75]])
+    assert length == pytest.approx(38.0)
+    even = World("e", (), rows=rows[:2], row_spacing_m=3.5, tree_spacing_m=1.0, headland_m=8.0)
+    assert AisleLayout.from_world(even).aisle_ys_m == ()  # evenly spaced: the plain grid
+    with pytest.raises(InputError, match="aisle_ys_m must increase"):
+        AisleLayout(3, 2.0, 3.5, -1.0, 30.0, 8.0, aisle_ys_m=(0.0, 3.0, 2.0, 9.0))
 
 
 def test_headland_depots() -> None:

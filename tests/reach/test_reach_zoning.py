@@ -240,3 +240,15 @@ def test_refinement_adds_lattice_neighbours_of_the_lp_support() -> None:
     lp_coarse = cover_tree(coarse, xyz, seed).candidate_lp_bound
     lp_fine = cover_tree(fine, xyz, seed).candidate_lp_bound
     assert lp_fine <= lp_coarse + 1e-6  # both certified duals of the LPs
+
+
+def test_tree_sides_reach_their_own_aisles_between_uneven_rows() -> None:
+    # rows at y = 0, 3 and 8: row 1's south aisle lies 1.5 m away, its north aisle 2.5 m;
+    # outer aisles half the 3.5 m spacing out
+    from orchard.reach.sides import Layout
+
+    layout = Layout(row_spacing_m=3.5, tree_spacing_m=1.0, row_ys_m=(0.0, 3.0, 8.0))
+    assert layout.half_aisles_m(0) == (1.75, 1.5)
+    assert layout.half_aisles_m(1) == (1.5, 2.5)
+    assert layout.half_aisles_m(2) == (2.5, 1.75)
+    assert Layout(row_spacing_m=3.5).half_aisles_m(1) == (1.75, 1.75)

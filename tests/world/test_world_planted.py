@@ -36,14 +36,22 @@ def _write_tree(folder: Path, name: str, x: float, y: float, seed: int) -> None:
     (folder / f"{name}.csv").write_text("x,y,z\n" + "\n".join(rows) + "\n", encoding="utf-8")
 
 
-def _block(folder: Path, rows: int = 2, per_row: int = 3, jitter: float = 0.03) -> Path:
+def _block(
+    folder: Path,
+    rows: int = 2,
+    per_row: int = 3,
+    jitter: float = 0.03,
+    row_ys: list[float] | None = None,
+) -> Path:
+    """``rows`` rows ``ROW_SPACING_M`` apart, or one row at each of ``row_ys``."""
     rng = np.random.default_rng(4)
     lines = ['name = "scanned"']
-    for r in range(rows):
+    ys = row_ys if row_ys is not None else [r * ROW_SPACING_M for r in range(rows)]
+    for r, row_y in enumerate(ys):
         for j in range(per_row):
             name = f"r{r}t{j}"
             x = j * TREE_SPACING_M + rng.uniform(-jitter, jitter)
-            y = r * ROW_SPACING_M + rng.uniform(-jitter, jitter)
+            y = row_y + rng.uniform(-jitter, jitter)
             _write_tree(folder, name, x, y, seed=10 * r + j)
             lines += [
                 "[[tree]]", f'id = "{name}"', f"row = {r}", f'apples_csv = "{name}.csv"',
@@ -86,6 +94,43 @@ def test_rows_that_are_not_rows_are_refused(tmp_path: Path) -> None:
     procedural.write_text('[[tree]]\nrow = 0\nform = "wide"\n', encoding="utf-8")
     with pytest.raises(InputError, match="trees in rows come from files"):
         load_world(str(procedural))
+
+
+def test_rows_at_uneven_gaps_keep_their_lines_and_are_worked_from_their_own_aisles(
+    tmp_path: Path,
+) -> None:
+    # a wider tractor aisle between rows 1 and 2 (4.6 m against 3.5 m): every row keeps
+    # its own line; aisles lie half-way between rows and 1.75 m outside the outer rows
+    path = _block(tmp_path, per_row=2, row_ys=[0.0, 3.5, 8.1, 11.6])
+    world = load_world(str(path))
+    lines = [r.y_m for r in world.rows]
+    assert world.row_spacing_m == pytest.approx(3.5, abs=0.05)
+    assert lines == pytest.approx([0.0, 3.5, 8.1, 11.6], abs=0.03)
+    aisles = [lines[0] - world.row_spacing_m / 2, *np.add(lines[1:], lines[:-1]) / 2]
+    aisles.append(lines[-1] + world.row_spacing_m / 2)
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    assert plan.metrics.unreachable == 0
+    bases = [step.base_xy[1] for route in plan.routes for step in route.steps]
+    # each base stands on an aisle line, as far off it as its tree stands off its row
+    assert all(min(abs(b - a) for a in aisles) < 0.04 for b in bases)
+    assert {int(np.argmin([abs(b - a) for a in aisles])) for b in bases} == {0, 1, 2, 3, 4}
+    out = write_plan(plan, tmp_path / "out")
+    assert validate_plan(out) == []
+    saved = json.loads((out / "plan.json").read_text(encoding="utf-8"))
+    assert [r["y_m"] for r in saved["world"]["rows"]] == pytest.approx(lines, abs=1e-6)
+
+
+def test_rows_within_a_tenth_of_the_spacing_are_put_on_an_even_grid(tmp_path: Path) -> None:
+    world = load_world(str(_block(tmp_path, per_row=2, row_ys=[0.0, 3.5, 7.3])))  # 3.5, 3.8
+    spacing = world.row_spacing_m
+    assert [r.y_m for r in world.rows] == pytest.approx([0.0, spacing, 2 * spacing], abs=0.03)
+
+
+def test_rows_too_close_or_out_of_order_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match=r"rows 1 and 2 stand 1\.\d\d m apart .* no aisle"):
+        load_world(str(_block(tmp_path, per_row=2, row_ys=[0.0, 3.5, 5.0, 8.5])))
+    with pytest.raises(InputError, match="rows must be numbered by increasing y"):
+        load_world(str(_block(tmp_path, per_row=2, row_ys=[0.0, 7.0, 3.5, 10.5])))
 
 
 def _slanted_block(folder: Path, degrees: float, rows: int = 2, per_row: int = 3) -> Path:
