@@ -59,6 +59,11 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--units", help="length unit of --apples: m, cm, mm, ft or in (default: m)")
     plan.add_argument("--wood", metavar="MESH", help="wood mesh (OBJ/PLY/STL/GLB) for --apples")
     plan.add_argument(
+        "--wood-up",
+        choices=("z", "y"),
+        help="up axis of --wood: z (default) or y (glTF's convention); the apples' is z",
+    )
+    plan.add_argument(
         "--ground-z",
         type=float,
         metavar="Z",
@@ -293,6 +298,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         ground=args.ground,
         ground_csv=args.ground_csv,
         wood_mesh=args.wood,
+        wood_up=args.wood_up,
         robot=args.robot,
         params_file=args.params,
         overrides={

@@ -18,7 +18,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan
 from orchard.plan.store import TreeStore
-from orchard.plan.tasks import check_approach
+from orchard.plan.tasks import check_approach, check_base_fits
 from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
@@ -40,6 +40,7 @@ class PlanRequest:
     ground: str | None = None  # ground mode for apples_csv (None: auto; terrain.MODES)
     ground_csv: str | None = None  # surveyed ground points for apples_csv (units)
     wood_mesh: str | None = None
+    wood_up: str | None = None  # wood_mesh's up axis (None: z)
     robot: str = "ur5-lift"
     params_file: str | None = None
     overrides: dict[str, Any] = field(default_factory=dict)
@@ -67,6 +68,7 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
             wood_mesh=request.wood_mesh,
             units=request.units or "m",
             ground_z=request.ground_z or 0.0,
+            wood_up=request.wood_up or "z",
         )
         name = Path(request.apples_csv).stem
         world = given_tree_world(name, tree, source=str(request.apples_csv)) or single_tree_world(
@@ -91,6 +93,10 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
         changed = params.stem_allowance_m != PlanParams().stem_allowance_m
         culprit = request.params_file if changed else resolve("robots", request.robot)
         raise InputError(exc.problem, culprit) from None
+    try:
+        check_base_fits(world, robot)
+    except InputError as exc:
+        raise InputError(exc.problem, resolve("robots", request.robot)) from None
     return world, robot, params
 
 

@@ -23,6 +23,15 @@ _MAY_BE_ZERO = frozenset(
 # the branch. A few centimetres, the same order as the shoulder's clearance; an
 # assumption, no published figure.
 DEFAULT_ARM_CLEARANCE_M = 0.01
+# No harvesting robot comes near these (a value beyond one is usually another unit: a
+# reach of 850 is millimetres); each is ten times or more the catalog robot's figure.
+PLAUSIBLE_MAX = {
+    "reach_m": 5.0, "arm_speed_m_s": 10.0, "pick_s": 600.0, "arm_radius_m": 0.5,
+    "arm_clearance_m": 0.5, "shoulder_radius_m": 1.0, "shoulder_speed_m_s": 10.0,
+    "clearance_m": 1.0, "lift_min_m": 20.0, "lift_max_m": 20.0, "base_length_m": 20.0,
+    "base_width_m": 10.0, "drive_speed_m_s": 30.0, "safety_distance_m": 100.0,
+    "setup_s": 3600.0,
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -76,7 +85,8 @@ class Robot:
         """Check every value; return ``self`` or raise :class:`InputError`.
 
         Numbers must be finite and > 0 (``clearance_m``, ``lift_min_m``,
-        ``safety_distance_m`` and ``setup_s`` may be 0; ``setup_s`` may be None),
+        ``safety_distance_m`` and ``setup_s`` may be 0; ``setup_s`` may be None) and at
+        most :data:`PLAUSIBLE_MAX`,
         ``lift_min_m < lift_max_m`` and ``side`` one of ``left``, ``right``, ``both``.
         ``keys`` maps field names to the names used in messages (e.g. ``reach_m`` ->
         ``arm.reach_m`` for a TOML file).
@@ -103,6 +113,13 @@ class Robot:
                     raise fail(f.name, f"must be >= 0, got {value!r}")
             elif value <= 0:
                 raise fail(f.name, f"must be > 0, got {value!r}")
+            limit = PLAUSIBLE_MAX.get(f.name)
+            if limit is not None and value > limit:
+                raise fail(
+                    f.name,
+                    f"must be at most {limit:g} for any harvesting robot, got {value!r} "
+                    "(lengths in metres, speeds in m/s, times in seconds)",
+                )
         if self.lift_min_m >= self.lift_max_m:
             raise fail(
                 "lift_min_m",

@@ -62,6 +62,20 @@ def check_approach(params: PlanParams, robot: Robot) -> None:
         )
 
 
+def check_base_fits(world: World, robot: Robot) -> None:
+    """Refuse a base at least as wide as the narrowest gap between the world's rows: it
+    could not drive between them (the aisles' lines lie half-way between rows)."""
+    ys = sorted(r.y_m for r in world.rows)
+    gaps = [b - a for a, b in zip(ys, ys[1:], strict=False)] or [world.row_spacing_m]
+    narrowest = min(gaps)
+    if world.rows and robot.base_width_m >= narrowest:
+        raise InputError(
+            f"the base of robot {robot.name!r} is {robot.base_width_m:g} m wide, as wide as "
+            f"the {narrowest:g} m between rows of world {world.name!r} or wider: it cannot "
+            "drive between them"
+        )
+
+
 def run_task(task: TreeTask) -> TreePlan:
     return plan_tree(task.tree, task.wood, task.layout, task.robot, task.params, task.beta_m)
 
@@ -83,6 +97,7 @@ def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]
     layout = layout_of(world)
     beta_m = zone_diameter_m(params, robot)
     check_approach(params, robot)
+    check_base_fits(world, robot)
     # The tree stage does not use the setup time (the fleet stage charges it per
     # zone), so a stored tree stays valid when only setup_s changes.
     robot = replace(robot, setup_s=None)

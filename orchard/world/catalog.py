@@ -29,6 +29,7 @@ Schema (every length in metres; unknown keys are errors)::
     wood_mesh = "tree.ply"   #   units = "m" | "cm" | "mm" | "ft" | "in" (default m);
     whole_obj = "tree.obj"   #   relative paths resolve against the TOML file's folder;
     ground_z = 0.0           #   files: the ground's z in the files (units), default 0
+    wood_up = "z"            #   files: wood_mesh's up axis, "z" (default) or "y" (glTF)
     id = "t0"                # optional tree id, default "t0"
 
     # or a block of trees from files, each in its row (rows in any direction; see
@@ -66,7 +67,7 @@ from orchard.catalog import catalog_dir, catalog_names, resolve
 from orchard.errors import InputError
 from orchard.world.given import given_tree_world
 from orchard.world.ground import Ground
-from orchard.world.loaders import tree_from_files
+from orchard.world.loaders import UP_AXES, tree_from_files
 from orchard.world.orchard import single_tree_world, tile_orchard
 from orchard.world.planted import planted_world
 from orchard.world.procedural import FORMS, grow_tree, paper_tree
@@ -94,7 +95,7 @@ _ORCHARD_KEYS = {
 _ORCHARD_REQUIRED = ("rows", "trees_per_row", "row_spacing_m", "tree_spacing_m", "form")
 _TREE_KEYS = {
     "preset", "form", "n_apples", "apples_csv", "wood_mesh", "whole_obj", "units", "ground_z", "id",
-    "row",
+    "row", "wood_up",
 }  # fmt: skip
 _FILE_KEYS = ("apples_csv", "wood_mesh", "whole_obj")
 _TYPE_NAMES = {
@@ -208,7 +209,7 @@ def _tree(seed: int, table: dict[str, Any], path: Path, where: str = "[tree]") -
             f"wood_mesh), got {', '.join(sources) or 'none'}",
             path,
         )
-    for key in ("units", "ground_z"):
+    for key in ("units", "ground_z", "wood_up"):
         if sources[0] != "files" and key in table:
             raise InputError(f"{w}{key} applies to files only", path)
     if sources[0] != "form" and "n_apples" in table:
@@ -231,8 +232,11 @@ def _tree(seed: int, table: dict[str, Any], path: Path, where: str = "[tree]") -
         ground = (
             float(_typed(table, "ground_z", (int, float), w, path)) if "ground_z" in table else 0.0
         )
+        up = _typed(table, "wood_up", str, w, path) if "wood_up" in table else "z"
+        if up not in UP_AXES:
+            raise InputError(f"unknown wood_up {up!r} (use one of: {', '.join(UP_AXES)})")
         files = {k: _file(table, k, path, w) for k in _FILE_KEYS}
-        return tree_from_files(tree_id, units=units, ground_z=ground, **files)
+        return tree_from_files(tree_id, units=units, ground_z=ground, wood_up=up, **files)
     except InputError as exc:  # one "[tree]" and one file name, however deep it was raised
         if exc.source == str(path):
             problem = exc.problem if exc.problem.startswith(w) else w + exc.problem

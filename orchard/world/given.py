@@ -89,7 +89,7 @@ def rows_in(tree: Tree) -> list[Tree] | None:
         used, local = np.unique(faces, return_inverse=True)
         vertices = tree.wood_vertices[used]
         xyz = tree.apple_xyz[apples]
-        base = base_of(vertices, xyz)
+        base = base_of(vertices, xyz, local.reshape(-1, 3))
         base[1] = row_line_y(base[1], xyz[:, 1])  # (the rows' lines come from the bases)
         part = replace(
             tree,

@@ -46,6 +46,12 @@ from orchard.world.obj_split import split_apple_obj
 from orchard.world.tree import Tree
 from orchard.world.units import unit_factor
 
+UP_AXES = ("z", "y")  # a wood mesh's up axis: orchard's, or glTF's
+LYING_TOP_M = 1.5  # wood whose top is this far below the highest apple, and
+LYING_RATIO = 1.5  # that spans this many times wider than tall, lies on its side
+TRUNK_SPREAD_M = 0.35  # lowest wood spread wider than this is not a trunk's foot
+TRUNK_SLICE_M = 0.1  # slices of wood searched for the trunk
+TRUNK_SEARCH_M = 1.5  # up to this far above the lowest wood
 APPLE_RADIUS_RANGE_M = (0.005, 0.125)  # 1 cm to 25 cm across
 MAX_SPAN_M = 10_000.0  # no orchard block is 10 km across
 MAX_HEIGHT_SPAN_M = 100.0  # no apple tree is 100 m tall
@@ -343,14 +349,20 @@ def check_apple_heights(
         )
 
 
-def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.ndarray]:
+def load_wood_mesh(
+    path: str | Path, units: str = "m", up: str = "z"
+) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (metres) and triangle faces of a wood mesh (OBJ, PLY, STL, GLB, ...).
 
     A file holding a scene of several parts is flattened with each part's
-    transform applied.
+    transform applied. ``up``: the file's up axis, ``"z"`` (orchard's, the default) or
+    ``"y"`` (glTF's convention, many photogrammetry and game tools): a y-up file's
+    ``(x, y, z)`` becomes ``(x, -z, y)``, a right-handed turn about x.
     """
     path = Path(path)
     factor = unit_factor(units, path)
+    if up not in UP_AXES:
+        raise InputError(f"unknown up axis {up!r} (use one of: {', '.join(UP_AXES)})", path)
     if not path.is_file():
         raise InputError("file not found", path)
     if path.suffix.lower().lstrip(".") not in _MESH_TYPES:
@@ -367,6 +379,8 @@ def load_wood_mesh(path: str | Path, units: str = "m") -> tuple[np.ndarray, np.n
     mesh = meshes[0] if len(meshes) == 1 else trimesh.util.concatenate(meshes)
     assert isinstance(mesh, trimesh.Trimesh)
     vertices = np.asarray(mesh.vertices, dtype=np.float64) * factor
+    if up == "y":
+        vertices = np.column_stack([vertices[:, 0], -vertices[:, 2], vertices[:, 1]])
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if not np.all(np.isfinite(vertices)):
         raise InputError("mesh has non-finite vertex coordinates", path)
@@ -425,12 +439,64 @@ def check_wood_near(wood: np.ndarray, apples: np.ndarray, source: str | Path) ->
         )
 
 
-def base_of(wood: np.ndarray, apples: np.ndarray) -> np.ndarray:
-    """Trunk base guess: centre of the lowest 2 % of wood (else under the apples' centre)."""
-    if len(wood):
-        low = wood[wood[:, 2] <= np.quantile(wood[:, 2], 0.02)]
-        return np.array([*np.median(low[:, :2], axis=0), float(wood[:, 2].min())])
-    return np.array([*apples[:, :2].mean(axis=0), 0.0])
+def check_wood_upright(wood: np.ndarray, apples: np.ndarray, source: Path | str, up: str) -> None:
+    """Refuse wood lying on its side beside its apples: its top more than ``LYING_TOP_M``
+    below the highest apple while it spans ``LYING_RATIO`` times wider than it stands
+    tall (apples hang from their wood, so a tree's wood rises to them)."""
+    if len(wood) == 0 or len(apples) == 0:
+        return
+    below = float(apples[:, 2].max() - wood[:, 2].max())
+    extent = wood.max(axis=0) - wood.min(axis=0)
+    across, tall = float(max(extent[0], extent[1])), float(extent[2])
+    if below > LYING_TOP_M and across > LYING_RATIO * tall:
+        other = "y" if up == "z" else "z"
+        raise InputError(
+            f"the wood lies on its side: its top is {below:.2f} m below the highest apple, "
+            f"and it spans {across:.2f} m across but {tall:.2f} m up; is the mesh "
+            f"{other}-up (glTF files are y-up)? orchard reads it {up}-up: give "
+            f'wood_up = "{other}" (--wood-up {other})',
+            source,
+        )
+
+
+def base_of(wood: np.ndarray, apples: np.ndarray, faces: np.ndarray | None = None) -> np.ndarray:
+    """Trunk base guess: centre of the lowest 2 % of wood (else under the apples' centre).
+
+    When that lowest wood is spread wider than a trunk (``TRUNK_SPREAD_M``: a scanned
+    tree's file holding its patch of ground, a ground plane), the trunk is the lowest
+    horizontal slice (``TRUNK_SLICE_M`` thick, within ``TRUNK_SEARCH_M`` of the lowest
+    wood) whose wood is as narrow as a trunk: the base stands at its centre, on the
+    lowest wood within ``TRUNK_SPREAD_M`` of it (the ground there). A slice holds the
+    vertices of the ``faces`` (triangles of ``wood``) that reach into it, so a trunk
+    meshed with vertices at its ends only still fills every slice; without faces, the
+    vertices in it. Wood with no such slice (a hedge's posts along its row) keeps the
+    first guess."""
+    if not len(wood):
+        return np.array([*apples[:, :2].mean(axis=0), 0.0])
+    z = wood[:, 2]
+    low = wood[z <= np.quantile(z, 0.02)]
+    first = np.array([*np.median(low[:, :2], axis=0), float(z.min())])
+    if _spread_m(low[:, :2]) <= TRUNK_SPREAD_M:
+        return first
+    z0 = float(z.min())
+    tri = np.asarray(faces, dtype=np.int64).reshape(-1, 3) if faces is not None else None
+    tri = tri if tri is not None and len(tri) else None
+    lo, hi = (z[tri].min(axis=1), z[tri].max(axis=1)) if tri is not None else (z, z)
+    for k in range(int(round(TRUNK_SEARCH_M / TRUNK_SLICE_M))):
+        a, b = z0 + k * TRUNK_SLICE_M, z0 + (k + 1) * TRUNK_SLICE_M
+        hit = (lo < b) & (hi >= a)
+        band = wood[np.unique(tri[hit])] if tri is not None else wood[hit]
+        if len(band) >= 3 and _spread_m(band[:, :2]) <= TRUNK_SPREAD_M:
+            xy = np.median(band[:, :2], axis=0)
+            foot = np.linalg.norm(wood[:, :2] - xy, axis=1) <= TRUNK_SPREAD_M
+            return np.array([*xy, float(z[foot].min())])
+    return first
+
+
+def _spread_m(xy: np.ndarray) -> float:
+    """How far points spread horizontally: the 90th percentile of their distances from
+    their median."""
+    return float(np.quantile(np.linalg.norm(xy - np.median(xy, axis=0), axis=1), 0.9))
 
 
 def tree_from_files(
@@ -440,6 +506,7 @@ def tree_from_files(
     whole_obj: str | Path | None = None,
     units: str = "m",
     ground_z: float = 0.0,
+    wood_up: str = "z",
 ) -> Tree:
     """A loaded tree: apples from ``apples_csv`` or ``whole_obj``, wood from the meshes.
 
@@ -447,7 +514,9 @@ def tree_from_files(
     cannot be combined with ``apples_csv``; ``wood_mesh`` adds wood to either.
     Coordinates are used as they are (metres after ``units``; z up), except that
     ``ground_z`` (in ``units``) is subtracted from every z: the ground is at z = 0.
-    ``base_xyz`` is estimated from the lowest wood.
+    ``base_xyz`` is estimated from the lowest wood. ``wood_up``: the up axis of
+    ``wood_mesh`` (see :func:`load_wood_mesh`; the apples' is always z). Wood that lies
+    on its side beside its apples (a y-up file read as z-up) is refused.
     """
     if not np.isfinite(ground_z):
         raise InputError(f"ground_z (--ground-z) {ground_z!r} is not a plausible ground height")
@@ -466,8 +535,9 @@ def tree_from_files(
         xyz, radius = load_apples_csv(apples_csv, units=units)
     check_apple_span(xyz, apples_csv if apples_csv is not None else whole_obj)
     if wood_mesh is not None:
-        v, f = load_wood_mesh(wood_mesh, units=units)
+        v, f = load_wood_mesh(wood_mesh, units=units, up=wood_up)
         check_wood_near(v, xyz, wood_mesh)
+        check_wood_upright(v, xyz, wood_mesh, wood_up)
         parts_v.append(v)
         parts_f.append(f)
     offset = np.cumsum([0] + [len(v) for v in parts_v])
@@ -486,7 +556,7 @@ def tree_from_files(
     )
     return Tree(
         id=tree_id,
-        base_xyz=base_of(vertices, xyz),
+        base_xyz=base_of(vertices, xyz, faces),
         apple_xyz=xyz,
         apple_radius_m=radius,
         wood_vertices=vertices,

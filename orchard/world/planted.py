@@ -14,7 +14,9 @@ between them and half the spacing outside the first and last row. Refused, with
 the trees named: a row whose trees do not stand on a line along x (one farther than
 a quarter of the row spacing from it), two rows closer than half the spacing (no
 aisle between them), and two trees of a row closer than a quarter of the tree
-spacing (a tree given twice, two files of one tree). Closer neighbours than the spacing are
+spacing (a tree given twice, two files of one tree). Row numbers are labels: rows
+numbered from 1, or with a number left out, are put in their order and numbered 0, 1,
+2, ... Closer neighbours than the spacing are
 common in real rows (a replanted tree, an irregular planting) and are planted as
 given: each tree is worked from its own cell, the spacing wide, which may overlap its
 neighbour's.
@@ -31,6 +33,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from orchard.errors import InputError
 from orchard.world.frame import frame_along, in_world
@@ -42,6 +45,7 @@ ROW_GAP_TOLERANCE = 0.10  # rows whose gaps all differ less from the spacing are
 MIN_ROW_GAP_FRACTION = 0.5  # of the row spacing: closer rows leave no aisle and are refused
 GIVEN_SPACING_TOLERANCE = 0.05  # a given row_spacing_m may differ from the measured by this
 MIN_GAP_FRACTION = 0.25  # of the tree spacing: closer neighbours are refused
+SAME_APPLE_M = 0.01  # apples of two trees with centres this close are one apple
 
 
 def planted_world(
@@ -62,6 +66,7 @@ def planted_world(
     the frame (the turn, not the trees' scatter, explains the drift), the rows as given
     first otherwise, each the other's fallback; a block refused both ways is refused
     for the reason met first."""
+    check_shared_apples([t for _, t in trees], source)
     heading = rows_heading_deg(trees)
     if heading is None:
         return _planted_along_x(name, trees, row_spacing_m, headland_m, source)
@@ -94,6 +99,31 @@ def planted_world(
             ) from None
 
 
+def check_shared_apples(trees: list[Tree], source: str = "") -> None:
+    """Refuse an apple given in two trees' files (centres closer than
+    ``SAME_APPLE_M``; segmented scans overlap at their seams): it would be planned, and
+    picked, twice."""
+    if not trees:
+        return
+    xyz = np.vstack([t.apple_xyz for t in trees])
+    owner = np.concatenate([np.full(t.n_apples, k, dtype=np.int64) for k, t in enumerate(trees)])
+    pairs = cKDTree(xyz).query_pairs(SAME_APPLE_M, output_type="ndarray") if len(xyz) else []
+    shared = [(int(i), int(j)) for i, j in pairs if owner[i] != owner[j]]
+    if not shared:
+        return
+    i, j = min(shared)
+    starts = np.cumsum([0] + [t.n_apples for t in trees])
+    a, b = trees[owner[i]], trees[owner[j]]
+    where = ", ".join(f"{v:.3f}" for v in xyz[i])
+    raise InputError(
+        f"apple {a.apple_ids()[i - starts[owner[i]]]!r} of tree {a.id!r} and apple "
+        f"{b.apple_ids()[j - starts[owner[j]]]!r} of tree {b.id!r} are one apple (centres "
+        f"within {SAME_APPLE_M * 100:g} cm, at ({where}) m); {len(shared)} apple(s) appear "
+        f"in two trees' files: give each apple to one tree",
+        source,
+    )
+
+
 def _planted_along_x(
     name: str,
     trees: list[tuple[int, Tree]],
@@ -106,12 +136,13 @@ def _planted_along_x(
     repeated = sorted({i for i in ids if ids.count(i) > 1})
     if repeated:
         raise InputError(f"tree id(s) {', '.join(map(repr, repeated))} given twice", source)
+    # rows are labels: numbered from 1, or with a row left out, they are put in their
+    # order and numbered 0, 1, 2, ... (their order must follow y, checked below)
+    order = {label: k for k, label in enumerate(sorted({r for r, _ in trees}))}
     by_row: dict[int, list[Tree]] = {}
     for r, tree in trees:
-        by_row.setdefault(r, []).append(tree)
+        by_row.setdefault(order[r], []).append(tree)
     indices = sorted(by_row)
-    if indices != list(range(len(indices))):
-        raise InputError(f"rows must be numbered 0, 1, 2, ... without gaps, got {indices}", source)
     ys = np.array([np.median([t.base_xyz[1] for t in by_row[r]]) for r in indices])
     if row_spacing_m is not None and not (np.isfinite(row_spacing_m) and row_spacing_m > 0):
         raise InputError(f"row_spacing_m must be > 0, got {row_spacing_m!r}", source)
@@ -166,7 +197,8 @@ def _planted_along_x(
             if abs(float(t.base_xyz[1]) - line) > width:
                 raise InputError(
                     f"tree {t.id!r} stands {abs(float(t.base_xyz[1]) - line):.2f} m from row "
-                    f"{r}'s line y = {line:.2f} m",
+                    f"{r}'s line y = {line:.2f} m, more than {OFF_LINE_FRACTION:g} x the "
+                    f"{spacing:.2f} m row spacing ({width:.2f} m): rows must be straight",
                     source,
                 )
         by_row[r] = row_trees

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from orchard.errors import InputError
 from orchard.fleet import Robot, list_robots, load_robot
+from orchard.fleet.robot import PLAUSIBLE_MAX
 from orchard.fleet.robot_file import SCHEMA
 
 ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
@@ -106,6 +108,32 @@ def test_bad_value_message_quotes_value(tmp_path: Path) -> None:
     path.write_text(_replace_line(GOOD, "arm", "reach_m", "reach_m = -1.5"), encoding="utf-8")
     with pytest.raises(InputError, match=r"arm\.reach_m must be > 0, got -1\.5"):
         load_robot(path)
+
+
+def test_a_value_in_another_unit_is_refused_as_implausible(tmp_path: Path) -> None:
+    # a reach typed in millimetres (the UR5's 850 mm) is no harvesting robot's
+    path = tmp_path / "mm.toml"
+    path.write_text(_replace_line(GOOD, "arm", "reach_m", "reach_m = 850"), encoding="utf-8")
+    with pytest.raises(InputError, match=r"arm\.reach_m must be at most 5 .* got 850"):
+        load_robot(path)
+    with pytest.raises(InputError, match="base_width_m must be at most 10"):
+        Robot("r", base_width_m=12.0).validate()
+    for robot_name, _ in list_robots():  # the catalog robots are far inside the limits
+        robot = load_robot(robot_name)
+        for name, limit in PLAUSIBLE_MAX.items():
+            value = getattr(robot, name)
+            assert value is None or value <= limit / 5, (robot_name, name)
+
+
+def test_a_base_wider_than_the_aisles_is_refused(tmp_path: Path) -> None:
+    from orchard.params import PlanParams
+    from orchard.plan.tasks import tree_tasks
+    from orchard.world import load_world
+
+    wide = replace(load_robot("ur5-lift"), base_width_m=4.0)
+    with pytest.raises(InputError, match=r"4 m wide, as wide as the 3.5 m between rows"):
+        tree_tasks(load_world("demo"), wide, PlanParams())
+    assert tree_tasks(load_world("paper-tree"), wide, PlanParams())  # a free tree: no rows
 
 
 def test_missing_file_and_unknown_name() -> None:

@@ -137,6 +137,69 @@ def test_tree_from_files_combines_apples_and_wood(tmp_path: Path) -> None:
         tree_from_files("t0", wood_mesh=tmp_path / "trunk.ply")
 
 
+def test_a_trunk_standing_on_its_scanned_ground_patch_has_its_base_at_the_trunk(
+    tmp_path: Path,
+) -> None:
+    # a segmented scan's tree file holds its tile of ground, cut off-centre (2.0 m by
+    # 1.2 m, the trunk 0.4 m from one edge), wavy by 3 cm; the base is the trunk's foot
+    csv = write(tmp_path, "x,y,z\n0.3,0.1,1.5\n-0.2,0.2,1.8\n0.1,-0.3,2.2\n")
+    trunk = trimesh.creation.cylinder(radius=0.06, height=2.0)
+    trunk.apply_translation([0, 0, 1.0])
+    gx, gy = np.meshgrid(np.linspace(-0.4, 1.6, 21), np.linspace(-0.3, 0.9, 13))
+    gz = 0.03 * np.sin(3 * gx) * np.cos(4 * gy)
+    ground = trimesh.Trimesh(
+        np.column_stack([gx.ravel(), gy.ravel(), gz.ravel()]),
+        [[i * 21 + j, i * 21 + j + 1, (i + 1) * 21 + j] for i in range(12) for j in range(20)],
+        process=False,
+    )
+    trimesh.util.concatenate([trunk, ground]).export(tmp_path / "scan.ply")
+    tree = tree_from_files("t0", apples_csv=csv, wood_mesh=tmp_path / "scan.ply")
+    assert np.allclose(tree.base_xyz[:2], [0.0, 0.0], atol=0.03)
+    assert -0.04 <= tree.base_xyz[2] <= 0.04  # on the ground beside the trunk
+    # without the ground the base is where it always was: the trunk's lowest wood
+    trunk.export(tmp_path / "trunk.ply")
+    bare = tree_from_files("t0", apples_csv=csv, wood_mesh=tmp_path / "trunk.ply")
+    assert np.allclose(bare.base_xyz, [0.0, 0.0, 0.0], atol=0.06)
+
+
+def _lying_tree(tmp_path: Path) -> tuple[Path, Path]:
+    """Apples of a 3 m tree (z up) and its trunk written y-up, as glTF tools write."""
+    csv = write(tmp_path, "x,y,z\n0.3,0.1,1.5\n-0.2,0.2,2.4\n0.1,-0.3,3.0\n")
+    trunk = trimesh.creation.cylinder(radius=0.08, height=3.0)
+    trunk.apply_translation([0, 0, 1.5])
+    wide = trimesh.creation.box([2.4, 0.1, 0.1])  # a scaffold branch at 1.8 m
+    wide.apply_translation([0, 0, 1.8])
+    mesh = trimesh.util.concatenate([trunk, wide])
+    v = np.asarray(mesh.vertices)
+    mesh.vertices = np.column_stack([v[:, 0], v[:, 2], -v[:, 1]])  # z-up (x, y, z) -> y-up
+    mesh.export(tmp_path / "yup.glb")
+    return csv, tmp_path / "yup.glb"
+
+
+def test_wood_lying_on_its_side_is_refused_and_read_right_with_wood_up_y(tmp_path: Path) -> None:
+    csv, glb = _lying_tree(tmp_path)
+    with pytest.raises(InputError, match=r'lies on its side.*y-up.*wood_up = "y"'):
+        tree_from_files("t0", apples_csv=csv, wood_mesh=glb)
+    tree = tree_from_files("t0", apples_csv=csv, wood_mesh=glb, wood_up="y")
+    assert tree.wood_vertices[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+    assert tree.wood_vertices[:, 2].max() == pytest.approx(3.0, abs=1e-9)
+    assert np.allclose(tree.base_xyz, [0.0, 0.0, 0.0], atol=0.06)
+    with pytest.raises(InputError, match="unknown up axis 'x'"):
+        load_wood_mesh(glb, up="x")
+
+
+def test_wood_up_in_a_world_file(tmp_path: Path) -> None:
+    from orchard.world import load_world
+
+    csv, glb = _lying_tree(tmp_path)
+    world = tmp_path / "w.toml"
+    world.write_text(f'[tree]\napples_csv = "{csv.name}"\nwood_mesh = "yup.glb"\nwood_up = "y"\n')
+    assert load_world(str(world)).trees[0].wood_vertices[:, 2].max() == pytest.approx(3.0)
+    world.write_text('[tree]\nform = "wide"\nwood_up = "y"\n')
+    with pytest.raises(InputError, match="wood_up applies to files only"):
+        load_world(str(world))
+
+
 def test_other_named_columns_are_skipped(tmp_path: Path) -> None:
     """Ids, labels and a point cloud's colours beside x, y, z are not read (r with g and
     b beside it is red, not a radius)."""

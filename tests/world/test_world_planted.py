@@ -76,12 +76,30 @@ def test_scanned_trees_in_rows_are_a_block_a_fleet_plans(tmp_path: Path) -> None
     assert validate_plan(out) == []  # among others: no move crosses a tree row
 
 
-def test_rows_that_are_not_rows_are_refused(tmp_path: Path) -> None:
+def test_row_numbers_are_labels_put_in_order(tmp_path: Path) -> None:
+    # rows numbered from 1 (or with a number left out) are rows 0, 1, ... in their order
     path = _block(tmp_path, rows=2, per_row=2)
     text = path.read_text(encoding="utf-8")
-    path.write_text(text.replace("row = 1", "row = 2"), encoding="utf-8")
-    with pytest.raises(InputError, match=r"rows must be numbered 0, 1, 2"):
+    path.write_text(text.replace("row = 1", "row = 3").replace("row = 0", "row = 1"), "utf-8")
+    world = load_world(str(path))
+    assert [r.tree_ids for r in world.rows] == [("r0t0", "r0t1"), ("r1t0", "r1t1")]
+    assert [t.row for t in world.trees] == [0, 0, 1, 1]
+
+
+def test_an_apple_in_two_trees_files_is_refused(tmp_path: Path) -> None:
+    # segmented scans overlap at their seams: the same apple in both trees' CSVs
+    path = _block(tmp_path, rows=1, per_row=2)
+    text = path.read_text(encoding="utf-8")
+    path.write_text(text.replace('name = "scanned"', 'name = "scanned"\nrow_spacing_m = 3.5'))
+    shared = (tmp_path / "r0t1.csv").read_text(encoding="utf-8").splitlines()[5]
+    with (tmp_path / "r0t0.csv").open("a", encoding="utf-8") as f:
+        f.write(shared + "\n")
+    with pytest.raises(InputError, match=r"of tree 'r0t0' and apple .* are one apple"):
         load_world(str(path))
+
+
+def test_rows_that_are_not_rows_are_refused(tmp_path: Path) -> None:
+    _block(tmp_path, rows=2, per_row=2)  # the CSVs the worlds below name
     one_row = tmp_path / "one.toml"
     one_row.write_text(
         '[[tree]]\nrow = 0\napples_csv = "r0t0.csv"\nunits = "cm"\n'
