@@ -62,7 +62,7 @@ class PlanParams:
         for f in fields(self):
             object.__setattr__(self, f.name, _checked(f.name, str(f.type), getattr(self, f.name)))
         if self.beta_m is not None and not (math.isfinite(self.beta_m) and self.beta_m > 0):
-            raise InputError(f"beta must be a positive number of metres, got {self.beta_m!r}")
+            raise InputError(f"beta_m must be a positive number of metres, got {self.beta_m!r}")
         if self.zoning not in ZONING_METHODS:
             raise InputError(
                 f"zoning must be one of {', '.join(ZONING_METHODS)}, got {self.zoning!r}"

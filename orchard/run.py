@@ -18,7 +18,7 @@ from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
 from orchard.plan.results import Plan
 from orchard.plan.store import TreeStore
-from orchard.plan.tasks import check_approach, check_base_fits
+from orchard.plan.tasks import check_approach, check_base_fits, zone_diameter_m
 from orchard.report.progress import ProgressPrinter
 from orchard.report.summary import summary_text
 from orchard.world import load_world, single_tree_world, tree_from_files
@@ -97,6 +97,12 @@ def load_inputs(request: PlanRequest) -> tuple[World, Any, PlanParams]:
         check_base_fits(world, robot)
     except InputError as exc:
         raise InputError(exc.problem, resolve("robots", request.robot)) from None
+    try:
+        zone_diameter_m(params, robot)
+    except InputError as exc:  # --beta on the command line, else the params file's beta_m
+        if request.overrides.get("beta_m") is not None:
+            raise InputError(exc.problem.replace("beta_m", "--beta", 1)) from None
+        raise InputError(exc.problem, request.params_file) from None
     return world, robot, params
 
 
@@ -128,18 +134,22 @@ def check_request(request: PlanRequest) -> None:
         raise InputError(f"--scheduler {request.scheduler!r} needs --engine dask")
 
 
-def check_fleet(world: World, fleet: int, robot: Robot | None = None) -> None:
+def check_fleet(
+    world: World, fleet: int, robot: Robot | None = None, params_file: str | None = None
+) -> None:
     """A row world has room for as many robots as stand along its aisles at the
-    safety distance (:func:`orchard.fleet.layout.fleet_capacity`)."""
+    safety distance (:func:`orchard.fleet.layout.fleet_capacity`). ``params_file``:
+    the file the fleet size came from (None: ``--fleet``)."""
     if not world.rows:
         return
     distance = robot.safety_distance_m if robot is not None else 2.0
     room = fleet_capacity(AisleLayout.from_world(world), distance)
     if fleet > room:
         raise InputError(
-            f"--fleet must be at most {room} for world {world.name!r} "
-            f"({len(world.rows)} rows: robots per aisle at the safety distance "
-            f"{distance:g} m), got {fleet}"
+            f"{'fleet' if params_file else '--fleet'} must be at most {room} for world "
+            f"{world.name!r} ({len(world.rows)} rows: robots per aisle at the safety "
+            f"distance {distance:g} m), got {fleet}",
+            params_file,
         )
 
 
@@ -160,7 +170,8 @@ def run_plan(request: PlanRequest) -> PlanResult:
     """
     check_request(request)
     world, robot, params = load_inputs(request)
-    check_fleet(world, params.fleet, robot)
+    from_file = request.params_file if request.overrides.get("fleet") is None else None
+    check_fleet(world, params.fleet, robot, from_file)
     shown = Path(request.out_dir) if request.out_dir else Path("out") / world.name
     out_dir = check_out_dir(shown)
     engine = _engine(request)

@@ -157,6 +157,25 @@ def test_fleet_limit_is_the_room_along_the_aisles(cli: Callable[..., Any], tmp_p
     assert_one_error_line(run, (f"--fleet must be at most {room}", f"got {room + 1}"))
 
 
+@pytest.mark.usefixtures("no_tree_planned")
+@pytest.mark.parametrize(
+    "text, names",
+    [
+        ("[plan]\nbeta_m = 2.5\n", ("beta_m 2.5 m is wider than the arm", "reach_m")),
+        ("[plan]\nfleet = 1000\n", ("fleet must be at most", "got 1000")),
+    ],
+    ids=["beta_m", "fleet"],
+)
+def test_a_params_file_value_too_big_for_the_robot_or_world_names_the_file(
+    cli: Callable[..., Any], tmp_path: Path, text: str, names: tuple[str, ...]
+) -> None:
+    params = tmp_path / "mine.toml"
+    params.write_text(text, encoding="utf-8")
+    run = cli("plan", "demo", "--params", str(params), "--out", str(tmp_path / "o"), "--quiet")
+    assert_one_error_line(run, (str(params), *names))
+    assert "--fleet" not in run.err and "--beta" not in run.err  # flags the user never gave
+
+
 def test_free_standing_tree_takes_any_fleet(cli: Callable[..., Any], tmp_path: Path) -> None:
     argv = ["plan", "--apples", str(small_csv(tmp_path)), "--units", "cm", "--fleet", "9"]
     run = cli(*argv, "--out", str(tmp_path / "out"), "--workers", "1", "--quiet")

@@ -39,7 +39,7 @@ def zone_diameter_m(params: PlanParams, robot: Robot) -> float:
     beta = float(params.beta_m)
     if beta > robot.beta_m * (1.0 + 1e-12):
         raise InputError(
-            f"beta {beta:g} m is wider than the arm of {robot.name!r} reaches: at most "
+            f"beta_m {beta:g} m is wider than the arm of {robot.name!r} reaches: at most "
             f"2 x reach_m = {robot.beta_m:g} m"
         )
     return beta
