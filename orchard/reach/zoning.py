@@ -24,6 +24,27 @@ from orchard.world.tree import Tree
 from orchard.zones import zone_lower_bound
 
 
+def out_of_lift(apple: np.ndarray, sides: list[Side], reach_m: float) -> str | None:
+    """Why no shoulder reaches ``apple`` when it hangs beyond the lift's range plus the
+    arm's reach above the ground under it (on every side); None otherwise."""
+    if not sides:
+        return None
+    h = float(apple[2] - sides[0].ground.height_m(apple[:2]))
+    lo = min(s.lift_m[0] for s in sides) - reach_m
+    hi = max(s.lift_m[1] for s in sides) + reach_m
+    if h > hi:
+        return (
+            "higher than the shoulder's lift reaches with the arm (more than lift_max_m + "
+            f"reach_m = {hi:.2f} m above the ground)"
+        )
+    if h < lo:
+        return (
+            "lower than the shoulder's lift reaches with the arm (less than lift_min_m - "
+            f"reach_m = {lo:.2f} m above the ground)"
+        )
+    return None
+
+
 @dataclass(frozen=True, eq=False)
 class TreeZones:
     """Workable zones of one tree, per side, and the bounds that came with them."""
@@ -54,7 +75,7 @@ def reach_aware_zones(
         else cover_tree(tree_coverage(oracle, sides, xyz, radius, reach_m), xyz, seed)
     )
     by_side: list[list[WorkZone]] = []
-    lost = list(chosen.unreachable)
+    lost = [(j, out_of_lift(xyz[j], sides, reach_m) or why) for j, why in chosen.unreachable]
     rejected = 0
     for s in range(len(sides)):
         done = confirm_zones(

@@ -252,3 +252,13 @@ def test_tree_sides_reach_their_own_aisles_between_uneven_rows() -> None:
     assert layout.half_aisles_m(1) == (1.5, 2.5)
     assert layout.half_aisles_m(2) == (2.5, 1.75)
     assert Layout(row_spacing_m=3.5).half_aisles_m(1) == (1.75, 1.75)
+
+
+def test_an_apple_beyond_the_lift_and_the_arm_says_so() -> None:
+    from orchard.reach.sides import Side
+    from orchard.reach.zoning import out_of_lift
+
+    side = Side("all", np.arange(2), np.zeros(3), np.zeros(3), np.ones(3), lift_m=(0.3, 3.5))
+    assert "lift_max_m + reach_m = 4.35 m" in str(out_of_lift(np.array([0, 0, 4.5]), [side], 0.85))
+    assert out_of_lift(np.array([0.0, 0.0, 4.3]), [side], 0.85) is None
+    assert out_of_lift(np.array([0.0, 0.0, -0.6]), [side], 0.85) is not None  # under 0.3 - 0.85
