@@ -46,6 +46,7 @@ from orchard.world.obj_split import split_apple_obj
 from orchard.world.tree import Tree
 from orchard.world.units import unit_factor
 
+MAX_FLOAT32_STEP_M = 0.01  # coarser single-precision steps than this are refused
 UP_AXES = ("z", "y")  # a wood mesh's up axis: orchard's, or glTF's
 LYING_TOP_M = 1.5  # wood whose top is this far below the highest apple, and
 LYING_RATIO = 1.5  # that spans this many times wider than tall, lies on its side
@@ -401,6 +402,7 @@ def load_wood_mesh(
     used, faces = np.unique(faces, return_inverse=True)  # drop vertices no face uses
     vertices, faces = vertices[used], faces.reshape(-1, 3).astype(np.int64)
     check_wood_span(vertices, path)
+    check_precision(np.asarray(mesh.vertices)[used], factor, path)
     return vertices, faces
 
 
@@ -435,6 +437,27 @@ def check_wood_near(wood: np.ndarray, apples: np.ndarray, source: str | Path) ->
             f"y {lo_w[1]:g}..{hi_w[1]:g}, z {lo_w[2]:g}..{hi_w[2]:g} m; apples x "
             f"{lo_a[0]:g}..{hi_a[0]:g}, y {lo_a[1]:g}..{hi_a[1]:g}, z {lo_a[2]:g}..{hi_a[2]:g} "
             "m); are both files in the same frame and units?",
+            source,
+        )
+
+
+def check_precision(raw: np.ndarray, factor: float, source: Path | str) -> None:
+    """Refuse single-precision coordinates so far from the origin that their steps
+    exceed ``MAX_FLOAT32_STEP_M`` (a float32 PLY in map coordinates: 0.5 m steps at
+    5,000 km): the wood would be off by up to that much, and planned against as if
+    exact. Coordinates all exactly representable in float32 count as float32."""
+    if len(raw) == 0:
+        return
+    far = float(np.abs(raw).max())
+    step_m = float(np.spacing(np.float32(far))) * factor
+    if step_m <= MAX_FLOAT32_STEP_M:
+        return
+    if np.array_equal(raw.astype(np.float32).astype(np.float64), raw):
+        raise InputError(
+            f"every coordinate of the mesh is a single-precision (float32) value, up to "
+            f"{far:g} from the origin, where those step by {step_m:g} m: the wood is only "
+            "known to that; export it in double precision or nearer the origin (and the "
+            "apples with it)",
             source,
         )
 

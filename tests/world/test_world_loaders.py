@@ -200,6 +200,22 @@ def test_wood_up_in_a_world_file(tmp_path: Path) -> None:
         load_world(str(world))
 
 
+def test_single_precision_map_coordinates_are_refused(tmp_path: Path) -> None:
+    # a float32 export 5,000 km from the origin: its coordinates step by 0.5 m
+    east, north = 512_348.0, 5_412_345.0
+    csv = write(tmp_path, f"x,y,z\n{east + 0.3},{north + 0.1},1.5\n{east - 0.2},{north},2.1\n")
+    trunk = trimesh.creation.cylinder(radius=0.08, height=2.0)
+    trunk.apply_translation([east, north, 1.0])
+    v32 = np.asarray(trunk.vertices).astype(np.float32).astype(np.float64)
+    lines = [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in v32]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in np.asarray(trunk.faces)]
+    (tmp_path / "f32.obj").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(InputError, match=r"single-precision \(float32\).* step by 0.5 m"):
+        tree_from_files("t0", apples_csv=csv, wood_mesh=tmp_path / "f32.obj")
+    trunk.export(tmp_path / "f64.obj")  # the same in double precision plans
+    assert tree_from_files("t0", apples_csv=csv, wood_mesh=tmp_path / "f64.obj").has_mesh
+
+
 def test_other_named_columns_are_skipped(tmp_path: Path) -> None:
     """Ids, labels and a point cloud's colours beside x, y, z are not read (r with g and
     b beside it is red, not a radius)."""

@@ -23,15 +23,18 @@ ROW_SPACING_M = 3.5
 TREE_SPACING_M = 1.0
 
 
-def _write_tree(folder: Path, name: str, x: float, y: float, seed: int) -> None:
+def _write_tree(
+    folder: Path, name: str, x: float, y: float, seed: int, mesh_type: str = "ply"
+) -> None:
     """A tall-spindle tree moved to (x, y), written as a user's files: a CSV of apples
-    in centimetres and its wood as a PLY mesh in centimetres."""
+    in centimetres and its wood as a mesh in centimetres (trimesh writes PLY in single
+    precision: map coordinates need another type)."""
     tree = grow_tree("tall-spindle", seed=seed, tree_id=name, n_apples=40)
     shift = np.array([x, y, 0.0])
     mesh = wood_mesh(tree)
     mesh.apply_translation(shift)
     mesh.apply_scale(100.0)
-    mesh.export(folder / f"{name}.ply")
+    mesh.export(folder / f"{name}.{mesh_type}")
     rows = [f"{p[0]:.3f},{p[1]:.3f},{p[2]:.3f}" for p in (tree.apple_xyz + shift) * 100.0]
     (folder / f"{name}.csv").write_text("x,y,z\n" + "\n".join(rows) + "\n", encoding="utf-8")
 
@@ -161,9 +164,9 @@ def _slanted_block(folder: Path, degrees: float, rows: int = 2, per_row: int = 3
         for j in range(per_row):
             q = np.array([j * TREE_SPACING_M, r * ROW_SPACING_M])
             x, y = origin + np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ q
-            _write_tree(folder, f"r{r}t{j}", x, y, seed=10 * r + j)
+            _write_tree(folder, f"r{r}t{j}", x, y, seed=10 * r + j, mesh_type="obj")
             lines += ["[[tree]]", f'id = "r{r}t{j}"', f"row = {r}", f'apples_csv = "r{r}t{j}.csv"',
-                      f'wood_mesh = "r{r}t{j}.ply"', 'units = "cm"']  # fmt: skip
+                      f'wood_mesh = "r{r}t{j}.obj"', 'units = "cm"']  # fmt: skip
     path = folder / "slanted.toml"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
