@@ -86,6 +86,7 @@ def layout_of(world: World) -> Layout:
         tree_spacing_m=world.tree_spacing_m,
         ground=world.ground,
         row_ys_m=world.uneven_row_ys_m(),
+        row_lines_m=tuple(float(r.y_m) for r in sorted(world.rows, key=lambda r: r.index)),
     )
 
 

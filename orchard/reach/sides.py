@@ -72,6 +72,8 @@ class Layout:
     ground: Ground = FLAT  # in the frame the tree is planned in
     # rows at uneven gaps: every row's line (y), south to north; () when evenly spaced
     row_ys_m: tuple[float, ...] = ()
+    # every row's line (y) by row index; () : each tree's aisles are placed from its base
+    row_lines_m: tuple[float, ...] = ()
 
     def half_aisles_m(self, row: int) -> tuple[float, float]:
         """How far south and north of row ``row``'s line its aisles' lines lie: half the
@@ -134,6 +136,10 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         return [_on_ground(Side("all", apples, access, lo, hi, ground=ground, lift_m=lift))]
     row_y = float(tree.base_xyz[1])
     half_south, half_north = layout.half_aisles_m(tree.row)
+    # the aisles' lines are the row's, whatever the tree's own offset from its row's line
+    # (a staggered or irregular planting): the base drives on them, clear of both rows
+    line = layout.row_lines_m[tree.row] if tree.row < len(layout.row_lines_m) else row_y
+    south_y, north_y = line - half_south, line + half_north
     x = float(tree.base_xyz[0])
     if layout.tree_spacing_m > 0:
         half_cell = layout.tree_spacing_m / 2.0
@@ -142,17 +148,14 @@ def tree_sides(tree: Tree, layout: Layout, robot: Robot, margin_m: float) -> lis
         half_cell = max(0.5, float(reach) + margin_m)
     sides = []
     south = tree.apple_xyz[:, 1] < row_y
-    for name, mask, aisle_y in (
-        ("south", south, row_y - half_south),
-        ("north", ~south, row_y + half_north),
-    ):
+    for name, mask, aisle_y in (("south", south, south_y), ("north", ~south, north_y)):
         apples = np.flatnonzero(mask)
         if len(apples) == 0:
             continue
         access = np.array([x, aisle_y, carry_height_m(robot)])
         # The shoulder works its own side: from the aisle to just past the row line.
-        y_lo = row_y - half_south if name == "south" else row_y - ROW_PLANE_SLACK_M
-        y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else row_y + half_north
+        y_lo = south_y if name == "south" else row_y - ROW_PLANE_SLACK_M
+        y_hi = row_y + ROW_PLANE_SLACK_M if name == "south" else north_y
         lo = np.array([x - half_cell, y_lo, z_lo])
         hi = np.array([x + half_cell, y_hi, z_hi])
         sides.append(_on_ground(Side(name, apples, access, lo, hi, row_y, ground, lift)))

@@ -132,13 +132,25 @@ def test_rows_at_uneven_gaps_keep_their_lines_and_are_worked_from_their_own_aisl
     plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
     assert plan.metrics.unreachable == 0
     bases = [step.base_xy[1] for route in plan.routes for step in route.steps]
-    # each base stands on an aisle line, as far off it as its tree stands off its row
-    assert all(min(abs(b - a) for a in aisles) < 0.04 for b in bases)
+    # each base stands on an aisle line, whatever its tree's offset from its row's line
+    assert all(min(abs(b - a) for a in aisles) < 1e-9 for b in bases)
     assert {int(np.argmin([abs(b - a) for a in aisles])) for b in bases} == {0, 1, 2, 3, 4}
     out = write_plan(plan, tmp_path / "out")
     assert validate_plan(out) == []
     saved = json.loads((out / "plan.json").read_text(encoding="utf-8"))
     assert [r["y_m"] for r in saved["world"]["rows"]] == pytest.approx(lines, abs=1e-6)
+
+
+def test_a_staggered_planting_is_worked_from_the_aisles_centre_lines(tmp_path: Path) -> None:
+    # trees up to 0.3 m either side of their row's line: the bases drive on the aisles'
+    # centre lines, not 1.75 m from each tree (which put them 1.15 m from the next row)
+    world = load_world(str(_block(tmp_path, rows=3, per_row=3, jitter=0.3)))
+    spacing, lines = world.row_spacing_m, [r.y_m for r in world.rows]
+    aisles = [lines[0] - spacing / 2, *[y + spacing / 2 for y in lines]]
+    plan = plan_world(world, load_robot("ur5-lift"), PlanParams(fleet=2))
+    bases = [step.base_xy[1] for route in plan.routes for step in route.steps]
+    assert all(min(abs(b - a) for a in aisles) < 1e-9 for b in bases)
+    assert validate_plan(write_plan(plan, tmp_path / "out")) == []
 
 
 def test_rows_within_a_tenth_of_the_spacing_are_put_on_an_even_grid(tmp_path: Path) -> None:
