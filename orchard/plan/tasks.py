@@ -85,7 +85,6 @@ def layout_of(world: World) -> Layout:
         row_spacing_m=world.row_spacing_m if world.rows else 0.0,
         tree_spacing_m=world.tree_spacing_m,
         ground=world.ground,
-        row_ys_m=world.uneven_row_ys_m(),
         row_lines_m=tuple(float(r.y_m) for r in sorted(world.rows, key=lambda r: r.index)),
     )
 
@@ -103,7 +102,8 @@ def tree_tasks(world: World, robot: Robot, params: PlanParams) -> list[TreeTask]
     # zone), so a stored tree stays valid when only setup_s changes.
     robot = replace(robot, setup_s=None)
     boxes = np.array([t.bounds() for t in world.trees]).reshape(-1, 2, 3)
-    widest = max(np.diff(layout.row_ys_m).max() if layout.row_ys_m else 0.0, layout.row_spacing_m)
+    lines = layout.row_lines_m
+    widest = max(np.diff(lines).max() if len(lines) > 1 else 0.0, layout.row_spacing_m)
     reach = np.array([max(layout.tree_spacing_m, 0.0), widest / 2.0, 0.0])
     tasks = []
     for i, tree in enumerate(world.trees):

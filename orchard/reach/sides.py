@@ -21,7 +21,7 @@ import numpy as np
 
 from orchard.fleet.robot import Robot
 from orchard.world.ground import FLAT, Ground
-from orchard.world.tree import Tree
+from orchard.world.tree import ROW_LINE_TOL_M, Tree
 
 FREE_TREE_STANDOFF_M = 1.0
 CARRY_HEIGHT_M = 1.2
@@ -70,20 +70,23 @@ class Layout:
     row_spacing_m: float = 0.0  # 0: the tree stands free
     tree_spacing_m: float = 0.0
     ground: Ground = FLAT  # in the frame the tree is planned in
-    # rows at uneven gaps: every row's line (y), south to north; () when evenly spaced
-    row_ys_m: tuple[float, ...] = ()
-    # every row's line (y) by row index; () : each tree's aisles are placed from its base
+    # every row's line (y) by row index, south to north; () : none known (the aisles lie
+    # half the row spacing from each tree's base)
     row_lines_m: tuple[float, ...] = ()
 
     def half_aisles_m(self, row: int) -> tuple[float, float]:
         """How far south and north of row ``row``'s line its aisles' lines lie: half the
-        gap to the neighbouring row, half the row spacing outside the first and last."""
+        gap to the neighbouring row (half the row spacing where the gap is the spacing,
+        within ``ROW_LINE_TOL_M``), half the row spacing outside the first and last."""
         half = self.row_spacing_m / 2.0
-        ys = self.row_ys_m
-        if not ys:
-            return half, half
-        south = (ys[row] - ys[row - 1]) / 2.0 if row > 0 else half
-        north = (ys[row + 1] - ys[row]) / 2.0 if row < len(ys) - 1 else half
+        ys = self.row_lines_m
+
+        def half_gap(a: int, b: int) -> float:
+            gap = ys[b] - ys[a]
+            return half if abs(gap - self.row_spacing_m) <= ROW_LINE_TOL_M else gap / 2.0
+
+        south = half_gap(row - 1, row) if 0 < row < len(ys) else half
+        north = half_gap(row, row + 1) if row < len(ys) - 1 else half
         return south, north
 
 

@@ -247,7 +247,7 @@ def test_tree_sides_reach_their_own_aisles_between_uneven_rows() -> None:
     # outer aisles half the 3.5 m spacing out
     from orchard.reach.sides import Layout
 
-    layout = Layout(row_spacing_m=3.5, tree_spacing_m=1.0, row_ys_m=(0.0, 3.0, 8.0))
+    layout = Layout(row_spacing_m=3.5, tree_spacing_m=1.0, row_lines_m=(0.0, 3.0, 8.0))
     assert layout.half_aisles_m(0) == (1.75, 1.5)
     assert layout.half_aisles_m(1) == (1.5, 2.5)
     assert layout.half_aisles_m(2) == (2.5, 1.75)
