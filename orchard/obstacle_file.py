@@ -113,7 +113,10 @@ class ObstacleLayout:
         v0, v1 = int(self.vertex_start[k]), int(self.vertex_start[k + 1])
         size = self.vertex_bytes
         raw = self._read(handle, self.data_offset + size * v0, size * (v1 - v0))
-        return np.frombuffer(raw, dtype=self.vertex_dtype).reshape(-1, 3).astype(np.float64)
+        v = np.frombuffer(raw, dtype=self.vertex_dtype).reshape(-1, 3).astype(np.float64)
+        if not np.all(np.isfinite(v)):  # a NaN vertex would drop its faces from every check
+            raise InputError(f"{self._what(k)} has non-finite vertex coordinates", self.path)
+        return v
 
     def read_faces(self, k: int, handle: BinaryIO) -> np.ndarray:
         """Piece ``k``'s faces ``(m, 3)``, indexing its own vertices (0-based in the piece);

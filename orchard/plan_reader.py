@@ -62,6 +62,8 @@ def read_plan(plan_dir: str | Path) -> dict[str, Any]:
         plan = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise InputError(f"cannot read plan: {exc}", path) from None
+    except ValueError:  # what json leaves to int(): a number of thousands of digits
+        raise InputError("cannot read plan: it holds a number too long to read", path) from None
     if not isinstance(plan, dict):
         raise InputError(f"plan must be a JSON object, got {type(plan).__name__}", path)
     return plan

@@ -26,6 +26,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+from orchard.plan_reader import structure_problems
 from orchard.validate.findings import Finding
 
 EVENTS_FILE = "events.jsonl"
@@ -110,6 +111,10 @@ def _check_done(
     return findings
 
 
+def _time(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _check_routes(plan: dict[str, Any], events: list[dict[str, Any]]) -> list[Finding]:
     at = float(plan["parent"]["at_s"])
     done = {str(d.get("apple")) for d in plan["done"]}
@@ -120,12 +125,23 @@ def _check_routes(plan: dict[str, Any], events: list[dict[str, Any]]) -> list[Fi
             down.setdefault(robot, []).append([float(e["t_s"]), math.inf])
         elif e.get("event") == "up" and down.get(robot) and down[robot][-1][1] == math.inf:
             down[robot][-1][1] = float(e["t_s"])
+    findings = []
     for robot in plan["robots"]:
         held = robot.get("down")  # down at the parent's T, carried over
-        if isinstance(held, list) and len(held) == 2 and isinstance(held[0], int | float):
-            up = math.inf if held[1] is None else float(held[1])
-            down.setdefault(str(robot["id"]), []).append([float(held[0]), up])
-    findings = []
+        if held is None:
+            continue
+        if not (isinstance(held, list) and len(held) == 2 and all(_time(t) for t in held[:1])
+                and (held[1] is None or _time(held[1]))):  # fmt: skip
+            findings.append(
+                Finding(
+                    "format",
+                    f"{robot['id']}.down",
+                    f"must be [down_s, up_s or null], got {held!r}"[:120],
+                )  # fmt: skip
+            )
+            continue
+        up = math.inf if held[1] is None else float(held[1])
+        down.setdefault(str(robot["id"]), []).append([float(held[0]), up])
     for robot in plan["robots"]:
         for i, step in enumerate(robot["route"]):
             where = f"{robot['id']} step {i} ({step['zone']})"
@@ -167,8 +183,12 @@ def _check_parent(
         ], None
     try:
         parent = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, ValueError, RecursionError) as exc:
         return [Finding("parent", str(parent_dir), f"cannot read: {exc}")], None
+    problems = structure_problems(parent, full=True) if isinstance(parent, dict) else []
+    if not isinstance(parent, dict) or problems:
+        why = problems[0] if problems else f"a JSON {type(parent).__name__}, not an object"
+        return [Finding("parent", str(parent_dir), f"plan.json is not a plan: {why}")], None
     findings = []
     mine = {str(a["id"]): a["xyz"] for a in plan["apples"]}
     for a in parent.get("apples", []):

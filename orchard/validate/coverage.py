@@ -38,6 +38,11 @@ def check_coverage(plan: dict[str, Any]) -> list[Finding]:
         findings.append(Finding("coverage", apple, "picked but not an apple of the world"))
     if len(apple_ids) != len(known):
         findings.append(Finding("format", "apples", "duplicate apple ids"))
+    for kind, items in (("zone", plan["zones"]), ("robot", plan["robots"])):
+        twice = sorted(k for k, n in Counter(str(i["id"]) for i in items).items() if n > 1)
+        if twice:
+            named = ", ".join(map(repr, twice[:5])) + (" ..." if len(twice) > 5 else "")
+            findings.append(Finding("format", f"{kind}s", f"duplicate {kind} ids: {named}"))
     if plan["world"].get("apples") != len(apple_ids):
         findings.append(Finding("format", "world.apples", "does not match the apple list"))
     return findings

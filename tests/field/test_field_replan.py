@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 from pathlib import Path
@@ -181,10 +182,29 @@ def test_validator_catches_broken_continuations(two: Written, tmp_path: Path) ->
         "early": (early, "timing"),
         "down": (while_down, "down"),
     }
+
+    def down_garbled(d: dict) -> None:  # a "down" carried over, mangled by hand
+        d["robots"][0]["down"] = [600.0, "soon"]
+
+    cases["garbled down"] = (down_garbled, "format")
     for name, (change, kind) in cases.items():
         folder = _mutated(good.out_dir, tmp_path / name, change)
         kinds = {f.kind for f in check_plan_folder(folder, parent_dir=two.folder).findings}
         assert kind in kinds, name
+    # a parent folder whose plan.json has the recorded sha256 but is no plan: a finding
+    fake = tmp_path / "fake-parent"
+    fake.mkdir()
+    (fake / "plan.json").write_text('{"robots": []}', encoding="utf-8")
+    forged = hashlib.sha256(b'{"robots": []}').hexdigest()
+
+    def forge(d: dict) -> None:
+        d["parent"]["plan_sha256"] = forged
+
+    folder = _mutated(good.out_dir, tmp_path / "forged", forge)
+    found = check_plan_folder(folder, parent_dir=fake).findings
+    assert [(f.kind, f.message[:23]) for f in found if f.kind == "parent"] == [
+        ("parent", "plan.json is not a plan")
+    ]
     (tmp_path / "tampered").mkdir()
     folder = _mutated(good.out_dir, tmp_path / "tampered" / "c", lambda d: None)
     (folder / "events.jsonl").write_text("", encoding="utf-8")

@@ -102,3 +102,42 @@ def test_bad_workers_or_scheduler_exit_2(good: GoodPlan, cli: Callable[..., Any]
         run = cli("validate", str(good.folder), *args)
         assert run.code == 2 and run.out == "", args
         assert run.err_lines == [message] or (len(run.err_lines) == 1 and message in run.err)
+
+
+def test_a_number_too_long_to_read_exits_2_in_one_line(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path
+) -> None:
+    folder = plan_folder(good, tmp_path / "p", None)
+    text = json.dumps(good.data).replace('"metrics": {', '"metrics": {"note": ' + "9" * 5000 + ", ")
+    (folder / "plan.json").write_text(text, encoding="utf-8")
+    run = cli("validate", str(folder))
+    assert run.code == 2 and len(run.err_lines) == 1 and "Traceback" not in run.err
+    assert "a number too long to read" in run.err
+
+
+def test_duplicate_zone_and_robot_ids_are_findings(good: GoodPlan) -> None:
+    plan = copy.deepcopy(good.data)
+    plan["zones"][1]["id"] = plan["zones"][0]["id"]
+    if len(plan["robots"]) > 1:
+        plan["robots"][1]["id"] = plan["robots"][0]["id"]
+    lines = [str(f) for f in validate_plan_data(plan, good.mesh)]
+    assert f"format: zones: duplicate zone ids: {plan['zones'][0]['id']!r}" in lines
+    if len(plan["robots"]) > 1:
+        assert f"format: robots: duplicate robot ids: {plan['robots'][0]['id']!r}" in lines
+
+
+def test_a_nan_vertex_in_the_obstacle_file_exits_2(
+    good: GoodPlan, cli: Callable[..., Any], tmp_path: Path
+) -> None:
+    # a NaN vertex would silently drop its triangles from every check
+    from orchard.obstacle_file import read_layout
+
+    folder = plan_folder(good, tmp_path / "p", good.data)
+    layout = read_layout(folder / "obstacles.ply")
+    assert layout is not None
+    data = bytearray((folder / "obstacles.ply").read_bytes())
+    data[layout.data_offset : layout.data_offset + 8] = b"\x00\x00\x00\x00\x00\x00\xf8\x7f"
+    (folder / "obstacles.ply").write_bytes(bytes(data))
+    run = cli("validate", str(folder))
+    assert run.code == 2 and len(run.err_lines) == 1
+    assert "non-finite vertex coordinates" in run.err
