@@ -29,7 +29,9 @@ REACH_TOL_M = 1e-6
 STEM_ALLOWANCE_MAX_M = 0.25
 APPLE_RADIUS_MAX_M = 0.1
 
-# plan key -> Robot field; keys marked optional in the plan are compared when present.
+# plan key -> Robot field. Each is compared with the robot file; a key the plan does not
+# give is a finding (the checks that use it would otherwise fall back to a default or be
+# skipped), except in plans from before the key was written (see _WRITTEN_SINCE).
 FIGURES = {
     "reach_m": "reach_m",
     "arm_radius_m": "arm_radius_m",
@@ -42,7 +44,12 @@ FIGURES = {
     "pick_s": "pick_s",
     "safety_distance_m": "safety_distance_m",
     "setup_s": "zone_setup_s",
+    "lift_min_m": "lift_min_m",
+    "lift_max_m": "lift_max_m",
+    "base_length_m": "base_length_m",
 }
+# keys later plans always write; a plan that gives any of them must give all
+_WRITTEN_SINCE = ("lift_min_m", "lift_max_m", "base_length_m")
 
 
 def reference_robots(plan: dict[str, Any], robot_file: str | Path | None) -> list[Robot | None]:
@@ -82,10 +89,16 @@ def check_figures(plan: dict[str, Any], references: list[Robot | None]) -> list[
                         "robot", rid, f"model {robot['model']!r} but the robot file is {ref.name!r}"
                     )
                 )
+            recent = any(k in robot for k in _WRITTEN_SINCE)
             for key, field in FIGURES.items():
+                want = float(getattr(ref, field))
                 if key not in robot:
+                    if recent or key not in _WRITTEN_SINCE:
+                        findings.append(
+                            Finding("robot", rid, f"gives no {key} (the robot file says {want})")
+                        )
                     continue
-                value, want = float(robot[key]), float(getattr(ref, field))
+                value = float(robot[key])
                 if abs(value - want) > FIGURE_TOL * max(1.0, abs(want)):
                     findings.append(
                         Finding("robot", rid, f"{key} {value} but the robot file says {want}")

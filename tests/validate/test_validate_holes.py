@@ -61,6 +61,22 @@ def test_plan_records_the_robot_figures(good: GoodPlan, ur5: Robot) -> None:
 # --- robot figures against the robot file ----------------------------------------------
 
 
+@pytest.mark.parametrize(
+    "key", ["safety_distance_m", "lift_min_m", "lift_max_m", "base_length_m", "setup_s"]
+)
+def test_a_robot_figure_left_out_or_changed_is_a_finding(
+    good: GoodPlan, plan: Plan, key: str
+) -> None:
+    # a figure the checks use, deleted or loosened, would switch its check off
+    want = plan["robots"][0][key]
+    del plan["robots"][0][key]
+    found = [str(f) for f in findings(good, plan)]
+    assert f"robot: r0: gives no {key} (the robot file says {float(want)})" in found
+    plan["robots"][0][key] = want + 5.0
+    found = [str(f) for f in findings(good, plan)]
+    assert f"robot: r0: {key} {want + 5.0} but the robot file says {float(want)}" in found
+
+
 def test_unknown_robot_model_is_a_finding(good: GoodPlan, plan: Plan) -> None:
     plan["robots"][1]["model"] = "mystery-bot"
     found = findings(good, plan)
