@@ -77,6 +77,17 @@ def test_a_robot_figure_left_out_or_changed_is_a_finding(
     assert f"robot: r0: {key} {want + 5.0} but the robot file says {float(want)}" in found
 
 
+@pytest.mark.parametrize("z", [-1.0, 6.0])
+def test_a_move_under_the_ground_or_above_the_lift_is_a_finding(
+    good: GoodPlan, plan: Plan, z: float
+) -> None:
+    step = next(s for s in plan["robots"][0]["route"] if len(s["move"]["path"]) > 2)
+    step["move"]["path"][1][2] = z
+    lift = [f for f in findings(good, plan) if f.kind == "lift"]
+    assert len(lift) == 1 and "waypoint 1 is" in lift[0].message
+    assert f"{z:.3f} m above the ground, outside the lift range" in lift[0].message
+
+
 def test_unknown_robot_model_is_a_finding(good: GoodPlan, plan: Plan) -> None:
     plan["robots"][1]["model"] = "mystery-bot"
     found = findings(good, plan)

@@ -34,7 +34,9 @@ def test_zones_below_the_lift_over_a_higher_ground_are_lift_findings(
     found = validate_plan_data(plan, good.mesh)
     assert {f.kind for f in found} == {"lift"}
     low = {z["id"] for z in plan["zones"] if z["center"][2] - 1.0 < plan["robots"][0]["lift_min_m"]}
-    assert low and {f.where for f in found} == low
+    assert low and {f.where for f in found if " step " not in f.where} == low
+    # the moves' waypoints too: the aisle legs at carry height are now under the lift
+    assert any(" step " in f.where and "waypoint" in f.message for f in found)
 
 
 def test_a_zone_raised_above_the_lift_is_a_lift_finding(
