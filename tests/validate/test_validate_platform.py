@@ -75,3 +75,20 @@ def test_a_base_standing_off_its_aisle_is_a_base_finding(
     step["base"] = [step["base"][0], step["base"][1] + 1.2]
     found = [f for f in validate_plan_data(plan, good.mesh) if f.kind == "base"]
     assert any("from the nearest aisle's centre line" in f.message for f in found)
+
+
+def test_a_base_in_the_aisle_across_its_tree_is_a_base_finding(
+    good: GoodPlan, plan: dict[str, Any]
+) -> None:
+    """Moved to the aisle on the other side of its tree's row (found by tamper testing:
+    the base stood on an aisle's line and near enough along the row, so it passed)."""
+    rows = sorted(float(r["y_m"]) for r in plan["world"]["rows"])
+    spacing = float(plan["world"]["row_spacing_m"])
+    centres = {z["id"]: z["center"] for z in plan["zones"]}
+    step = next(s for s in plan["robots"][0]["route"] if abs(centres[s["zone"]][1]) > 0.2)
+    y = float(step["base"][1])
+    row = min(rows, key=lambda r: abs(r - y))
+    step["base"] = [step["base"][0], 2 * row - y]  # the same distance, across the row
+    assert abs(abs(step["base"][1] - row) - spacing / 2) < 1e-6
+    found = [f for f in validate_plan_data(plan, good.mesh) if f.kind == "base"]
+    assert any("past a row's line (or its tree's plane)" in f.message for f in found)
