@@ -130,7 +130,7 @@ _ROW: list[Spec] = [
     ("end_xy", _XY, "opt"),
 ]
 _FRAME: list[Spec] = [("heading_deg", _NUM, "core"), ("origin_xy", _XY, "core")]
-_TREE: list[Spec] = [("id", _STR, "core"), ("base", _POINT, "core")]
+_TREE: list[Spec] = [("id", _STR, "core"), ("base", _POINT, "core"), ("wood_faces", _INT, "opt")]
 _GROUND: list[Spec] = [("source", _STR, "opt"), ("points_xyz", ("points",), "core")]
 _WORLD: list[Spec] = [
     ("name", _STR, "full"),

@@ -25,6 +25,7 @@ import numpy as np
 
 from orchard.plan.results import Plan, RobotRoute
 from orchard.reach.approach import arm_sweep
+from orchard.world.export import wood_counts
 from orchard.world.tree import Row, World
 
 FORMAT = "orchard-plan/1"
@@ -188,7 +189,10 @@ def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
             "headland_m": _r(world.headland_m),
             **_frame(world),
             **_ground(world),
-            "tree_list": [{"id": t.id, "base": _xyz(t.base_xyz)} for t in world.trees],
+            "tree_list": [
+                {"id": t.id, "base": _xyz(t.base_xyz), "wood_faces": wood_counts(t)[1]}
+                for t in world.trees
+            ],
         },
         "beta_m": _r(plan.beta_m),
         "zoning": plan.params.zoning,

@@ -25,6 +25,7 @@ from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.lift import check_lift
 from orchard.validate.moves import check_moves, check_rows
+from orchard.validate.pieces import check_pieces
 from orchard.validate.queries import QueryBook, answer, resolve
 from orchard.validate.robots import (
     check_figures,
@@ -92,10 +93,12 @@ def _check_rules(
     arm_pending, arm_questions = check_arm(plan, book)
     if not isinstance(obstacles, WoodIndex):
         obstacles = survey_mesh(obstacles.vertices, obstacles.faces)
+    wood = obstacles
     before: list[Finding] = []
     after: list[Finding] = []
 
     def other_rules() -> None:  # the rules without wood, while the workers answer
+        before.extend(check_pieces(plan, wood))
         before.extend(check_figures(plan, references))
         before.extend(check_coverage(plan))
         before.extend(check_reach(plan))

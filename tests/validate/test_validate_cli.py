@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from validate_world import GoodPlan
 
 from orchard.validate import validate_plan_data
@@ -141,3 +142,23 @@ def test_a_nan_vertex_in_the_obstacle_file_exits_2(
     run = cli("validate", str(folder))
     assert run.code == 2 and len(run.err_lines) == 1
     assert "non-finite vertex coordinates" in run.err
+
+
+def test_an_obstacle_file_emptied_or_swapped_is_a_wood_finding(
+    good: GoodPlan, tmp_path: Path
+) -> None:
+    """Found by tamper testing: the validator checked the plan against whatever wood it
+    was given (an emptied file gave 'no wood', and the plan was valid)."""
+    from orchard.obstacle_file import write_pieces
+    from orchard.validate import validate_plan
+
+    ids = [t["id"] for t in good.data["world"]["tree_list"]]
+    assert all(t["wood_faces"] > 0 for t in good.data["world"]["tree_list"])
+    empty = plan_folder(good, tmp_path / "empty", good.data)
+    write_pieces(
+        empty / "obstacles.ply", ids, [(0, 0)] * len(ids),
+        lambda k: (np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)),
+    )  # fmt: skip
+    found = [f for f in validate_plan(empty) if f.kind == "wood"]
+    assert [f.where for f in found] == ids
+    assert all("holds 0 triangles" in f.message for f in found)

@@ -1,0 +1,102 @@
+"""The obstacle file's pieces belong to the plan's trees: an obstacle file with per-tree
+pieces (every file orchard writes, :mod:`orchard.obstacle_file`) names a piece for each
+tree of ``world.tree_list`` and none else, and each piece that holds wood reaches within
+``NEAR_BASE_M`` of its tree's base (seen from above). A file swapped for another
+world's, pieces renamed or dropped, or the wood shifted away from the trees, is then a
+``wood`` finding; before, the validator checked the plan against whatever wood it was
+given. Where ``tree_list`` records each tree's ``wood_faces`` (the triangles of its
+piece), a piece must hold exactly that many, and a file without pieces (another tool's
+mesh) as many as all the trees: an emptied or partly dropped file is a finding too.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from orchard.validate.findings import Finding
+from orchard.validate.wood import WoodIndex
+
+NEAR_BASE_M = 1.0  # a tree's wood reaches its base: its trunk stands on it
+
+
+def _whole_count(trees: dict[str, Any], wood: WoodIndex) -> list[Finding]:
+    """A file without pieces holds as many triangles as the plan's trees together."""
+    counts = [t.get("wood_faces") for t in trees.values()]
+    if not counts or not all(isinstance(c, int) for c in counts):
+        return []
+    if wood.layout is not None:
+        have = int(wood.layout.face_start[-1])
+    elif wood.mesh is not None:
+        have = len(wood.mesh[1])
+    else:
+        return []
+    want = sum(int(c) for c in counts if isinstance(c, int))
+    if have == want:
+        return []
+    return [
+        Finding(
+            "wood",
+            "obstacles",
+            f"the obstacle file holds {have:,} triangles, the plan's trees {want:,}",
+        )  # fmt: skip
+    ]
+
+
+def check_pieces(plan: dict[str, Any], wood: WoodIndex) -> list[Finding]:
+    layout = wood.layout
+    trees = {str(t["id"]): t for t in plan["world"].get("tree_list", [])}
+    if layout is None or not layout.has_pieces:
+        return _whole_count(trees, wood)
+    names = list(layout.names)
+    findings = []
+    missing = sorted(set(trees) - set(names))
+    extra = sorted(set(names) - set(trees))
+    if missing:
+        findings.append(
+            Finding(
+                "wood",
+                "obstacles",
+                f"no piece for tree(s) {', '.join(missing[:5])}"
+                + (" ..." if len(missing) > 5 else ""),
+            )  # fmt: skip
+        )
+    if extra:
+        findings.append(
+            Finding(
+                "wood",
+                "obstacles",
+                f"piece(s) {', '.join(extra[:5])} name no tree of the "
+                "plan" + (" ..." if len(extra) > 5 else ""),
+            )  # fmt: skip
+        )
+    for k, name in enumerate(names):
+        want = trees.get(name, {}).get("wood_faces")
+        have = int(layout.face_start[k + 1] - layout.face_start[k])
+        if isinstance(want, int) and have != want:
+            findings.append(
+                Finding(
+                    "wood",
+                    name,
+                    f"its piece of the obstacle file holds {have:,} "
+                    f"triangles, the plan's tree {want:,}",
+                )  # fmt: skip
+            )
+    for k, name in enumerate(names):
+        tree = trees.get(name)
+        if tree is None or not np.all(np.isfinite(wood.lo[k])):
+            continue
+        base = np.asarray(tree["base"], dtype=np.float64)[:2]
+        gap = np.maximum(np.maximum(wood.lo[k][:2] - base, base - wood.hi[k][:2]), 0.0)
+        far = float(np.hypot(*gap))
+        if far > NEAR_BASE_M:
+            findings.append(
+                Finding(
+                    "wood",
+                    name,
+                    f"its piece of the obstacle file lies {far:.2f} m from "
+                    "the tree's base (seen from above)",
+                )  # fmt: skip
+            )
+    return findings
