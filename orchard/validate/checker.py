@@ -20,7 +20,7 @@ from orchard.errors import InputError
 from orchard.plan_reader import plan_obstacles_file, read_plan, structure_problems
 from orchard.validate.arm import ArmSummary, check_arm
 from orchard.validate.base import check_base
-from orchard.validate.continuation import check_continuation, is_continuation
+from orchard.validate.continuation import check_continuation, is_continuation, parent_folder
 from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.lift import check_lift
@@ -44,9 +44,13 @@ class Report:
 
     findings: list[Finding] = field(default_factory=list)
     arm: ArmSummary | None = None
+    parent_unchecked: bool = False  # a continuation whose parent folder was not found
 
     def summary_lines(self) -> list[str]:
-        return [] if self.arm is None else [str(self.arm)]
+        lines = [] if self.arm is None else [str(self.arm)]
+        if self.parent_unchecked:
+            lines.append("parent not checked (its folder is not beside the plan: --parent DIR)")
+        return lines
 
 
 def _check_metrics(plan: dict[str, Any]) -> list[Finding]:
@@ -162,10 +166,10 @@ def check_plan_folder(
     wood = read_wood(plan_dir, plan, pieces=pieces)
     report = _check_rules(plan, wood, robot_file, engine)
     if is_continuation(plan):
-        more = check_continuation(
-            plan, Path(plan_dir), None if parent_dir is None else Path(parent_dir)
-        )
-        return Report(report.findings + more, report.arm)
+        given = None if parent_dir is None else Path(parent_dir)
+        more = check_continuation(plan, Path(plan_dir), given)
+        found = "parent" in plan and parent_folder(plan, Path(plan_dir), given) is not None
+        return Report(report.findings + more, report.arm, parent_unchecked=not found)
     if parent_dir is not None:
         return Report(
             [*report.findings, Finding("parent", "plan", "--parent given, but no continuation")],

@@ -317,3 +317,14 @@ def test_a_world_turned_from_x_is_replanned_in_its_rows_frame(two: Written, tmp_
     assert c["apples"][-1]["xyz"] == [round(v, 9) for v in found]  # the event's point
     out = run_replan(folder, turned_events, 25.0, tmp_path / "next", world=world, pictures=False)
     assert check_plan_folder(out.out_dir, parent_dir=folder).findings == []
+
+
+def test_a_continuation_validated_without_its_parent_says_so(two: Written, tmp_path: Path) -> None:
+    events = events_file(tmp_path / "e.jsonl", _events(r1_up_s=60.0))
+    good = run_replan(two.folder, events, 25.0, tmp_path / "c", world=two.world, pictures=False)
+    assert good.out_dir.parent != two.folder.parent  # the parent is not beside it
+    alone = check_plan_folder(good.out_dir)
+    assert alone.findings == [] and alone.parent_unchecked
+    assert any(line.startswith("parent not checked") for line in alone.summary_lines())
+    with_parent = check_plan_folder(good.out_dir, parent_dir=two.folder)
+    assert not with_parent.parent_unchecked
