@@ -35,13 +35,12 @@ def _whole_count(trees: dict[str, Any], wood: WoodIndex) -> list[Finding]:
     want = sum(int(c) for c in counts if isinstance(c, int))
     if have == want:
         return []
-    return [
-        Finding(
-            "wood",
-            "obstacles",
-            f"the obstacle file holds {have:,} triangles, the plan's trees {want:,}",
-        )  # fmt: skip
-    ]
+    message = f"the obstacle file holds {have:,} triangles, the plan's trees {want:,}"
+    return [Finding("wood", "obstacles", message)]
+
+
+def _listed(ids: list[str]) -> str:
+    return ", ".join(ids[:5]) + (" ..." if len(ids) > 5 else "")
 
 
 def check_pieces(plan: dict[str, Any], wood: WoodIndex) -> list[Finding]:
@@ -54,49 +53,25 @@ def check_pieces(plan: dict[str, Any], wood: WoodIndex) -> list[Finding]:
     missing = sorted(set(trees) - set(names))
     extra = sorted(set(names) - set(trees))
     if missing:
-        findings.append(
-            Finding(
-                "wood",
-                "obstacles",
-                f"no piece for tree(s) {', '.join(missing[:5])}"
-                + (" ..." if len(missing) > 5 else ""),
-            )  # fmt: skip
-        )
+        findings.append(Finding("wood", "obstacles", f"no piece for tree(s) {_listed(missing)}"))
     if extra:
-        findings.append(
-            Finding(
-                "wood",
-                "obstacles",
-                f"piece(s) {', '.join(extra[:5])} name no tree of the "
-                "plan" + (" ..." if len(extra) > 5 else ""),
-            )  # fmt: skip
-        )
-    for k, name in enumerate(names):
-        want = trees.get(name, {}).get("wood_faces")
-        have = int(layout.face_start[k + 1] - layout.face_start[k])
-        if isinstance(want, int) and have != want:
-            findings.append(
-                Finding(
-                    "wood",
-                    name,
-                    f"its piece of the obstacle file holds {have:,} "
-                    f"triangles, the plan's tree {want:,}",
-                )  # fmt: skip
-            )
+        message = f"piece(s) {_listed(extra)} name no tree of the plan"
+        findings.append(Finding("wood", "obstacles", message))
     for k, name in enumerate(names):
         tree = trees.get(name)
-        if tree is None or not np.all(np.isfinite(wood.lo[k])):
+        if tree is None:
             continue
+        want = tree.get("wood_faces")
+        have = int(layout.face_start[k + 1] - layout.face_start[k])
+        if isinstance(want, int) and have != want:
+            message = f"its piece of the obstacle file holds {have:,} triangles, the plan's "
+            findings.append(Finding("wood", name, message + f"tree {want:,}"))
+        if not np.all(np.isfinite(wood.lo[k])):
+            continue  # a piece without faces
         base = np.asarray(tree["base"], dtype=np.float64)[:2]
         gap = np.maximum(np.maximum(wood.lo[k][:2] - base, base - wood.hi[k][:2]), 0.0)
         far = float(np.hypot(*gap))
         if far > NEAR_BASE_M:
-            findings.append(
-                Finding(
-                    "wood",
-                    name,
-                    f"its piece of the obstacle file lies {far:.2f} m from "
-                    "the tree's base (seen from above)",
-                )  # fmt: skip
-            )
+            message = f"its piece of the obstacle file lies {far:.2f} m from the tree's base"
+            findings.append(Finding("wood", name, message + " (seen from above)"))
     return findings

@@ -503,7 +503,8 @@ def base_of(wood: np.ndarray, apples: np.ndarray, faces: np.ndarray | None = Non
         return first
     z0 = float(z.min())
     tri = np.asarray(faces, dtype=np.int64).reshape(-1, 3) if faces is not None else None
-    tri = tri if tri is not None and len(tri) else None
+    if tri is not None and len(tri) == 0:
+        tri = None  # no faces: slice the vertices
     lo, hi = (z[tri].min(axis=1), z[tri].max(axis=1)) if tri is not None else (z, z)
     for k in range(int(round(TRUNK_SEARCH_M / TRUNK_SLICE_M))):
         a, b = z0 + k * TRUNK_SLICE_M, z0 + (k + 1) * TRUNK_SLICE_M
