@@ -88,23 +88,22 @@ def _solve_lp_highspy(mat: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
     m, n = mat.shape
     csc = csr_matrix(mat).T.tocsc()  # (n, m): a column per set
     csc.sort_indices()
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = m, n
-    lp.col_cost_ = np.ones(m)
-    lp.col_lower_ = np.zeros(m)
-    lp.col_upper_ = np.full(m, highspy.kHighsInf)
-    lp.row_lower_ = np.ones(n)
-    lp.row_upper_ = np.full(n, highspy.kHighsInf)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = csc.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = csc.indices.astype(np.int32)
-    lp.a_matrix_.value_ = np.asarray(csc.data, dtype=np.float64)
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     h.setOptionValue("presolve", "off")
     h.setOptionValue("solver", "simplex")
     h.setOptionValue("threads", 1)
-    h.passModel(lp)
+    # the model as arrays: filling a HighsLp's matrix from numpy converts it entry by entry
+    # (10 % of these LPs' time); every column continuous
+    status = h.passModel(
+        m, n, csc.nnz, int(highspy.MatrixFormat.kColwise), int(highspy.ObjSense.kMinimize), 0.0,
+        np.ones(m), np.zeros(m), np.full(m, highspy.kHighsInf),
+        np.ones(n), np.full(n, highspy.kHighsInf),
+        csc.indptr.astype(np.int32), csc.indices.astype(np.int32),
+        np.asarray(csc.data, dtype=np.float64), np.zeros(m, dtype=np.int32),
+    )  # fmt: skip
+    if status != highspy.HighsStatus.kOk:
+        raise ValueError(f"set-cover LP not accepted by HiGHS: {status}")
     h.run()
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
         raise ValueError(f"set-cover LP failed: {h.modelStatusToString(h.getModelStatus())}")
