@@ -237,6 +237,7 @@ _PLAN: list[Spec] = [
     ("world", ("obj", _WORLD), "core"),
     ("beta_m", _POS, "full"),
     ("obstacles", _STR, "full"),
+    ("obstacles_sha256", _STR, "opt"),  # the obstacle file's digest (orchard's plans)
     ("apples", ("list", _APPLE), "core"),
     ("zones", ("list", _ZONE), "core"),
     ("robots", ("list", _ROBOT), "core"),

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from orchard.catalog import catalog_dir
+from orchard.digest import file_sha256
 from orchard.engine.local import Engine
 from orchard.errors import InputError
 from orchard.field.events import Event, PlanIds, events_lines, parse_events
@@ -62,10 +63,6 @@ class Continuation:
     rezoned: tuple[str, ...]  # trees zoned again
     kept: tuple[str, ...]  # trees that kept their zones
     patched: tuple[str, ...] = ()  # trees whose leftovers kept their zones
-
-
-def sha256_file(path: str | Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def _catalog(kind: str, name: str) -> str | Path:
@@ -375,7 +372,7 @@ def continuation(
             if d0 <= at_s:  # down at T: so it stays in the next continuation
                 entry["down"] = [_r(d0), None if d1 is None else _r(d1)]
     data["parent"] = {
-        "plan_sha256": sha256_file(Path(plan_dir) / PLAN_FILE),
+        "plan_sha256": file_sha256(Path(plan_dir) / PLAN_FILE),
         "at_s": _r(at_s),
         "events_sha256": hashlib.sha256(events_bytes(lines)).hexdigest(),
         "folder": Path(plan_dir).resolve().name,

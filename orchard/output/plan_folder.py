@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
+from orchard.digest import file_sha256
 from orchard.output.folder import write_output
 from orchard.plan.planfile import OBSTACLES_FILE, write_plan_json
 from orchard.plan.results import Plan
@@ -37,7 +38,8 @@ def write_plan(
     """Write ``out_dir`` atomically: either every file is there or the folder is untouched.
     ``out_dir`` must be new, empty or a folder orchard wrote (see ``folder``).
     Entries named in ``keep`` that already exist in ``out_dir`` are carried over.
-    ``plan.json`` is written in one pass (:func:`~orchard.plan.planfile.write_plan_json`);
+    ``plan.json`` is written in one pass (:func:`~orchard.plan.planfile.write_plan_json`),
+    after the obstacle file, whose sha256 it records (``obstacles_sha256``);
     the pictures are drawn by :func:`draw_pictures`. ``extra`` maps more file names to
     writers (called with the path)."""
 
@@ -45,9 +47,11 @@ def write_plan(
         names = [p.name for p in draw_pictures(plan, folder)] if pictures else []
         (folder / "summary.md").write_text(summary_markdown(plan, names), encoding="utf-8")
 
-    files = {
-        "plan.json": lambda p: write_plan_json(plan, p),
+    files = {  # the obstacle file first: the plan records its sha256
         OBSTACLES_FILE: lambda p: write_obstacles(plan.world, p),
+        "plan.json": lambda p: write_plan_json(
+            plan, p, obstacles_sha256=file_sha256(p.parent / OBSTACLES_FILE)
+        ),
         **(extra or {}),
     }
     return write_output(out_dir, files, keep=keep, then=draw_and_summarise)

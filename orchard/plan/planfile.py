@@ -169,8 +169,10 @@ def _ground(world: World) -> dict[str, Any]:
     }
 
 
-def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
-    """The plan's fields; with ``lazy`` its long lists are :class:`_Lazy` generators."""
+def _plan_data(plan: Plan, lazy: bool, obstacles_sha256: str | None = None) -> dict[str, Any]:
+    """The plan's fields; with ``lazy`` its long lists are :class:`_Lazy` generators.
+    ``obstacles_sha256``: the digest of the obstacle file written beside the plan (the
+    field is left out without one)."""
 
     def listed(make: Callable[[], Iterable[Any]]) -> Any:
         return _Lazy(make) if lazy else list(make())
@@ -198,6 +200,7 @@ def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
         "zoning": plan.params.zoning,
         "seed": plan.params.seed,
         "obstacles": OBSTACLES_FILE,
+        **({} if obstacles_sha256 is None else {"obstacles_sha256": obstacles_sha256}),
         "apples": listed(lambda: _apples(plan)),
         "zones": listed(lambda: _zones(plan)),
         "robots": listed(lambda: (_route(r, plan, lazy) for r in plan.routes)),
@@ -206,9 +209,9 @@ def _plan_data(plan: Plan, lazy: bool) -> dict[str, Any]:
     }
 
 
-def plan_to_dict(plan: Plan) -> dict[str, Any]:
+def plan_to_dict(plan: Plan, obstacles_sha256: str | None = None) -> dict[str, Any]:
     """The plan as JSON-ready data (the contract's fields and ours)."""
-    return _plan_data(plan, lazy=False)
+    return _plan_data(plan, lazy=False, obstacles_sha256=obstacles_sha256)
 
 
 def _holds_lazy(value: Any) -> bool:
@@ -300,17 +303,17 @@ def _chunks(value: Any, level: int) -> Iterator[str]:
         yield _text(value, level)
 
 
-def plan_chunks(plan: Plan) -> Iterator[str]:
+def plan_chunks(plan: Plan, obstacles_sha256: str | None = None) -> Iterator[str]:
     """The text of ``plan.json`` in pieces, generated as they are asked for."""
-    yield from _chunks(_plan_data(plan, lazy=True), 0)
+    yield from _chunks(_plan_data(plan, lazy=True, obstacles_sha256=obstacles_sha256), 0)
     yield "\n"
 
 
-def write_plan_text(plan: Plan, out: IO[str]) -> None:
+def write_plan_text(plan: Plan, out: IO[str], obstacles_sha256: str | None = None) -> None:
     """Write :func:`plan_chunks` to the text stream ``out``, about a megabyte at a time."""
     batch: list[str] = []
     size = 0
-    for chunk in plan_chunks(plan):
+    for chunk in plan_chunks(plan, obstacles_sha256):
         batch.append(chunk)
         size += len(chunk)
         if size >= WRITE_CHUNK_CHARS:
@@ -319,11 +322,12 @@ def write_plan_text(plan: Plan, out: IO[str]) -> None:
     out.write("".join(batch))
 
 
-def write_plan_json(plan: Plan, path: str | Path) -> Path:
-    """Write ``plan.json`` for ``plan`` to ``path`` in one pass (see the module docstring)."""
+def write_plan_json(plan: Plan, path: str | Path, obstacles_sha256: str | None = None) -> Path:
+    """Write ``plan.json`` for ``plan`` to ``path`` in one pass (see the module docstring);
+    ``obstacles_sha256``: the digest of the obstacle file beside it, recorded in the plan."""
     path = Path(path)
     with path.open("w", encoding="utf-8") as out:
-        write_plan_text(plan, out)
+        write_plan_text(plan, out, obstacles_sha256)
     return path
 
 
@@ -332,6 +336,6 @@ def dumps_plan(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, sort_keys=False) + "\n"
 
 
-def plan_json(plan: Plan) -> str:
+def plan_json(plan: Plan, obstacles_sha256: str | None = None) -> str:
     """The text of ``plan.json`` (the same bytes :func:`write_plan_json` writes)."""
-    return "".join(plan_chunks(plan))
+    return "".join(plan_chunks(plan, obstacles_sha256))

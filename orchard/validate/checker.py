@@ -25,7 +25,7 @@ from orchard.validate.coverage import check_coverage, check_reach
 from orchard.validate.findings import Finding
 from orchard.validate.lift import check_lift
 from orchard.validate.moves import check_moves, check_rows
-from orchard.validate.pieces import check_pieces
+from orchard.validate.pieces import check_digest, check_pieces
 from orchard.validate.queries import QueryBook, answer, resolve
 from orchard.validate.robots import (
     check_figures,
@@ -165,6 +165,8 @@ def check_plan_folder(
         return Report([Finding(p.kind, p.where, p.message) for p in problems])
     wood = read_wood(plan_dir, plan, pieces=pieces)
     report = _check_rules(plan, wood, robot_file, engine)
+    digest = check_digest(plan, plan_obstacles_file(plan_dir, plan))
+    report = Report(digest + report.findings, report.arm)
     if is_continuation(plan):
         given = None if parent_dir is None else Path(parent_dir)
         more = check_continuation(plan, Path(plan_dir), given)

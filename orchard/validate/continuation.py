@@ -19,13 +19,13 @@ events are read here with a reader of their own.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
+from orchard.digest import file_sha256
 from orchard.plan_reader import structure_problems
 from orchard.validate.findings import Finding
 
@@ -35,10 +35,6 @@ TIME_TOL_S = 1e-6
 
 def is_continuation(plan: dict[str, Any]) -> bool:
     return "parent" in plan or "done" in plan
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _events(path: Path) -> tuple[list[dict[str, Any]], list[Finding]]:
@@ -173,7 +169,7 @@ def _check_parent(
     plan: dict[str, Any], parent_dir: Path
 ) -> tuple[list[Finding], dict[str, Any] | None]:
     path = parent_dir / "plan.json"
-    if _sha256(path) != plan["parent"]["plan_sha256"]:
+    if file_sha256(path) != plan["parent"]["plan_sha256"]:
         return [
             Finding(
                 "parent",
@@ -228,7 +224,7 @@ def check_continuation(
     if not events_path.is_file():
         return [Finding("events", EVENTS_FILE, "missing beside plan.json")]
     findings = []
-    if _sha256(events_path) != plan["parent"]["events_sha256"]:
+    if file_sha256(events_path) != plan["parent"]["events_sha256"]:
         findings.append(Finding("events", EVENTS_FILE, "does not have the sha256 the plan records"))
     events, bad = _events(events_path)
     findings += bad

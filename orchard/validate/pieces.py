@@ -7,14 +7,19 @@ world's, pieces renamed or dropped, or the wood shifted away from the trees, is 
 given. Where ``tree_list`` records each tree's ``wood_faces`` (the triangles of its
 piece), a piece must hold exactly that many, and a file without pieces (another tool's
 mesh) as many as all the trees: an emptied or partly dropped file is a finding too.
+Where the plan records the obstacle file's sha256 (``obstacles_sha256``, every plan
+orchard writes), the file must have it: any change to the wood after planning, one
+vertex moved, is a finding (:func:`check_digest`).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from orchard.digest import file_sha256
 from orchard.validate.findings import Finding
 from orchard.validate.wood import WoodIndex
 
@@ -75,3 +80,19 @@ def check_pieces(plan: dict[str, Any], wood: WoodIndex) -> list[Finding]:
             message = f"its piece of the obstacle file lies {far:.2f} m from the tree's base"
             findings.append(Finding("wood", name, message + " (seen from above)"))
     return findings
+
+
+def check_digest(plan: dict[str, Any], path: Path) -> list[Finding]:
+    """The obstacle file at ``path`` has the sha256 the plan records (none recorded: not
+    checked)."""
+    want = plan.get("obstacles_sha256")
+    if want is None:
+        return []
+    have = file_sha256(path)
+    if have == want:
+        return []
+    message = (
+        f"the obstacle file is not the one the plan was made with: its sha256 is "
+        f"{have[:12]}..., the plan records {str(want)[:12]}..."
+    )
+    return [Finding("wood", "obstacles", message)]

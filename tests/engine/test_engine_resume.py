@@ -13,6 +13,8 @@ from pathlib import Path
 
 from engine_reference import FLEET, ROBOT, WORLD, Reference
 
+from orchard.digest import file_sha256
+from orchard.plan.planfile import plan_json
 from orchard.plan.tasks import tree_tasks
 
 PLAN = [sys.executable, "-m", "orchard.cli", "plan", WORLD, "--robot", ROBOT]
@@ -52,4 +54,6 @@ def test_interrupt_then_resume_gives_the_same_plan(reference: Reference, tmp_pat
     assert done.returncode == 0, done.stderr.decode()
     found = re.search(r"resumed (\d+) tree\(s\)", done.stderr.decode() + done.stdout.decode())
     assert found is not None and int(found.group(1)) == len(kept)
-    assert (out / "plan.json").read_text(encoding="utf-8") == reference.text
+    digest = file_sha256(out / "obstacles.ply")  # the written plan records it
+    want = plan_json(reference.plan, obstacles_sha256=digest)
+    assert (out / "plan.json").read_text(encoding="utf-8") == want

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import sys
 
 import pytest
 
 import orchard.report.pictures as pictures
+from orchard.digest import file_sha256
 from orchard.output import write_plan
 from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
@@ -29,7 +31,9 @@ def test_folder_holds_the_plans_text_and_pictures_need_no_obstacle_file(
     monkeypatch.setattr(pictures, "read_plan_obstacles", no_mesh)
     out = write_plan(demo_plan, tmp_path / "out")
     text = (out / "plan.json").read_text(encoding="utf-8")
-    assert text == dumps_plan(plan_to_dict(demo_plan))
+    digest = file_sha256(out / "obstacles.ply")
+    assert text == dumps_plan(plan_to_dict(demo_plan, obstacles_sha256=digest))
+    assert json.loads(text)["obstacles_sha256"] == digest
     names = {p.name for p in out.iterdir()}
     assert {"plan.json", "obstacles.ply", "summary.md", "top_view.png", "scene.glb"} <= names
     assert any(n.startswith("tree_") and n.endswith(".png") for n in names)

@@ -162,3 +162,29 @@ def test_an_obstacle_file_emptied_or_swapped_is_a_wood_finding(
     found = [f for f in validate_plan(empty) if f.kind == "wood"]
     assert [f.where for f in found] == ids
     assert all("holds 0 triangles" in f.message for f in found)
+
+
+def test_an_obstacle_file_changed_after_planning_is_a_wood_finding(
+    good: GoodPlan, tmp_path: Path
+) -> None:
+    """Found by tamper testing: a vertex moved (the same triangles, the same pieces)
+    validated against itself. A plan recording the file's sha256 (every plan orchard
+    writes) now holds the file to it."""
+    from orchard.digest import file_sha256
+    from orchard.obstacle_file import read_layout
+    from orchard.validate import validate_plan
+
+    data = copy.deepcopy(good.data)
+    data["obstacles_sha256"] = file_sha256(good.folder / "obstacles.ply")
+    kept = plan_folder(good, tmp_path / "kept", data)
+    assert validate_plan(kept) == []
+    moved = plan_folder(good, tmp_path / "moved", data)
+    layout = read_layout(moved / "obstacles.ply")
+    assert layout is not None
+    raw = bytearray((moved / "obstacles.ply").read_bytes())
+    raw[layout.data_offset] ^= 0x01  # the first vertex's x, moved in its last bit
+    (moved / "obstacles.ply").write_bytes(bytes(raw))
+    found = validate_plan(moved)
+    assert [(f.kind, f.where) for f in found] == [("wood", "obstacles")]
+    assert "not the one the plan was made with" in found[0].message
+    assert data["obstacles_sha256"][:12] in found[0].message
