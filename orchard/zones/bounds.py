@@ -22,7 +22,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, linprog, milp
 from scipy.sparse import csr_matrix, vstack
 from scipy.spatial import cKDTree
 
@@ -81,6 +80,8 @@ def _cliques(xyz: np.ndarray, beta_m: float) -> csr_matrix:
 
 def _clique_lp_upper(cliques: csr_matrix) -> float:
     """Certified upper bound on the MIS: a feasible dual of ``max 1.y : cliques y <= 1``."""
+    from scipy.optimize import linprog  # on first use: workers planning trees rarely need it
+
     m, n = cliques.shape
     res = linprog(-np.ones(n), A_ub=cliques, b_ub=np.ones(m), bounds=(0.0, None), method="highs")
     if res.status != 0 or res.x is None:
@@ -98,6 +99,8 @@ def _clique_lp_upper(cliques: csr_matrix) -> float:
 def _mis_ilp(
     cliques: csr_matrix, node_limit: int, time_limit_s: float
 ) -> tuple[np.ndarray | None, bool, float]:
+    from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, milp  # first use
+
     n = cliques.shape[1]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", OptimizeWarning)

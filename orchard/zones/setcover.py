@@ -18,7 +18,6 @@ from dataclasses import dataclass
 
 import highspy
 import numpy as np
-from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, linprog, milp
 from scipy.sparse import csr_matrix, vstack
 
 from orchard.zones.coverage import drop_dominated
@@ -64,6 +63,8 @@ def _solve_lp(mat: csr_matrix, fast: bool = False) -> tuple[np.ndarray, np.ndarr
     default."""
     if fast:
         return _solve_lp_highspy(mat)
+    from scipy.optimize import linprog  # on first use: workers planning trees rarely need it
+
     m, n = mat.shape
     res = linprog(
         np.ones(m),
@@ -210,6 +211,8 @@ def exact_cover(
     max_ilp_sets: int = DEFAULT_MAX_ILP_SETS,
 ) -> CoverSolution:
     """Prove that no cover has fewer than ``k`` sets, or find one with the node-limited ILP."""
+    from scipy.optimize import Bounds, LinearConstraint, OptimizeWarning, milp  # first use
+
     if np.ceil(bound.value - _EPS) >= k:
         return CoverSolution(rows=None, optimal=True, ilp_ran=False, ilp_sets=0)
     target = k - 1

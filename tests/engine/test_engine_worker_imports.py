@@ -11,13 +11,16 @@ import orchard.world
 
 
 def test_a_worker_planning_trees_imports_neither_trimesh_nor_matplotlib():
+    # nor the fleet split and schedules, nor scipy.optimize (0.07 s of the fork server's
+    # start; a tree's ILPs import it when they run)
+    names = ["trimesh", "matplotlib", "scipy.optimize", "orchard.fleet.split"]
     code = (
         "import sys, orchard.plan.tasks, orchard.engine.local\n"
-        "print('trimesh' in sys.modules, 'matplotlib' in sys.modules)\n"
+        f"print(*[name in sys.modules for name in {names!r}])\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["False", "False"]
+    assert done.stdout.split() == ["False"] * len(names)
 
 
 def test_world_names_load_on_first_use():
