@@ -283,7 +283,7 @@ def run_cluster(
         c2 = sum(proc_cpu_s(pid) for pid in pids)
         command_cpu_s = (children_cpu_s() - k0) + (c2 - c1)
         worker_mb = [round(peak_mb(pid)) for pid in pids]
-        text = (out / "plan.json").read_text(encoding="utf-8")
+        text = without_digest(out)
     finally:
         stop(procs)
         shutil.rmtree(logs, ignore_errors=True)
@@ -299,6 +299,18 @@ def run_cluster(
             "text": text,
         },
     }
+
+
+def without_digest(folder: Path) -> str:
+    """The folder's plan.json without its ``obstacles_sha256`` line (the in-memory plans
+    have none), once that line is checked to be the obstacle file's digest."""
+    from orchard.digest import file_sha256
+
+    text = (folder / "plan.json").read_text(encoding="utf-8")
+    line = f' "obstacles_sha256": "{file_sha256(folder / "obstacles.ply")}",\n'
+    if text.count(line) != 1:
+        raise SystemExit(f"{folder / 'plan.json'}: obstacles_sha256 is not its obstacle file's")
+    return text.replace(line, "")
 
 
 def run_dask(world: Any, robot: Any, params: Any, workers: int) -> dict[str, Any]:
@@ -446,7 +458,9 @@ def markdown(report: dict[str, Any], command: str) -> str:
         "existing cluster), then the `orchard plan WORLD --engine dask --scheduler",
         "tcp://127.0.0.1:PORT --out DIR` command on the same, now warm, workers: its wall",
         "time is the whole command (its own start, the plan, writing the plan folder with",
-        "its pictures). Their CPU is the benchmark's or the command's plus the workers'",
+        "its pictures; its plan.json, unlike the in-memory plans, records the obstacle",
+        "file's sha256, which is checked and left out of its digest here). Their CPU is",
+        "the benchmark's or the command's plus the workers'",
         "(read from /proc). Worker peak memory: the pool's largest worker (resident set",
         "sampled from /proc every 50 ms; `getrusage`'s children figure would count the",
         "parent's pages at fork), the cluster workers' VmHWM read before they are stopped.",
