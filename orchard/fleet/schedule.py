@@ -5,7 +5,9 @@ arrives until it drives off to its next unit (or, for its last unit, until the
 work ends). Two robots must never stand at units closer than the safety
 distance, nor at two units of the same tree, at overlapping times. Waits are
 taken where the robot already is (before it drives on), so a wait is itself
-standing and is checked too. Drives and depots (headland ends) are not checked:
+standing and is checked too. Within the rows a robot's drives and stands also
+keep clear of the other robots' drives and stands in the same aisle (an aisle is
+one lane: :mod:`orchard.fleet.passing`). Depots and the headlands are not checked:
 the headlands are the fleet's manoeuvring space, and after its last unit a robot
 is no longer counted (it may leave to a headland; that exit is not timed).
 
@@ -26,6 +28,14 @@ from scipy.spatial import cKDTree
 
 from orchard.errors import InputError
 from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays, ready_times
+from orchard.fleet.passing import (
+    Occupancy,
+    Stretches,
+    first_conflict,
+    occupancy,
+    route_stretches,
+    stand_ranges,
+)
 from orchard.fleet.timeline import Step, Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays, WorkUnit
@@ -37,6 +47,7 @@ class Neighbours:
 
     ptr: np.ndarray
     idx: np.ndarray
+    safety_distance_m: float = 0.0  # the distance they were found with (drives use it too)
 
     def rows(self, units: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All neighbours of ``units``: ``(position in units, neighbour)`` pairs."""
@@ -68,7 +79,7 @@ def conflict_neighbours(units: UnitArrays, safety_distance_m: float) -> Neighbou
     both = np.concatenate(pairs)
     both = np.unique(np.concatenate([both, both[:, ::-1]]), axis=0)
     ptr = np.searchsorted(both[:, 0], np.arange(n + 1))
-    return Neighbours(ptr=ptr, idx=both[:, 1].copy())
+    return Neighbours(ptr=ptr, idx=both[:, 1].copy(), safety_distance_m=float(safety_distance_m))
 
 
 def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float:
@@ -95,6 +106,7 @@ def _route_times(
     near: Neighbours,
     stand: np.ndarray,
     deadline_s: float = np.inf,
+    floor_s: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Arrival times and departures of one route around the committed ``stand`` intervals;
     None once the route cannot end before ``deadline_s`` (its time so far plus the rest
@@ -103,12 +115,14 @@ def _route_times(
     Step by step: a robot leaves when its work is done (or at its ``lower`` limit),
     arrives after the drive, and waits where it is for whatever a committed interval
     near its next spot demands; when it cannot leave its spot in time for a robot
-    arriving nearby, it goes back one step (``lower``). Most steps need no wait: a
+    arriving nearby, it goes back one step (``lower``; ``floor_s``: earliest departures
+    given, see :mod:`orchard.fleet.passing`). Most steps need no wait: a
     fast path times a window of steps at once with a running sum (the same sums in
     the same order as step by step, so the same floats) and accepts every step up to
     the first one that touches a committed interval; that step is timed alone."""
     n = len(route)
-    arrive, leave, lower = np.zeros(n), np.zeros(n), np.zeros(n)
+    arrive, leave = np.zeros(n), np.zeros(n)
+    lower = np.zeros(n) if floor_s is None else np.array(floor_s, dtype=np.float64)
     drive, service = np.asarray(drive_s, dtype=np.float64), service_s[route]
     step, other = near.rows(route)
     hit = ~np.isnan(stand[other, 0])
@@ -192,6 +206,8 @@ def schedule_arrays(
         (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
     ]
     ready = ready_times(depots)
+    spots = stand_ranges(units, layout)
+    committed: list[Occupancy] = []
     for r in priority:
         route = np.asarray(routes[r], dtype=np.int64)
         if not len(route):
@@ -200,16 +216,70 @@ def schedule_arrays(
         # A late start is a longer first drive: depots are not checked for conflicts.
         drive_s = drive_m / drive_speed_m_s
         drive_s[0] += ready[r]
-        timed = _route_times(route, drive_s, units.service_s, near, stand, deadline_s)
+        timed = _passing_times(
+            route, drive_m, drive_s, units, near, stand, deadline_s,
+            route_stretches_of(route, depots[r], units, layout), spots,
+            Occupancy.join(committed), drive_speed_m_s,
+        )  # fmt: skip
         if timed is None:
             return int(r)
-        arrive, leave = timed
+        arrive, leave, occupied = timed
+        committed.append(occupied)
         leave[0] += ready[r]
         stand[route, 0] = arrive
         stand[route[:-1], 1] = leave[1:]
         stand[route[-1], 1] = arrive[-1] + units.service_s[route[-1]]
         out[r] = (drive_m, leave, arrive)
     return out
+
+
+def route_stretches_of(
+    route: np.ndarray, depot: AislePoint, units: UnitArrays, layout: AisleLayout
+) -> Stretches:
+    """The stretches of aisle a route's drives cover within the rows (from its depot)."""
+    a, x, f = units.aisle[route], units.x_m[route], units.face[route]
+    from_a, from_x = np.r_[depot.aisle, a[:-1]], np.r_[depot.x_m, x[:-1]]
+    from_f = np.r_[0, f[:-1]]
+    return route_stretches(layout, from_a, from_x, a, x, from_f * f < 0)
+
+
+def _passing_times(
+    route: np.ndarray,
+    drive_m: np.ndarray,
+    drive_s: np.ndarray,
+    units: UnitArrays,
+    near: Neighbours,
+    stand: np.ndarray,
+    deadline_s: float,
+    stretches: Stretches,
+    spots: tuple[np.ndarray, np.ndarray],
+    committed: Occupancy,
+    speed_m_s: float,
+) -> tuple[np.ndarray, np.ndarray, Occupancy] | None:
+    """:func:`_route_times`, then later departures wherever a drive or stand of this
+    robot would meet a committed robot's drive or stand in an aisle (see
+    :mod:`orchard.fleet.passing`), until none does; with this robot's occupancies."""
+    floor = np.zeros(len(route))
+    extra_s = drive_s - drive_m / speed_m_s  # the first drive's wait at its depot
+    while True:
+        timed = _route_times(route, drive_s, units.service_s, near, stand, deadline_s, floor)
+        if timed is None:
+            return None
+        arrive, leave = timed
+        end = float(arrive[-1] + units.service_s[route[-1]])
+        occupied = occupancy(
+            route, stretches, arrive - drive_m / speed_m_s, arrive, end, units, spots, speed_m_s
+        )
+        hit = first_conflict(occupied, committed, near.safety_distance_m)
+        if hit is None:
+            return arrive, leave, occupied
+        k, until = hit
+        step = int(occupied.step[k])
+        if occupied.drive[k]:  # reach that stretch only once the other has left it
+            need = until - float(occupied.in_s[k]) - float(extra_s[step])
+        else:  # arrive only once the other's drive has passed
+            need = until - float(drive_s[step])
+        floor[step] = max(float(floor[step]), need)
 
 
 def route_drives(
