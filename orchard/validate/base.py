@@ -35,7 +35,7 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
         str(z["id"]): into_rows(np.asarray(z["center"], dtype=np.float64)[None, :2])[0]
         for z in plan["zones"]
     }
-    aisles = _aisle_lines(world)
+    aisles = aisle_lines(world)
     rows_y = np.sort(np.array([float(r["y_m"]) for r in world["rows"]]))
     tree_y = {  # each tree's plane along its row: its shoulders stay on their side of it
         str(t["id"]): float(into_rows(np.asarray(t["base"], dtype=np.float64)[None, :2])[0][1])
@@ -99,7 +99,7 @@ def check_base(plan: dict[str, Any]) -> list[Finding]:
     return findings
 
 
-def _aisle_lines(world: dict[str, Any]) -> np.ndarray | None:
+def aisle_lines(world: dict[str, Any]) -> np.ndarray | None:
     """The aisles' centre lines (y in the rows' frame), or None when the plan does not
     give the row spacing."""
     spacing = world.get("row_spacing_m")

@@ -18,6 +18,7 @@ import trimesh
 from orchard.engine import Engine
 from orchard.errors import InputError
 from orchard.plan_reader import plan_obstacles_file, read_plan, structure_problems
+from orchard.validate.aisles import check_lanes
 from orchard.validate.arm import ArmSummary, check_arm
 from orchard.validate.base import check_base
 from orchard.validate.continuation import check_continuation, is_continuation, parent_folder
@@ -112,6 +113,7 @@ def _check_rules(
         after.extend(check_rows(plan))
         after.extend(check_timing(plan))
         after.extend(check_safety(plan))
+        after.extend(check_lanes(plan))
         after.extend(_check_metrics(plan))
 
     answers = answer(book.queries(), obstacles, engine, meanwhile=other_rules)
