@@ -94,6 +94,7 @@ def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float
         x = max(ends)
 
 
+PASSING_ROUNDS_PER_PAIR = 4
 DEADLINE_SLACK_S = 1e-6  # a route is given up only when surely later than its deadline
 FIRST_WINDOW = 8  # steps checked at once by the fast path after a wait
 MAX_WINDOW = 512
@@ -261,7 +262,9 @@ def _passing_times(
     :mod:`orchard.fleet.passing`), until none does; with this robot's occupancies."""
     floor = np.zeros(len(route))
     extra_s = drive_s - drive_m / speed_m_s  # the first drive's wait at its depot
-    while True:
+    # each round moves one occupancy past the end of committed ones it met, which it
+    # never meets again: the rounds are bounded by the pairs; this bound is far above
+    for _ in range(PASSING_ROUNDS_PER_PAIR * (len(route) + 1) * (len(committed.t0) + 1)):
         timed = _route_times(route, drive_s, units.service_s, near, stand, deadline_s, floor)
         if timed is None:
             return None
@@ -280,6 +283,7 @@ def _passing_times(
         else:  # arrive only once the other's drive has passed
             need = until - float(drive_s[step])
         floor[step] = max(float(floor[step]), need)
+    raise RuntimeError("the aisle timing did not settle (a bug in orchard.fleet.schedule)")
 
 
 def route_drives(
