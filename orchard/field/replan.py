@@ -345,8 +345,10 @@ def continuation(
     )
     metrics = replace(metrics, wait_s=wait_s)
     made = Plan(planning, robot, params, float(plan["beta_m"]), tuple(trees), all_routes, metrics)
+    digest = plan.get("obstacles_sha256")  # the parent's obstacle file is copied byte for byte
     data = plan_to_dict(
-        made if frame is None else in_world_frame(replace(made, world=in_world(planning, frame)))
+        made if frame is None else in_world_frame(replace(made, world=in_world(planning, frame))),
+        obstacles_sha256=None if digest is None else str(digest),
     )
     _rename(data, ids)
     radius_of = {a: r for apples in remaining.values() for a, _, r in apples}

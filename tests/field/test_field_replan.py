@@ -98,6 +98,10 @@ def test_continuation_validates_and_is_deterministic(two: Written, tmp_path: Pat
     r1 = next(r for r in data["robots"] if r["id"] == "r1")
     assert all(s["start_s"] >= 60.0 for s in r1["route"])
     assert (a.out_dir / "events.jsonl").read_bytes() == events.read_bytes()
+    # the parent's obstacle file, byte for byte, under the digest the parent recorded
+    parent = json.loads((two.folder / "plan.json").read_text(encoding="utf-8"))
+    digest = hashlib.sha256((a.out_dir / "obstacles.ply").read_bytes()).hexdigest()
+    assert data["obstacles_sha256"] == parent["obstacles_sha256"] == digest
 
 
 def test_continuation_of_a_continuation(two: Written, tmp_path: Path) -> None:
