@@ -15,8 +15,12 @@ is followed through the plan, in the rows' frame:
 
 Each stretch of aisle a drive covers within the rows, from when it enters to when it
 leaves, and each stand is an occupancy. Two robots' occupancies of one aisle that
-overlap in time (by more than ``TIME_TOL_S``), come closer than the larger safety
-distance and of which at least one is a drive are a ``lane`` finding. The headlands
+overlap in time, come closer than the larger safety distance and of which at least
+one is a drive are a ``lane`` finding. Over sloped ground a drive along its path is
+longer than in plan view, where the fleet's schedule measures it, so a robot may run
+late against that schedule by its climbs since it last waited (a wait takes the
+delay up): overlaps within the two robots' climb times (plus ``TIME_TOL_S``) are not
+counted. On flat ground the climbs are 0 and the rule is exact. The headlands
 and the time before a robot's first drive (its depot, or a continuation's start) are
 not checked; two stands are the ``safety`` rule's. Free-standing trees (no rows) are
 not checked.
@@ -49,9 +53,12 @@ def _index_of(pts: np.ndarray, xy: np.ndarray, last: bool) -> int | None:
     return int(near[-1] if last else near[0])
 
 
+Occupied = tuple[int, float, float, float, float, bool, str, float]
+
+
 def _track(
     robot: dict[str, Any], into_rows: Any, aisles: np.ndarray, x_lo: float, x_hi: float
-) -> list[tuple[int, float, float, float, float, bool, str]]:
+) -> list[Occupied]:
     v_d, v_s = float(robot["drive_speed_m_s"]), float(robot["shoulder_speed_m_s"])
     route = robot["route"]
     if not route:
@@ -75,8 +82,10 @@ def _track(
             visits.append([i])
     lead = robot.get("lead_in") or [robot["depot"]]
     here = rows_xy(lead[-1])[0]
-    out: list[tuple[int, float, float, float, float, bool, str]] = []
-    stand_prev: tuple[int, float, float, float, str] | None = None
+    out: list[Occupied] = []
+    stand_prev: tuple[int, float, float, float, str, float] | None = None
+    lag = 0.0  # how late this robot may run against a schedule timed in plan view
+    previous_end: float | None = None
     for visit in visits:
         first = route[visit[0]]
         where = f"{robot['id']} step {visit[0]} ({first['zone']})"
@@ -94,12 +103,19 @@ def _track(
         wait0 = max(0.0, leg0 / v_d - entry_m / v_s)
         arrive = float(first["start_s"]) + float(move["time_s"]) - entry_m / v_s - wait0
         start = arrive - drive_m / v_d
+        span = (begin, end) if begin is not None and end is not None and end > begin else None
+        drives = drive_m > 0 and span is not None
+        climb_s = 0.0
+        if drives and span is not None:  # over sloped ground a drive is longer than in plan view
+            climb_s = max(0.0, drive_m - float(_length(path[span[0] : span[1] + 1])[-1])) / v_d
+        waited = previous_end is not None and float(first["start_s"]) > previous_end + 1e-9
+        lag = climb_s if waited else lag + climb_s
         if stand_prev is not None:
-            a, lo, hi, t0, w = stand_prev
-            out.append((a, lo, hi, t0, start, False, w))
-        if drive_m > 0 and begin is not None and end is not None and end > begin:
-            drive = path[begin : end + 1]
-            at = start + _length(path3[begin : end + 1]) / v_d
+            a, lo, hi, t0, w, lag0 = stand_prev
+            out.append((a, lo, hi, t0, start, False, w, max(lag0, lag)))
+        if drives and span is not None:
+            drive = path[span[0] : span[1] + 1]
+            at = start + _length(path3[span[0] : span[1] + 1]) / v_d
             for k in range(len(drive) - 1):
                 (xa, ya), (xb, yb) = drive[k], drive[k + 1]
                 if abs(ya - yb) > LINE_TOL_M or abs(xa - xb) <= 0.0:
@@ -112,13 +128,15 @@ def _track(
                     continue  # wholly in a headland
                 t_in = at[k] + abs(ca - xa) / v_d
                 t_out = at[k] + abs(cb - xa) / v_d
-                out.append((a, min(ca, cb), max(ca, cb), t_in, t_out, True, where))
+                out.append((a, min(ca, cb), max(ca, cb), t_in, t_out, True, where, lag))
         xs = np.r_[bases[:, 0], access[0]]
-        stand_prev = (aisle_of(float(access[1])), float(xs.min()), float(xs.max()), arrive, where)
+        stand = (aisle_of(float(access[1])), float(xs.min()), float(xs.max()), arrive, where, lag)
+        stand_prev = stand
         here = access
+        previous_end = float(route[visit[-1]]["end_s"])
     if stand_prev is not None:
-        a, lo, hi, t0, w = stand_prev
-        out.append((a, lo, hi, t0, float(route[-1]["end_s"]), False, w))
+        a, lo, hi, t0, w, lag0 = stand_prev
+        out.append((a, lo, hi, t0, float(route[-1]["end_s"]), False, w, lag0))
     return out
 
 
@@ -138,12 +156,12 @@ def check_lanes(plan: dict[str, Any]) -> list[Finding]:
     for i in range(len(tracks)):
         for j in range(i + 1, len(tracks)):
             seen: set[tuple[str, str]] = set()
-            for a, lo, hi, t0, t1, d, w in tracks[i]:
-                for b, lo2, hi2, u0, u1, e, w2 in tracks[j]:
+            for a, lo, hi, t0, t1, d, w, lag in tracks[i]:
+                for b, lo2, hi2, u0, u1, e, w2, lag2 in tracks[j]:
                     if a != b or not (d or e) or (w, w2) in seen:
                         continue
                     gap = max(lo2 - hi, lo - hi2, 0.0)
-                    if gap >= safety or t0 >= u1 - TIME_TOL_S or u0 >= t1 - TIME_TOL_S:
+                    if gap >= safety or min(t1, u1) - max(t0, u0) <= TIME_TOL_S + lag + lag2:
                         continue
                     seen.add((w, w2))
                     mine, theirs = ("driving" if d else "standing", "driving" if e else "standing")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from validate_world import GoodPlan
 
 from orchard.validate import validate_plan_data
@@ -17,8 +18,10 @@ from orchard.validate.aisles import check_lanes
 Y = -1.75
 
 
-def _robot(rid: str, unit: str, x_m: float, start_s: float, work_s: float) -> dict[str, Any]:
-    drive = x_m + 2.0
+def _robot(
+    rid: str, unit: str, x_m: float, start_s: float, work_s: float, climb_m: float = 0.0
+) -> dict[str, Any]:
+    drive = float(np.hypot(x_m + 2.0, climb_m))
     return {
         "id": rid,
         "depot": [-2.0, Y, 1.2],
@@ -31,7 +34,7 @@ def _robot(rid: str, unit: str, x_m: float, start_s: float, work_s: float) -> di
                 "unit": unit,
                 "base": [x_m, Y],
                 "move": {
-                    "path": [[-2.0, Y, 1.2], [x_m, Y, 1.2]],
+                    "path": [[-2.0, Y, 1.2], [x_m, Y, 1.2 + climb_m]],
                     "time_s": drive,
                     "drive_m": drive,
                     "shoulder_m": 0.0,
@@ -43,14 +46,14 @@ def _robot(rid: str, unit: str, x_m: float, start_s: float, work_s: float) -> di
     }
 
 
-def _plan(b_start_s: float) -> dict[str, Any]:
+def _plan(b_start_s: float, b_climb_m: float = 0.0) -> dict[str, Any]:
     return {
         "world": {
             "rows": [{"y_m": 0.0, "x_start_m": 0.0, "x_end_m": 10.0}],
             "row_spacing_m": 3.5,
         },
-        "robots": [_robot("A", "ta:south", 5.0, 0.0, 100.0), _robot("B", "tb:south", 8.0,
-                                                                    b_start_s, 10.0)],
+        "robots": [_robot("A", "ta:south", 5.0, 0.0, 100.0),
+                   _robot("B", "tb:south", 8.0, b_start_s, 10.0, b_climb_m)],
     }  # fmt: skip
 
 
@@ -69,6 +72,14 @@ def test_entering_the_rows_once_the_other_has_left_is_clean() -> None:
     # B reaches the rows' west end (x = 0) 2 m after leaving, at A's end of work (107 s)
     assert check_lanes(_plan(105.0)) == []
     assert len(check_lanes(_plan(104.5))) == 1  # half a second early: it meets A there
+
+
+def test_over_sloped_ground_a_drive_may_run_late_by_its_climb() -> None:
+    # B's drive climbs 1 m over its 10 m: 10.0499 m, 0.0499 s longer than in plan view,
+    # where the fleet's schedule measures it; 0.02 s early is within that, 0.1 s is not
+    assert check_lanes(_plan(104.98, b_climb_m=1.0)) == []
+    assert len(check_lanes(_plan(104.9, b_climb_m=1.0))) == 1
+    assert len(check_lanes(_plan(104.98))) == 1  # on flat ground the rule is exact
 
 
 def test_the_headland_is_not_checked() -> None:
