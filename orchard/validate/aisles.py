@@ -22,8 +22,8 @@ late against that schedule by its climbs since it last waited (a wait takes the
 delay up): overlaps within the two robots' climb times (plus ``TIME_TOL_S``) are not
 counted. On flat ground the climbs are 0 and the rule is exact. The headlands
 and the time before a robot's first drive (its depot, or a continuation's start) are
-not checked; two stands are the ``safety`` rule's. Free-standing trees (no rows) are
-not checked.
+not checked; two stands are the ``safety`` rule's. Free-standing trees (no rows) and
+robots whose steps do not give their ``base`` are not checked.
 """
 
 from __future__ import annotations
@@ -61,8 +61,8 @@ def _track(
 ) -> list[Occupied]:
     v_d, v_s = float(robot["drive_speed_m_s"]), float(robot["shoulder_speed_m_s"])
     route = robot["route"]
-    if not route:
-        return []
+    if not route or any("base" not in step for step in route):
+        return []  # where the base stands is not given: not checked (as the base rule)
 
     def rows_xy(p: Any) -> np.ndarray:
         return np.asarray(into_rows(np.atleast_2d(np.asarray(p, dtype=np.float64))[:, :2].copy()))

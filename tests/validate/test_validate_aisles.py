@@ -82,6 +82,12 @@ def test_over_sloped_ground_a_drive_may_run_late_by_its_climb() -> None:
     assert len(check_lanes(_plan(104.98))) == 1  # on flat ground the rule is exact
 
 
+def test_a_robot_without_bases_is_not_checked() -> None:
+    plan = _plan(0.0)
+    del plan["robots"][1]["route"][0]["base"]
+    assert check_lanes(plan) == []
+
+
 def test_the_headland_is_not_checked() -> None:
     plan = _plan(0.0)
     plan["world"]["rows"][0]["x_start_m"] = 9.0  # both robots' spots in the headland now
