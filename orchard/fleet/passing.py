@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from orchard.fleet.layout import AisleLayout
+from orchard.fleet.travel import headland_x
 from orchard.fleet.work import UnitArrays
 
 TOL = 1e-9
@@ -112,9 +113,7 @@ def route_stretches(
     fx, tx = np.asarray(from_x, np.float64), np.asarray(to_x, np.float64)
     steps = np.arange(len(fa), dtype=np.int64)
     along = (fa == ta) & ~np.asarray(turn, dtype=bool)
-    west = np.abs(fx - layout.west_x_m) + np.abs(tx - layout.west_x_m)
-    east = np.abs(layout.east_x_m - fx) + np.abs(layout.east_x_m - tx)
-    hx = np.where(west <= east, layout.west_x_m, layout.east_x_m)
+    hx = headland_x(layout, fx, tx)
     across = layout.aisles_apart_m(fa, ta)
     w, e = layout.x_west_m, layout.x_east_m
     zero = np.zeros(len(fa))
@@ -181,11 +180,15 @@ def first_conflict(
     if not len(mine.t0) or not len(committed.t0):
         return None
     best: tuple[float, int, float] | None = None
+    by_aisle = np.argsort(committed.aisle, kind="stable")  # each aisle's committed, at once
+    ends = np.searchsorted(committed.aisle[by_aisle], np.arange(int(committed.aisle.max()) + 2))
     for a in np.unique(mine.aisle).tolist():
-        i = np.flatnonzero(mine.aisle == a)
-        j = np.flatnonzero(committed.aisle == a)
+        if a < 0 or a + 1 >= len(ends):
+            continue
+        j = by_aisle[ends[a] : ends[a + 1]]
         if not len(j):
             continue
+        i = np.flatnonzero(mine.aisle == a)
         gap = np.maximum(
             committed.x_lo[j][None, :] - mine.x_hi[i][:, None],
             mine.x_lo[i][:, None] - committed.x_hi[j][None, :],

@@ -44,6 +44,15 @@ def drive_lengths(
     return np.where((aa == ab) & ~turn, np.abs(xa - xb), across)
 
 
+def headland_x(layout: AisleLayout, x_a: np.ndarray | float, x_b: np.ndarray | float) -> np.ndarray:
+    """x of the headland line a drive between two aisles (or turning round) takes from
+    ``x_a`` to ``x_b``: the cheaper one, west on ties."""
+    xa, xb = np.asarray(x_a, dtype=np.float64), np.asarray(x_b, dtype=np.float64)
+    west = np.abs(xa - layout.west_x_m) + np.abs(xb - layout.west_x_m)
+    east = np.abs(layout.east_x_m - xa) + np.abs(layout.east_x_m - xb)
+    return np.where(west <= east, layout.west_x_m, layout.east_x_m)
+
+
 def drive_length_matrix(
     layout: AisleLayout,
     points: Sequence[AislePoint],
@@ -74,9 +83,7 @@ def drive_path(
     if a.aisle == b.aisle and not turn:
         pts = [(a.x_m, ya), (b.x_m, yb)]
     else:
-        west = abs(a.x_m - layout.west_x_m) + abs(b.x_m - layout.west_x_m)
-        east = abs(layout.east_x_m - a.x_m) + abs(layout.east_x_m - b.x_m)
-        hx = layout.west_x_m if west <= east else layout.east_x_m
+        hx = float(headland_x(layout, a.x_m, b.x_m))
         pts = [(a.x_m, ya), (hx, ya), (hx, yb), (b.x_m, yb)]
     kept = [pts[0]] + [p for prev, p in zip(pts, pts[1:], strict=False) if p != prev]
     waypoints = np.array(kept, dtype=np.float64)

@@ -64,11 +64,11 @@ def _track(
     if not route or any("base" not in step for step in route):
         return []  # where the base stands is not given: not checked (as the base rule)
 
-    def rows_xy(p: Any) -> np.ndarray:
-        return np.asarray(into_rows(np.atleast_2d(np.asarray(p, dtype=np.float64))[:, :2].copy()))
+    def rows_frame(p: Any) -> np.ndarray:  # points (x, y[, z]) in the rows' frame
+        return np.asarray(into_rows(np.atleast_2d(np.asarray(p, dtype=np.float64))))
 
-    def rows_xyz(p: Any) -> np.ndarray:  # lengths are the path's own, in 3-D
-        return np.asarray(into_rows(np.atleast_2d(np.asarray(p, dtype=np.float64)).copy()))
+    def rows_xy(p: Any) -> np.ndarray:
+        return rows_frame(p)[:, :2]
 
     def aisle_of(y: float) -> int:
         return int(np.argmin(np.abs(aisles - y)))
@@ -92,7 +92,7 @@ def _track(
         bases = np.vstack([rows_xy(route[i]["base"]) for i in visit])
         access = rows_xy(first.get("access", first["base"]))[0]
         move = first["move"]
-        path3 = rows_xyz(move["path"])
+        path3 = rows_frame(move["path"])  # lengths are the path's own, in 3-D
         path = path3[:, :2]
         drive_m = float(move.get("drive_m", 0.0))
         begin = _index_of(path, here, last=False)
@@ -103,21 +103,23 @@ def _track(
         wait0 = max(0.0, leg0 / v_d - entry_m / v_s)
         arrive = float(first["start_s"]) + float(move["time_s"]) - entry_m / v_s - wait0
         start = arrive - drive_m / v_d
-        span = (begin, end) if begin is not None and end is not None and end > begin else None
-        drives = drive_m > 0 and span is not None
+        drive = (
+            np.arange(begin, end + 1)
+            if drive_m > 0 and begin is not None and end is not None and end > begin
+            else None
+        )  # the path's points of the drive between the two units
         climb_s = 0.0
-        if drives and span is not None:  # over sloped ground a drive is longer than in plan view
-            climb_s = max(0.0, drive_m - float(_length(path[span[0] : span[1] + 1])[-1])) / v_d
+        if drive is not None:  # over sloped ground a drive is longer than in plan view
+            climb_s = max(0.0, drive_m - float(_length(path[drive])[-1])) / v_d
         waited = previous_end is not None and float(first["start_s"]) > previous_end + 1e-9
         lag = climb_s if waited else lag + climb_s
         if stand_prev is not None:
             a, lo, hi, t0, w, lag0 = stand_prev
             out.append((a, lo, hi, t0, start, False, w, max(lag0, lag)))
-        if drives and span is not None:
-            drive = path[span[0] : span[1] + 1]
-            at = start + _length(path3[span[0] : span[1] + 1]) / v_d
+        if drive is not None:
+            at = start + _length(path3[drive]) / v_d
             for k in range(len(drive) - 1):
-                (xa, ya), (xb, yb) = drive[k], drive[k + 1]
+                (xa, ya), (xb, yb) = path[drive[k]], path[drive[k + 1]]
                 if abs(ya - yb) > LINE_TOL_M or abs(xa - xb) <= 0.0:
                     continue  # across a headland (or a point)
                 a = aisle_of(ya)
@@ -130,8 +132,8 @@ def _track(
                 t_out = at[k] + abs(cb - xa) / v_d
                 out.append((a, min(ca, cb), max(ca, cb), t_in, t_out, True, where, lag))
         xs = np.r_[bases[:, 0], access[0]]
-        stand = (aisle_of(float(access[1])), float(xs.min()), float(xs.max()), arrive, where, lag)
-        stand_prev = stand
+        a = aisle_of(float(access[1]))
+        stand_prev = (a, float(xs.min()), float(xs.max()), arrive, where, lag)
         here = access
         previous_end = float(route[visit[-1]]["end_s"])
     if stand_prev is not None:

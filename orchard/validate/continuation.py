@@ -126,7 +126,7 @@ def _check_routes(plan: dict[str, Any], events: list[dict[str, Any]]) -> list[Fi
         held = robot.get("down")  # down at the parent's T, carried over
         if held is None:
             continue
-        if not (isinstance(held, list) and len(held) == 2 and all(_time(t) for t in held[:1])
+        if not (isinstance(held, list) and len(held) == 2 and _time(held[0])
                 and (held[1] is None or _time(held[1]))):  # fmt: skip
             findings.append(
                 Finding(
