@@ -182,15 +182,16 @@ def reach_matrix(
     the apple's radius short of its centre, see
     :func:`orchard.collision.reach.approach_ends`) keeps a gap of more than zero to every
     capsule: the answers of :func:`segment_clear` on every pair. Per shoulder, the apples
-    within reach are gathered first; then each capsule whose box meets the shoulder's
-    reach box is tested against the sweeps still clear whose boxes meet its own, so the
-    cost grows with the wood near a shoulder, not with the tree's, and the terms of the
-    distance that depend on the shoulder and the capsule only are computed once."""
+    within reach are gathered first; then each capsule whose box meets the box of all
+    the shoulder's sweeps (apples lie mostly to one side of a shoulder, so this box is
+    far smaller than the reach's) is tested against the sweeps still clear whose boxes
+    meet its own, so the cost grows with the wood near a shoulder, not with the tree's,
+    and the terms of the distance that depend on the shoulder and the capsule only are
+    computed once."""
     m, n, k_all = shoulders.shape[0], apples.shape[0], cap_p0.shape[0]
     out = np.zeros((m, n), dtype=np.bool_)
     reach2 = reach_m * reach_m
     rr = max(radius_m, 0.0)
-    pad = reach_m + rr
     idx = np.empty(n, dtype=np.int64)
     ux, uy, uz, ua = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     lox, loy, loz = np.empty(n), np.empty(n), np.empty(n)
@@ -219,14 +220,17 @@ def reach_matrix(
             q += 1
         if q == 0:
             continue
+        # the box of every sweep of this shoulder: a capsule missing it meets none
+        all_lox, all_loy, all_loz = lox[:q].min(), loy[:q].min(), loz[:q].min()
+        all_hix, all_hiy, all_hiz = hix[:q].max(), hiy[:q].max(), hiz[:q].max()
         for k in range(k_all):
             clo0, clo1, clo2 = cap_lo[k, 0], cap_lo[k, 1], cap_lo[k, 2]
             chi0, chi1, chi2 = cap_hi[k, 0], cap_hi[k, 1], cap_hi[k, 2]
-            if clo0 > sx + pad or chi0 < sx - pad:
+            if clo0 > all_hix or chi0 < all_lox:
                 continue
-            if clo1 > sy + pad or chi1 < sy - pad:
+            if clo1 > all_hiy or chi1 < all_loy:
                 continue
-            if clo2 > sz + pad or chi2 < sz - pad:
+            if clo2 > all_hiz or chi2 < all_loz:
                 continue
             lim = cap_r[k] + radius_m
             if lim <= 0.0:
