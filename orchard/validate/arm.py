@@ -30,6 +30,12 @@ from orchard.validate.findings import Finding
 from orchard.validate.queries import Later, Pending, QueryBook
 
 ARM_TOLERANCE_M = 1e-6  # numerical tolerance of the distance queries
+# Approach distances are measured up to this much beyond the finding's threshold (the
+# arm's radius and clearance); farther ones make no finding and are not measured. The
+# smallest clearance is reported, and planned approaches keep the clearance with little
+# to spare, so it lies within this; when no approach does, all are measured after all
+# (:func:`orchard.validate.queries.answer_measured`).
+ARM_MEASURED_BEYOND_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -128,7 +134,8 @@ def check_arm(
             radius = np.array([float(a.get("radius_m", 0.0)) for a in picked])
             make = partial(_approach, where, arm_r=arm_r, required=required, tol=tolerance_m)
             for apple, end in zip(picked, approach_ends(center, xyz, radius, stem), strict=True):
-                index = book.ask_distance(center, end)
+                below_m = arm_r + required + ARM_MEASURED_BEYOND_M
+                index = book.ask_distance(center, end, below_m=below_m)
                 indices.append(index)
                 radii.append(arm_r)
                 findings.append(Later("distance", index, partial(make, apple["id"])))

@@ -27,7 +27,7 @@ from orchard.validate.findings import Finding
 from orchard.validate.lift import check_lift
 from orchard.validate.moves import check_moves, check_rows
 from orchard.validate.pieces import check_digest, check_pieces
-from orchard.validate.queries import QueryBook, answer, resolve
+from orchard.validate.queries import QueryBook, answer_measured, resolve
 from orchard.validate.robots import (
     check_figures,
     check_pick_reach,
@@ -116,7 +116,10 @@ def _check_rules(
         after.extend(check_lanes(plan))
         after.extend(_check_metrics(plan))
 
-    answers = answer(book.queries(), obstacles, engine, meanwhile=other_rules)
+    # the smallest clearance of the approaches is reported: measured however far
+    answers = answer_measured(
+        book.queries(), obstacles, engine, needed=arm_questions.indices, meanwhile=other_rules
+    )
     findings = before + resolve(moves, answers) + resolve(arm_pending, answers) + after
     return Report(findings, arm_questions.summary(answers.distances))
 

@@ -16,6 +16,7 @@ process.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -24,6 +25,7 @@ import numpy as np
 
 from orchard.engine import Engine
 from orchard.validate.findings import Finding
+from orchard.validate.sweep import DISTANCE_CAP_M
 from orchard.validate.wood import WoodIndex, WoodQueries
 
 TASK_QUERIES = 5000  # questions per engine task
@@ -50,13 +52,18 @@ class QueryBook:
     _hit: list[tuple[np.ndarray, np.ndarray, float]] = field(default_factory=list)
     _distance: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     _inside: list[np.ndarray] = field(default_factory=list)
+    _dist_cap_m: float = 0.0
 
     def ask_hit(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> int:
         self._hit.append((a, b, float(radius_m)))
         return len(self._hit) - 1
 
-    def ask_distance(self, a: np.ndarray, b: np.ndarray) -> int:
+    def ask_distance(self, a: np.ndarray, b: np.ndarray, below_m: float = math.inf) -> int:
+        """The distance from segment ``a -> b`` to the wood, needed exactly only when it
+        is below ``below_m``: the distances of the book are measured below the largest
+        ``below_m`` asked and answered ``inf`` from there on."""
         self._distance.append((a, b))
+        self._dist_cap_m = max(self._dist_cap_m, float(below_m))
         return len(self._distance) - 1
 
     def ask_inside(self, xyz: np.ndarray) -> int:
@@ -74,13 +81,16 @@ class QueryBook:
             points(self._distance, 0),
             points(self._distance, 1),
             np.array(self._inside, dtype=np.float64).reshape(-1, 3),
+            # a cap beyond the grids' default gains nothing: then every distance is measured
+            self._dist_cap_m if self._distance and self._dist_cap_m <= DISTANCE_CAP_M else math.inf,
         )
 
 
 @dataclass(frozen=True)
 class Queries:
     """Every question as arrays: swept spheres ``hit_a -> hit_b`` of ``hit_r``, segments
-    ``dist_a -> dist_b``, points ``points``."""
+    ``dist_a -> dist_b``, points ``points``. Distances of at least ``dist_cap_m`` are
+    answered ``inf``, unmeasured (``inf``: every distance measured)."""
 
     hit_a: np.ndarray
     hit_b: np.ndarray
@@ -88,6 +98,7 @@ class Queries:
     dist_a: np.ndarray
     dist_b: np.ndarray
     points: np.ndarray
+    dist_cap_m: float = math.inf
 
     def sizes(self) -> tuple[int, int, int]:
         return len(self.hit_a), len(self.dist_a), len(self.points)
@@ -106,7 +117,13 @@ class Queries:
             self.dist_a[dist],
             self.dist_b[dist],
             self.points[inside],
+            self.dist_cap_m,
         )
+
+    def distances_measured(self) -> Queries:
+        """The distance questions alone, every one measured (no cap)."""
+        none = np.zeros(0, dtype=np.int64)
+        return replace(self.take(none, np.arange(len(self.dist_a)), none), dist_cap_m=math.inf)
 
 
 @dataclass(frozen=True)
@@ -143,8 +160,13 @@ def answer_task(task: Task) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     every = np.vstack([q.hit_a, q.hit_b, q.dist_a, q.dist_b, q.points])
     within = (every.min(axis=0), every.max(axis=0)) if len(every) else None
     reach_m = float(q.hit_r.max()) if len(q.hit_r) else 0.0
-    with WoodQueries(task.wood, within, reach_m) as wood:
-        hits, dists = wood.sweeps(q.hit_a, q.hit_b, q.hit_r, q.dist_a, q.dist_b)
+    # one grid per piece: filed for the largest sweep and the distance cap (a cap below
+    # the default keeps the cells small; unmeasured distances need the default's)
+    grow_m = max(reach_m, q.dist_cap_m if math.isfinite(q.dist_cap_m) else DISTANCE_CAP_M)
+    with WoodQueries(task.wood, within, reach_m, grow_m) as wood:
+        hits, dists = wood.sweeps(
+            q.hit_a, q.hit_b, q.hit_r, q.dist_a, q.dist_b, dist_cap_m=q.dist_cap_m
+        )
         inside = np.array([wood.inside(p) for p in q.points], dtype=bool)
     return hits, dists, inside
 
@@ -219,6 +241,24 @@ def answer(
             close()
     if meanwhile is not None:
         meanwhile()
+    return out
+
+
+def answer_measured(
+    queries: Queries,
+    wood: WoodIndex,
+    engine: Engine | None = None,
+    *,
+    needed: np.ndarray,
+    meanwhile: Callable[[], object] | None = None,
+) -> Answers:
+    """:func:`answer`, and when none of the distances ``needed`` (indices) came out below
+    the queries' cap, every distance measured after all (a second round): the least of
+    ``needed`` is then exact either way."""
+    out = answer(queries, wood, engine, meanwhile=meanwhile)
+    if len(needed) and not np.isfinite(out.distances[needed]).any():
+        exact = answer(queries.distances_measured(), wood, engine)
+        out = replace(out, distances=exact.distances)
     return out
 
 

@@ -96,14 +96,19 @@ class FclSweeper:
 
 class MeshSweeper:
     """Sweeps spheres along segments against one triangle mesh ``(vertices, faces)``:
-    the compiled grid kernel, python-fcl for distances of :data:`DISTANCE_CAP_M` or more
-    (both built on first use). One grid, filed for :data:`DISTANCE_CAP_M`, serves the
-    distances and every sweep up to that radius."""
+    the compiled grid kernel, python-fcl for distances of ``grow_m`` or more (both built
+    on first use). One grid, filed for ``grow_m`` (default :data:`DISTANCE_CAP_M`),
+    serves the distances below it and every sweep up to that radius; a caller that
+    needs distances only below a smaller cap passes a smaller ``grow_m``: the grid's
+    cells then hold fewer triangles and every walk is cheaper."""
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray) -> None:
+    def __init__(
+        self, vertices: np.ndarray, faces: np.ndarray, grow_m: float = DISTANCE_CAP_M
+    ) -> None:
         self._vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
         self._faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
         self._empty = len(self._faces) == 0
+        self.grow_m = float(grow_m)
         self._grids: dict[float, TriangleGrid] = {}
         self._fcl: FclSweeper | None = None
         self._crossings: Crossings | None = None
@@ -124,25 +129,25 @@ class MeshSweeper:
         if self._empty:
             return np.zeros(len(np.asarray(a).reshape(-1, 3)), dtype=bool)
         r = max(float(radius_m), 1e-9)
-        return np.asarray(sweep_states(self._grid(max(r, DISTANCE_CAP_M)), a, b, r, 0.0) != 1)
+        return np.asarray(sweep_states(self._grid(max(r, self.grow_m)), a, b, r, 0.0) != 1)
 
     def distances_below_cap(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Per segment ``a[i] -> b[i]``: its distance to the mesh when below
-        :data:`DISTANCE_CAP_M`, else ``inf`` (see :meth:`segment_distance`)."""
+        """Per segment ``a[i] -> b[i]``: its distance to the mesh when below ``grow_m``,
+        else ``inf`` (see :meth:`segment_distance`)."""
         if self._empty:
             return np.full(len(a), math.inf)
         # walked from ``b``: an arm approach ends there, near the apple's wood
-        return segment_distances(self._grid(DISTANCE_CAP_M), b, a)
+        return segment_distances(self._grid(self.grow_m), b, a)
 
     def segment_distance(self, a: np.ndarray, b: np.ndarray, below: float = math.inf) -> float:
         """Distance from the segment ``a -> b`` to the mesh surface (0 when it crosses it;
         ``inf`` for an empty mesh), when it is below ``below``; else some value at least
         ``below``: a caller keeping the least distance over pieces passes the least so
-        far, and python-fcl is asked only when that is beyond the grid's cap."""
+        far, and python-fcl is asked only when that is beyond the grid's ``grow_m``."""
         if self._empty:
             return math.inf
         d = float(self.distances_below_cap(a, b)[0])
-        if d < math.inf or below <= DISTANCE_CAP_M:
+        if d < math.inf or below <= self.grow_m:
             return d
         if self._fcl is None:
             self._fcl = FclSweeper(self._vertices, self._faces)

@@ -116,16 +116,20 @@ class WoodQueries:
     """Answers queries against a :class:`WoodIndex`, building the pieces it needs (at
     most ``MAX_CACHED`` at once). ``within``: a box ``(lo, hi)`` holding every query to
     come and ``reach_m`` at least their largest radius; the pieces farther from it are
-    left out of the box tests except when a distance search gets that far. Use as a
-    context manager: it holds the file open."""
+    left out of the box tests except when a distance search gets that far. ``grow_m``:
+    the radius each piece's grid is filed for (:class:`~orchard.validate.sweep.MeshSweeper`);
+    distances below it come from the grids. Use as a context manager: it holds the file
+    open."""
 
     def __init__(
         self,
         index: WoodIndex,
         within: tuple[np.ndarray, np.ndarray] | None = None,
         reach_m: float = 0.0,
+        grow_m: float = DISTANCE_CAP_M,
     ) -> None:
         self.index = index
+        self.grow_m = float(grow_m)
         self._cache: OrderedDict[int, MeshSweeper] = OrderedDict()
         self._handle: BinaryIO | None = None
         self._live = np.flatnonzero(np.isfinite(index.lo[:, 0]))
@@ -151,13 +155,13 @@ class WoodQueries:
             self._cache.move_to_end(k)
             return sweeper
         if self.index.mesh is not None:
-            sweeper = MeshSweeper(*self.index.mesh)
+            sweeper = MeshSweeper(*self.index.mesh, self.grow_m)
         else:
             layout = self.index.layout
             assert layout is not None
             if self._handle is None:
                 self._handle = layout.open()
-            sweeper = MeshSweeper(*layout.read_piece(k, self._handle))
+            sweeper = MeshSweeper(*layout.read_piece(k, self._handle), self.grow_m)
         self._cache[k] = sweeper
         if len(self._cache) > MAX_CACHED:
             self._cache.popitem(last=False)
@@ -209,19 +213,26 @@ class WoodQueries:
         hit_r: np.ndarray,
         dist_a: np.ndarray,
         dist_b: np.ndarray,
+        dist_cap_m: float = math.inf,
     ) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`hits` of every ``hit_a[i] -> hit_b[i]`` of radius ``hit_r[i]`` and
         :meth:`distance` of every ``dist_a[j] -> dist_b[j]``, the same answers one by one,
         asked piece by piece: every piece a query's box allows answers all of its
         queries at once (a distance from the grids where some piece has wood within
-        their cap of the segment, which is then the least; else one by one)."""
+        their cap of the segment, which is then the least; else one by one).
+        ``dist_cap_m``: distances of at least this are answered ``inf``, unmeasured (it
+        must not exceed ``grow_m``): the pieces asked are only those within it."""
         hit_r = np.asarray(hit_r, dtype=np.float64)
         if np.any(hit_r + SLACK_M > self._reach_m):
             raise ValueError(f"radius {hit_r.max()} m beyond the reach {self._reach_m} m")
+        capped = math.isfinite(dist_cap_m)
+        if capped and dist_cap_m > self.grow_m:
+            raise ValueError(f"distance cap {dist_cap_m} m beyond the grids' {self.grow_m} m")
         hits = np.zeros(len(hit_a), dtype=bool)
         dists = np.full(len(dist_a), math.inf)
         hq, hk = self._pairs(hit_a, hit_b, hit_r)
-        dq, dk = self._pairs(dist_a, dist_b, np.full(len(dist_a), DISTANCE_CAP_M))
+        reach = dist_cap_m if capped else min(self.grow_m, DISTANCE_CAP_M)
+        dq, dk = self._pairs(dist_a, dist_b, np.full(len(dist_a), reach))
         for k in np.union1d(hk, dk).tolist():  # (the pairs are sorted by piece)
             piece = self._piece(int(k))
             mine = hq[np.searchsorted(hk, k) : np.searchsorted(hk, k, side="right")]
@@ -233,6 +244,9 @@ class WoodQueries:
                 dists[mine] = np.minimum(
                     dists[mine], piece.distances_below_cap(dist_a[mine], dist_b[mine])
                 )
+        dists[dists >= reach] = math.inf  # measured only below it (a farther piece may be nearer)
+        if capped:
+            return hits, dists
         for j in np.flatnonzero(dists == math.inf).tolist():
             dists[j] = self.distance(dist_a[j], dist_b[j])
         return hits, dists

@@ -22,7 +22,7 @@ from orchard.catalog import catalog_dir
 from orchard.fleet.robot import Robot
 from orchard.validate import Finding, check_plan, validate_plan, validate_plan_data
 from orchard.validate.arm import ArmSummary, check_arm
-from orchard.validate.queries import QueryBook, answer, resolve
+from orchard.validate.queries import QueryBook, answer_measured, resolve
 from orchard.validate.wood import survey_mesh
 
 Plan = dict[str, Any]
@@ -375,7 +375,8 @@ def arm_check(plan: Plan, mesh: trimesh.Trimesh) -> tuple[list[Finding], ArmSumm
     """The arm rule alone: its questions answered against ``mesh``."""
     book = QueryBook()
     pending, questions = check_arm(plan, book)
-    answers = answer(book.queries(), survey_mesh(mesh.vertices, mesh.faces))
+    wood = survey_mesh(mesh.vertices, mesh.faces)
+    answers = answer_measured(book.queries(), wood, needed=questions.indices)
     return resolve(pending, answers), questions.summary(answers.distances)
 
 

@@ -176,6 +176,14 @@ def test_every_answer_is_the_whole_meshs(good: GoodPlan, monkeypatch: pytest.Mon
         with WoodQueries(wood) as q:
             many = q.sweeps(a, b, np.full(len(a), 0.05), a, b)
         assert many[0].tolist() == hits and many[1].tolist() == dists
+        for cap in (0.02, 0.07, 0.2):  # capped: the distances below the cap, inf beyond
+            with WoodQueries(wood, grow_m=max(cap, 0.05)) as q:
+                hits_c, dists_c = q.sweeps(a, b, np.full(len(a), 0.05), a, b, dist_cap_m=cap)
+            assert hits_c.tolist() == hits
+            assert dists_c.tolist() == [d if d < cap else np.inf for d in dists]
+            assert 0 < np.isfinite(dists_c).sum() < len(a)
+        with WoodQueries(wood, grow_m=0.05) as q, pytest.raises(ValueError, match="distance cap"):
+            q.sweeps(a, b, np.full(len(a), 0.05), a, b, dist_cap_m=0.1)  # beyond its grids
     assert 0 < sum(hits) < len(hits)
     assert any(d == 0.0 for d in dists) and any(0.0 < d < np.inf for d in dists)
     assert all(inside[len(a) :]) and not all(inside)
