@@ -28,7 +28,9 @@ so this terminates.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
+import numba
 import numpy as np
 
 from orchard.fleet.layout import AisleLayout
@@ -75,6 +77,22 @@ class Occupancy:
             zi = np.zeros(0, dtype=np.int64)
             return Occupancy(zi, z, z, z, z, np.zeros(0, dtype=bool), zi, z)
         return Occupancy(*(np.concatenate([getattr(p, f) for p in parts]) for f in _FIELDS))
+
+    @cached_property
+    def by_aisle(
+        self,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(ends, x_lo, x_hi, t0, t1, drive)``, sorted by aisle (stable): aisle ``a``'s
+        occupancies are ``ends[a]:ends[a + 1]`` (computed once per object: a robot's
+        rounds of :func:`first_conflict` all ask the same committed ones)."""
+        order = np.argsort(self.aisle, kind="stable")
+        top = int(self.aisle.max()) + 2 if len(self.aisle) else 1
+        ends = np.searchsorted(self.aisle[order], np.arange(top))
+        x_lo, x_hi, t0, t1, drive = (
+            np.ascontiguousarray(getattr(self, f)[order])
+            for f in ("x_lo", "x_hi", "t0", "t1", "drive")
+        )
+        return ends, x_lo, x_hi, t0, t1, drive
 
 
 _FIELDS = ("aisle", "x_lo", "x_hi", "t0", "t1", "drive", "step", "in_s")
@@ -179,31 +197,41 @@ def first_conflict(
     when there is none."""
     if not len(mine.t0) or not len(committed.t0):
         return None
-    best: tuple[float, int, float] | None = None
-    by_aisle = np.argsort(committed.aisle, kind="stable")  # each aisle's committed, at once
-    ends = np.searchsorted(committed.aisle[by_aisle], np.arange(int(committed.aisle.max()) + 2))
-    for a in np.unique(mine.aisle).tolist():
-        if a < 0 or a + 1 >= len(ends):
+    k, until = _first_conflict(
+        np.argsort(mine.t0, kind="stable"), mine.aisle, mine.x_lo, mine.x_hi, mine.t0,
+        mine.t1, mine.drive, *committed.by_aisle, safety_distance_m - TOL,
+    )  # fmt: skip
+    return None if k < 0 else (int(k), float(until))
+
+
+@numba.njit(cache=True, nogil=True)
+def _first_conflict(
+    order: np.ndarray, aisle: np.ndarray, x_lo: np.ndarray, x_hi: np.ndarray,
+    t0: np.ndarray, t1: np.ndarray, drive: np.ndarray, ends: np.ndarray,
+    c_x_lo: np.ndarray, c_x_hi: np.ndarray, c_t0: np.ndarray, c_t1: np.ndarray,
+    c_drive: np.ndarray, gap_below_m: float,
+) -> tuple[int, float]:  # fmt: skip
+    """:func:`first_conflict` over ``mine`` in ``order`` (start time, then index), the
+    committed ones (``c_*``) sorted by aisle, aisle ``a``'s being ``ends[a]:ends[a + 1]``;
+    ``(-1, 0.0)`` when none conflicts. Conflict: closer than ``gap_below_m``, overlapping
+    in time by more than ``TOL``, at least one a drive."""
+    for o in range(order.shape[0]):
+        i = order[o]
+        a = aisle[i]
+        if a < 0 or a + 1 >= ends.shape[0]:
             continue
-        j = by_aisle[ends[a] : ends[a + 1]]
-        if not len(j):
-            continue
-        i = np.flatnonzero(mine.aisle == a)
-        gap = np.maximum(
-            committed.x_lo[j][None, :] - mine.x_hi[i][:, None],
-            mine.x_lo[i][:, None] - committed.x_hi[j][None, :],
-        )
-        hit = (
-            (gap < safety_distance_m - TOL)
-            & (mine.t0[i][:, None] < committed.t1[j][None, :] - TOL)
-            & (committed.t0[j][None, :] < mine.t1[i][:, None] - TOL)
-            & (mine.drive[i][:, None] | committed.drive[j][None, :])
-        )
-        rows = np.flatnonzero(hit.any(axis=1))
-        if not len(rows):
-            continue
-        k = rows[np.lexsort((i[rows], mine.t0[i][rows]))[0]]
-        candidate = (float(mine.t0[i[k]]), int(i[k]), float(committed.t1[j][hit[k]].max()))
-        if best is None or candidate[:2] < best[:2]:
-            best = candidate
-    return None if best is None else (best[1], best[2])
+        found = False
+        until = -np.inf
+        for j in range(ends[a], ends[a + 1]):
+            gap = max(c_x_lo[j] - x_hi[i], x_lo[i] - c_x_hi[j])
+            if (
+                gap < gap_below_m
+                and t0[i] < c_t1[j] - TOL
+                and c_t0[j] < t1[i] - TOL
+                and (drive[i] or c_drive[j])
+            ):
+                found = True
+                until = max(until, c_t1[j])
+        if found:
+            return i, until
+    return -1, 0.0

@@ -56,6 +56,44 @@ def test_a_drive_meets_what_stands_or_drives_on_its_stretch_in_its_time() -> Non
     assert first_conflict(stand, _occ(0, 5.5, 5.5, 0.0, 20.0, False), 2.0) is None
 
 
+def _first_conflict_by_hand(mine: Occupancy, committed: Occupancy, safety_m: float):
+    """The definition, pair by pair: the earliest conflicting one of ``mine``."""
+    tol = 1e-9
+    for i in sorted(range(len(mine.t0)), key=lambda i: (mine.t0[i], i)):
+        ends = [
+            committed.t1[j]
+            for j in range(len(committed.t0))
+            if committed.aisle[j] == mine.aisle[i] and mine.aisle[i] >= 0
+            and max(committed.x_lo[j] - mine.x_hi[i], mine.x_lo[i] - committed.x_hi[j])
+            < safety_m - tol
+            and mine.t0[i] < committed.t1[j] - tol and committed.t0[j] < mine.t1[i] - tol
+            and (mine.drive[i] or committed.drive[j])
+        ]  # fmt: skip
+        if ends:
+            return i, max(ends)
+    return None
+
+
+def _random_occupancy(rng: np.random.Generator, n: int) -> Occupancy:
+    x = rng.uniform(0.0, 30.0, size=(n, 2))
+    t = np.sort(rng.uniform(0.0, 100.0, size=(n, 2)), axis=1)
+    t[: n // 4, 0] = t[0, 0]  # ties in start time: the lower index first
+    return Occupancy(
+        rng.integers(-1, 4, size=n), x.min(axis=1), x.max(axis=1), t[:, 0], t[:, 1],
+        rng.random(n) < 0.5, np.arange(n), np.zeros(n),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_first_conflict_agrees_with_the_definition_pair_by_pair(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for _ in range(40):
+        mine = _random_occupancy(rng, int(rng.integers(1, 12)))
+        committed = _random_occupancy(rng, int(rng.integers(1, 30)))
+        got = first_conflict(mine, committed, 2.0)
+        assert got == _first_conflict_by_hand(mine, committed, 2.0)
+
+
 def test_a_robot_waits_until_the_one_working_in_its_way_has_left_the_aisle() -> None:
     """A works 100 s at x = 5; B's unit is at x = 8, behind A seen from the west
     headland line (x = -2) where both start: B may not drive past A, so it enters the
