@@ -38,11 +38,18 @@ def closed_and_consistent(faces: np.ndarray) -> bool:
 
 
 def volume6(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """Six times the signed volume the faces enclose (positive: outward normals)."""
+    """Six times the signed volume the faces enclose (positive: outward normals): the
+    sum of ``a . (b x c)`` over the faces, written out by component (``np.cross`` on
+    a piece's few thousand faces cost more in its argument handling than in sums)."""
     if len(faces) == 0:
         return 0.0
-    tri = np.asarray(vertices, dtype=np.float64)[np.asarray(faces, dtype=np.int64)]
-    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum())
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    cross_x = b[:, 1] * c[:, 2] - b[:, 2] * c[:, 1]
+    cross_y = b[:, 2] * c[:, 0] - b[:, 0] * c[:, 2]
+    cross_z = b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0]
+    return float((a[:, 0] * cross_x + a[:, 1] * cross_y + a[:, 2] * cross_z).sum())
 
 
 class Crossings:
