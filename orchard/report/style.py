@@ -71,7 +71,9 @@ def new_figure(width_in: float, height_in: float) -> Figure:
 
 def save_png(fig: Figure, path: str | Path) -> Path:
     """Write ``fig`` as a 256-colour PNG without metadata (identical figures give identical
-    bytes; the palette keeps busy pictures small)."""
+    bytes; the palette keeps busy pictures small). zlib's default level: ``optimize``
+    (level 9 and a search) took 9x as long for 3-15 % fewer bytes (the farm's top view:
+    252 ms for 218 KB against 27 ms for 225 KB)."""
     path = Path(path)
     canvas = fig.canvas
     assert isinstance(canvas, FigureCanvasAgg)
@@ -82,7 +84,7 @@ def save_png(fig: Figure, path: str | Path) -> Path:
     )
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        image.save(path, format="PNG", optimize=True)
+        image.save(path, format="PNG", compress_level=6)
     except OSError as exc:
         raise InputError(f"cannot write picture: {exc.strerror}", path) from None
     return path
