@@ -168,6 +168,30 @@ def _module_of(fn: Callable[[Any], Any]) -> str:
     return str(getattr(inner, "__module__", None) or "__main__")
 
 
+def helper_pool(preload: str, workers: int = 1) -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes started like :func:`pool_map`'s (fork server
+    preloading module ``preload``, Ctrl-C the parent's, dying with the parent), for
+    work beside this process's own; end it with ``shutdown`` or :func:`stop_pool`."""
+    with _children_ignore_sigint():
+        return ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=pool_context(preload),
+            initializer=_worker_start,
+            initargs=(os.getpid(),),
+        )
+
+
+def stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel a pool's queued work and end its processes now."""
+    _stop(pool)
+
+
+def submit(pool: ProcessPoolExecutor, fn: Callable[..., Any], *args: Any) -> Any:
+    """``pool.submit(fn, *args)``, with SIGINT held while a worker may be started."""
+    with _children_ignore_sigint():
+        return pool.submit(fn, *args)
+
+
 def pool_map(
     fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int
 ) -> Iterator[tuple[int, Any]]:

@@ -41,6 +41,17 @@ class _Lazy:
         self.make = make
 
 
+class _Deferred:
+    """A JSON value asked for only when it is written (``make()`` returns it)."""
+
+    def __init__(self, make: Callable[[], Any]) -> None:
+        self.make = make
+
+
+# the obstacle file's digest, or a function giving it once the file is written
+Digest = str | Callable[[], str]
+
+
 def _r(x: float) -> float:
     value = round(float(x), 9)
     return 0.0 if value == 0 else value
@@ -169,13 +180,19 @@ def _ground(world: World) -> dict[str, Any]:
     }
 
 
-def _plan_data(plan: Plan, lazy: bool, obstacles_sha256: str | None = None) -> dict[str, Any]:
+def _plan_data(plan: Plan, lazy: bool, obstacles_sha256: Digest | None = None) -> dict[str, Any]:
     """The plan's fields; with ``lazy`` its long lists are :class:`_Lazy` generators.
-    ``obstacles_sha256``: the digest of the obstacle file written beside the plan (the
-    field is left out without one)."""
+    ``obstacles_sha256``: the digest of the obstacle file written beside the plan, or a
+    function giving it (called when the field is written, last; the field is left out
+    without one)."""
 
     def listed(make: Callable[[], Iterable[Any]]) -> Any:
         return _Lazy(make) if lazy else list(make())
+
+    def digest(value: str | Callable[[], str]) -> Any:
+        if isinstance(value, str):
+            return value
+        return _Deferred(value) if lazy else value()
 
     world = plan.world
     metrics = {k: (_r(v) if isinstance(v, float) else v) for k, v in asdict(plan.metrics).items()}
@@ -200,12 +217,13 @@ def _plan_data(plan: Plan, lazy: bool, obstacles_sha256: str | None = None) -> d
         "zoning": plan.params.zoning,
         "seed": plan.params.seed,
         "obstacles": OBSTACLES_FILE,
-        **({} if obstacles_sha256 is None else {"obstacles_sha256": obstacles_sha256}),
         "apples": listed(lambda: _apples(plan)),
         "zones": listed(lambda: _zones(plan)),
         "robots": listed(lambda: (_route(r, plan, lazy) for r in plan.routes)),
         "unreachable": listed(lambda: _unreachable(plan)),
         "metrics": metrics,
+        # last: a digest still being computed is asked for only once the rest is written
+        **({} if obstacles_sha256 is None else {"obstacles_sha256": digest(obstacles_sha256)}),
     }
 
 
@@ -215,7 +233,9 @@ def plan_to_dict(plan: Plan, obstacles_sha256: str | None = None) -> dict[str, A
 
 
 def _holds_lazy(value: Any) -> bool:
-    return isinstance(value, dict) and any(isinstance(v, _Lazy) for v in value.values())
+    return isinstance(value, dict) and any(
+        isinstance(v, (_Lazy, _Deferred)) for v in value.values()
+    )
 
 
 _INF = float("inf")
@@ -299,17 +319,19 @@ def _chunks(value: Any, level: int) -> Iterator[str]:
             yield sep + _items_text(batch, level)
             sep = ","
         yield "[]" if sep == "[" else "\n" + " " * level + "]"
+    elif isinstance(value, _Deferred):
+        yield _text(value.make(), level)
     else:  # a small value: the encoder's text, indented to this depth
         yield _text(value, level)
 
 
-def plan_chunks(plan: Plan, obstacles_sha256: str | None = None) -> Iterator[str]:
+def plan_chunks(plan: Plan, obstacles_sha256: Digest | None = None) -> Iterator[str]:
     """The text of ``plan.json`` in pieces, generated as they are asked for."""
     yield from _chunks(_plan_data(plan, lazy=True, obstacles_sha256=obstacles_sha256), 0)
     yield "\n"
 
 
-def write_plan_text(plan: Plan, out: IO[str], obstacles_sha256: str | None = None) -> None:
+def write_plan_text(plan: Plan, out: IO[str], obstacles_sha256: Digest | None = None) -> None:
     """Write :func:`plan_chunks` to the text stream ``out``, about a megabyte at a time."""
     batch: list[str] = []
     size = 0
@@ -322,7 +344,7 @@ def write_plan_text(plan: Plan, out: IO[str], obstacles_sha256: str | None = Non
     out.write("".join(batch))
 
 
-def write_plan_json(plan: Plan, path: str | Path, obstacles_sha256: str | None = None) -> Path:
+def write_plan_json(plan: Plan, path: str | Path, obstacles_sha256: Digest | None = None) -> Path:
     """Write ``plan.json`` for ``plan`` to ``path`` in one pass (see the module docstring);
     ``obstacles_sha256``: the digest of the obstacle file beside it, recorded in the plan."""
     path = Path(path)

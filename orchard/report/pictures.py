@@ -50,12 +50,30 @@ def write_pictures(
     out = Path(out_dir)
     index = index if index is not None else index_plan(plan)
     obstacles = as_wood(obstacles)
+    return [
+        *write_drawings(plan, obstacles, out, tree_id=tree_id, index=index),
+        write_scene_glb(plan, obstacles, out / SCENE, index=index),
+    ]
+
+
+def write_drawings(
+    plan: Mapping[str, Any],
+    obstacles: Wood | trimesh.Trimesh,
+    out_dir: str | Path,
+    *,
+    tree_id: str | None = None,
+    index: PlanIndex | None = None,
+) -> list[Path]:
+    """The PNGs of :func:`write_pictures` (top view, tree, Gantt chart): the pictures
+    drawn with matplotlib, without the 3D scene."""
+    out = Path(out_dir)
+    index = index if index is not None else index_plan(plan)
+    obstacles = as_wood(obstacles)
     tree = tree_id if tree_id is not None else default_tree(index)
     return [
         draw_top_view(plan, out / TOP_VIEW, index=index),
         draw_tree_view(plan, obstacles, tree, out / tree_picture_name(tree), index=index),
         draw_gantt(plan, out / GANTT, index=index),
-        write_scene_glb(plan, obstacles, out / SCENE, index=index),
     ]
 
 

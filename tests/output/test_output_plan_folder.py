@@ -9,6 +9,7 @@ import pytest
 
 import orchard.report.pictures as pictures
 from orchard.digest import file_sha256
+from orchard.errors import InputError
 from orchard.output import write_plan
 from orchard.params import PlanParams
 from orchard.plan.pipeline import plan_world
@@ -47,3 +48,42 @@ def test_output_import_does_not_load_matplotlib():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "False"
+
+
+def _files(folder):
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def test_a_large_worlds_folder_written_beside_a_helper_has_the_same_bytes(
+    demo_plan, tmp_path, monkeypatch
+):
+    import orchard.output.plan_folder as plan_folder
+
+    alone = write_plan(demo_plan, tmp_path / "alone")
+    monkeypatch.setattr(plan_folder, "HELPER_MIN_TREES", 1)  # demo's trees count as large
+    beside = write_plan(demo_plan, tmp_path / "beside")
+    assert _files(beside) == _files(alone)
+    assert json.loads((beside / "plan.json").read_text())["obstacles_sha256"] == file_sha256(
+        beside / "obstacles.ply"
+    )
+
+
+def test_a_failure_beside_the_helper_leaves_no_folder_and_no_helper(
+    demo_plan, tmp_path, monkeypatch
+):
+    import multiprocessing
+
+    import orchard.output.plan_folder as plan_folder
+    import orchard.report.scene as scene
+
+    def broken(*_args: object, **_kwargs: object) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(plan_folder, "HELPER_MIN_TREES", 1)
+    monkeypatch.setattr(scene, "write_scene_glb", broken)
+    before = set(multiprocessing.active_children())
+    with pytest.raises(InputError, match="No space left on device"):
+        write_plan(demo_plan, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+    assert list(tmp_path.iterdir()) == []  # no temporary folder either
+    assert set(multiprocessing.active_children()) <= before  # the helper was ended
