@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from orchard.validate.findings import Finding
-from orchard.validate.queries import Later, Pending, QueryBook
+from orchard.validate.queries import LaterAll, Pending, QueryBook
 
 ARM_TOLERANCE_M = 1e-6  # numerical tolerance of the distance queries
 # Approach distances are measured up to this much beyond the finding's threshold (the
@@ -90,6 +90,17 @@ def _approach(
     return Finding("arm", apple_id, problem)
 
 
+def _approaches(
+    where: str, apple_ids: list[str], distances: np.ndarray, *, arm_r: float, required: float,
+    tol: float,
+) -> list[Finding]:  # fmt: skip
+    """The findings of one step's approaches (:func:`_approach` of each too close)."""
+    close = np.flatnonzero(distances - arm_r < required - tol)
+    found = [_approach(where, apple_ids[k], float(distances[k]), arm_r=arm_r,
+                       required=required, tol=tol) for k in close.tolist()]  # fmt: skip
+    return [f for f in found if f is not None]
+
+
 @dataclass(frozen=True)
 class ArmQuestions:
     """Which distance questions are approaches, the arm radius of each (``arm_r``), and
@@ -114,8 +125,8 @@ def check_arm(
     findings: list[Pending] = []
     apples = {a["id"]: a for a in plan["apples"]}
     centers = {z["id"]: np.asarray(z["center"], dtype=np.float64) for z in plan["zones"]}
-    indices: list[int] = []
-    radii: list[float] = []
+    indices: list[np.ndarray] = []
+    radii: list[np.ndarray] = []
     required_min = float("inf")
     for robot in plan["robots"]:
         arm_r = float(robot["arm_radius_m"])
@@ -132,12 +143,17 @@ def check_arm(
                 continue
             xyz = np.array([a["xyz"] for a in picked], dtype=np.float64).reshape(-1, 3)
             radius = np.array([float(a.get("radius_m", 0.0)) for a in picked])
-            make = partial(_approach, where, arm_r=arm_r, required=required, tol=tolerance_m)
-            for apple, end in zip(picked, approach_ends(center, xyz, radius, stem), strict=True):
-                below_m = arm_r + required + ARM_MEASURED_BEYOND_M
-                index = book.ask_distance(center, end, below_m=below_m)
-                indices.append(index)
-                radii.append(arm_r)
-                findings.append(Later("distance", index, partial(make, apple["id"])))
-    questions = ArmQuestions(np.array(indices, dtype=np.int64), np.array(radii), required_min)
+            ends = approach_ends(center, xyz, radius, stem)
+            below_m = arm_r + required + ARM_MEASURED_BEYOND_M
+            index = book.ask_distances(center, ends, below_m=below_m)
+            indices.append(index)
+            radii.append(np.full(len(index), arm_r))
+            ids = [a["id"] for a in picked]
+            make = partial(_approaches, where, ids, arm_r=arm_r, required=required, tol=tolerance_m)
+            findings.append(LaterAll("distance", index, make))
+    questions = ArmQuestions(
+        np.concatenate(indices) if indices else np.zeros(0, dtype=np.int64),
+        np.concatenate(radii) if radii else np.zeros(0),
+        required_min,
+    )
     return findings, questions

@@ -41,7 +41,17 @@ class Later:
     make: Callable[[Any], Finding | None]
 
 
-Pending = Finding | Later
+@dataclass(frozen=True)
+class LaterAll:
+    """Findings that wait for the answers to questions ``indices`` of kind ``kind``:
+    ``make(answers)`` (an array, one per index) is the list of findings, in order."""
+
+    kind: str
+    indices: np.ndarray
+    make: Callable[[np.ndarray], list[Finding]]
+
+
+Pending = Finding | Later | LaterAll
 
 
 @dataclass
@@ -50,7 +60,8 @@ class QueryBook:
     and points (``inside``); each ``ask_*`` returns the question's index."""
 
     _hit: list[tuple[np.ndarray, np.ndarray, float]] = field(default_factory=list)
-    _distance: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    _distance: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)  # blocks
+    _n_distance: int = 0
     _inside: list[np.ndarray] = field(default_factory=list)
     _dist_cap_m: float = 0.0
 
@@ -62,9 +73,18 @@ class QueryBook:
         """The distance from segment ``a -> b`` to the wood, needed exactly only when it
         is below ``below_m``: the distances of the book are measured below the largest
         ``below_m`` asked and answered ``inf`` from there on."""
-        self._distance.append((a, b))
+        return int(self.ask_distances(a, np.reshape(b, (1, 3)), below_m)[0])
+
+    def ask_distances(self, a: np.ndarray, b: np.ndarray, below_m: float = math.inf) -> np.ndarray:
+        """:meth:`ask_distance` of the segments from ``a`` to each row of ``b``; their
+        indices."""
+        ends = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+        starts = np.broadcast_to(np.asarray(a, dtype=np.float64).reshape(-1, 3), ends.shape)
+        self._distance.append((starts, ends))
+        first = self._n_distance
+        self._n_distance += len(ends)
         self._dist_cap_m = max(self._dist_cap_m, float(below_m))
-        return len(self._distance) - 1
+        return np.arange(first, self._n_distance, dtype=np.int64)
 
     def ask_inside(self, xyz: np.ndarray) -> int:
         self._inside.append(xyz)
@@ -74,12 +94,17 @@ class QueryBook:
         def points(rows: list[Any], j: int) -> np.ndarray:
             return np.array([r[j] for r in rows], dtype=np.float64).reshape(-1, 3)
 
+        def blocks(rows: list[Any], j: int) -> np.ndarray:
+            if not rows:
+                return np.zeros((0, 3))
+            return np.concatenate([r[j] for r in rows]).astype(np.float64).reshape(-1, 3)
+
         return Queries(
             points(self._hit, 0),
             points(self._hit, 1),
             np.array([h[2] for h in self._hit], dtype=np.float64),
-            points(self._distance, 0),
-            points(self._distance, 1),
+            blocks(self._distance, 0),
+            blocks(self._distance, 1),
             np.array(self._inside, dtype=np.float64).reshape(-1, 3),
             # a cap beyond the grids' default gains nothing: then every distance is measured
             self._dist_cap_m if self._distance and self._dist_cap_m <= DISTANCE_CAP_M else math.inf,
@@ -133,6 +158,9 @@ class Answers:
     hits: np.ndarray
     distances: np.ndarray
     inside: np.ndarray
+
+    def values(self, kind: str, indices: np.ndarray) -> np.ndarray:
+        return {"hit": self.hits, "distance": self.distances, "inside": self.inside}[kind][indices]
 
     def value(self, kind: str, index: int) -> Any:
         if kind == "hit":
@@ -270,6 +298,8 @@ def resolve(pending: list[Pending], answers: Answers) -> list[Finding]:
             made = item.make(answers.value(item.kind, item.index))
             if made is not None:
                 found.append(made)
+        elif isinstance(item, LaterAll):
+            found.extend(item.make(answers.values(item.kind, item.indices)))
         else:
             found.append(item)
     return found
