@@ -36,6 +36,7 @@ from orchard.fleet.passing import (
     route_stretches,
     stand_ranges,
 )
+from orchard.fleet.route_times import route_times
 from orchard.fleet.timeline import Step, Timeline
 from orchard.fleet.travel import drive_lengths
 from orchard.fleet.work import UnitArrays, WorkUnit
@@ -82,22 +83,7 @@ def conflict_neighbours(units: UnitArrays, safety_distance_m: float) -> Neighbou
     return Neighbours(ptr=ptr, idx=both[:, 1].copy(), safety_distance_m=float(safety_distance_m))
 
 
-def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float:
-    """Earliest ``t >= x`` with ``[t, t + length]`` overlapping no interval of ``busy``.
-
-    Any feasible ``t`` is at or after the end of every interval that ``[x, x + length]``
-    overlaps, so jumping to the latest such end loses nothing."""
-    while True:
-        ends = [y1 for y0, y1 in busy if x < y1 and y0 < x + length]
-        if not ends:
-            return x
-        x = max(ends)
-
-
 PASSING_ROUNDS_PER_PAIR = 4
-DEADLINE_SLACK_S = 1e-6  # a route is given up only when surely later than its deadline
-FIRST_WINDOW = 8  # steps checked at once by the fast path after a wait
-MAX_WINDOW = 512
 
 
 def _route_times(
@@ -117,72 +103,21 @@ def _route_times(
     arrives after the drive, and waits where it is for whatever a committed interval
     near its next spot demands; when it cannot leave its spot in time for a robot
     arriving nearby, it goes back one step (``lower``; ``floor_s``: earliest departures
-    given, see :mod:`orchard.fleet.passing`). Most steps need no wait: a
-    fast path times a window of steps at once with a running sum (the same sums in
-    the same order as step by step, so the same floats) and accepts every step up to
-    the first one that touches a committed interval; that step is timed alone."""
+    given, see :mod:`orchard.fleet.passing`). Compiled: :mod:`orchard.fleet.route_times`."""
     n = len(route)
-    arrive, leave = np.zeros(n), np.zeros(n)
     lower = np.zeros(n) if floor_s is None else np.array(floor_s, dtype=np.float64)
-    drive, service = np.asarray(drive_s, dtype=np.float64), service_s[route]
+    drive = np.ascontiguousarray(drive_s, dtype=np.float64)
+    service = np.ascontiguousarray(service_s[route], dtype=np.float64)
     step, other = near.rows(route)
     hit = ~np.isnan(stand[other, 0])
     p_step, intervals = step[hit], stand[other[hit]]
-    p_y0, p_y1 = intervals[:, 0], intervals[:, 1]
     p_ptr = np.searchsorted(p_step, np.arange(n + 1))
-    # rest[i]: the route's time from arriving at step i to its end, without waits
-    rest = np.cumsum((drive + service)[::-1])[::-1] - drive
-
-    def busy(k: int) -> list[tuple[float, float]]:
-        lo, hi = int(p_ptr[k]), int(p_ptr[k + 1])
-        return list(zip(p_y0[lo:hi].tolist(), p_y1[lo:hi].tolist(), strict=True))
-
-    window = FIRST_WINDOW
-    i = 0
-    while i < n:
-        ready = float(arrive[i - 1] + service[i - 1]) if i else 0.0
-        if lower[i] <= ready:
-            j = min(n, i + window)
-            steps = np.empty(2 * (j - i) + 1)
-            steps[0], steps[1::2], steps[2::2] = ready, drive[i:j], service[i:j]
-            run = np.cumsum(steps)
-            x, rdy = run[1::2], run[0:-1:2]
-            lo, hi = int(p_ptr[i]), int(p_ptr[j])
-            k = p_step[lo:hi] - i
-            clash = (p_y0[lo:hi] < x[k] + service[i:j][k]) & (x[k] < p_y1[lo:hi])
-            bad = np.flatnonzero(lower[i:j] > rdy)
-            first = min(
-                int(k[clash].min()) if clash.any() else j - i, int(bad[0]) if len(bad) else j - i
-            )
-            arrive[i : i + first], leave[i : i + first] = x[:first], rdy[:first]
-            i += first
-            if i == j:
-                window = min(2 * window, MAX_WINDOW)
-                continue
-            window = FIRST_WINDOW
-            ready = float(arrive[i - 1] + service[i - 1]) if i else 0.0
-        go = max(ready, float(lower[i]))
-        x_i = go + float(drive[i])
-        here = busy(i)
-        if here:
-            later = _earliest(x_i, float(service[i]), here)
-            x_i, go = later, (go if later == x_i else max(go, later - float(drive[i])))
-        if i >= 1:
-            before = busy(i - 1)
-            # Standing on at the previous spot until ``go``: the first interval near it
-            # that starts after the work there ends is a deadline.
-            after = [(y0, y1) for y0, y1 in before if y0 >= ready and y1 > arrive[i - 1]]
-            if after:
-                y0, y1 = min(after)
-                if go > y0:
-                    lower[i - 1] = max(float(lower[i - 1]), y1 - float(drive[i - 1]))
-                    i -= 1
-                    continue
-        arrive[i], leave[i] = x_i, go
-        if x_i + rest[i] > deadline_s + DEADLINE_SLACK_S:
-            return None
-        i += 1
-    return arrive, leave
+    ok, arrive, leave = route_times(
+        drive, service, lower, np.ascontiguousarray(p_step, dtype=np.int64),
+        np.ascontiguousarray(intervals[:, 0]), np.ascontiguousarray(intervals[:, 1]),
+        p_ptr.astype(np.int64), float(deadline_s),
+    )  # fmt: skip
+    return (arrive, leave) if ok else None
 
 
 def schedule_arrays(
