@@ -25,7 +25,6 @@ def _earliest(x: float, length: float, busy: list[tuple[float, float]]) -> float
         x = max(ends)
 
 
-
 def route_times_reference(
     route: np.ndarray,
     drive_s: np.ndarray,
