@@ -43,6 +43,7 @@ from orchard.reach.zone_fix import WorkZone
 from orchard.zones.setcover import (
     CoverSolution,
     LPBound,
+    bool_csr,
     exact_cover,
     greedy_cover,
     lp_bound,
@@ -130,7 +131,7 @@ def _lp_support(c: Coverage) -> np.ndarray:
     if len(cols) == 0:
         return np.zeros(0, dtype=np.int64)
     rows = _distinct_sets(c, cols)
-    bound = lp_bound(csr_matrix(c.cov[np.ix_(rows, cols)].astype(np.float64)), fast=True)
+    bound = lp_bound(bool_csr(c.cov[np.ix_(rows, cols)]), fast=True)
     return rows[bound.x > 1e-9]
 
 
@@ -193,7 +194,7 @@ def cover_tree(
     cols = np.flatnonzero(reached)
     rows = _distinct_sets(c, cols)
     sub = c.cov[np.ix_(rows, cols)]
-    mat = csr_matrix(sub.astype(np.float64))
+    mat = bool_csr(sub)
     greedy = greedy_cover(mat)
     if mat.shape[0] <= FULL_LP_ROWS:
         bound = lp_bound(mat, fast=True)

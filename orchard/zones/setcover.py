@@ -54,6 +54,17 @@ class CoverSolution:
     ilp_sets: int  # sets left after reduced-cost fixing
 
 
+def bool_csr(sets: np.ndarray) -> csr_matrix:
+    """The bool matrix ``sets`` (rows = sets, columns = apples) as the float CSR matrix
+    the functions here take: the same matrix as ``csr_matrix(sets.astype(float))``
+    (indices ascending), built from its nonzeros in about half the time."""
+    sets = np.asarray(sets, dtype=bool)
+    _, cols = np.nonzero(sets)
+    indptr = np.zeros(sets.shape[0] + 1, dtype=np.int32)
+    np.cumsum(np.count_nonzero(sets, axis=1), out=indptr[1:])
+    return csr_matrix((np.ones(len(cols)), cols.astype(np.int32), indptr), shape=sets.shape)
+
+
 def _solve_lp(mat: csr_matrix, fast: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Primal ``x`` and (clipped) dual ``y`` of ``min sum x : mat.T x >= 1, x >= 0``.
 

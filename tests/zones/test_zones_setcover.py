@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.sparse import csr_matrix
 
-from orchard.zones.setcover import exact_cover, greedy_cover, lp_bound, round_cover
+from orchard.zones.setcover import bool_csr, exact_cover, greedy_cover, lp_bound, round_cover
 
 
 def _brute(mat: np.ndarray) -> int:
@@ -67,3 +67,13 @@ def test_fast_lp_agrees_with_linprog(seed: int) -> None:
     for bound in (slow, fast):
         assert np.all(mat.T @ bound.x >= 1 - 1e-7) and bound.x.sum() == pytest.approx(bound.value)
         assert np.all(bound.reduced_cost >= -1e-12) and np.all(bound.y >= 0)
+
+
+@pytest.mark.parametrize("shape", [(0, 5), (4, 0), (1, 1), (37, 11), (300, 120)])
+def test_bool_csr_is_the_float_csr_of_the_sets(shape: tuple[int, int]) -> None:
+    rng = np.random.default_rng(sum(shape))
+    sets = rng.random(shape) < 0.3
+    fast, plain = bool_csr(sets), csr_matrix(sets.astype(np.float64))
+    assert fast.shape == plain.shape and fast.has_sorted_indices
+    assert np.array_equal(fast.indptr, plain.indptr) and np.array_equal(fast.indices, plain.indices)
+    assert np.array_equal(fast.data, plain.data)
