@@ -37,7 +37,7 @@ from orchard.reach.candidates import (
 )
 from orchard.reach.oracle import ReachOracle
 from orchard.reach.search import shrink_cover
-from orchard.reach.setops import drop_near_dominated, unique_rows
+from orchard.reach.setops import drop_near_dominated, packed_rows, unique_rows
 from orchard.reach.sides import Side
 from orchard.reach.zone_fix import WorkZone
 from orchard.zones.setcover import (
@@ -121,8 +121,11 @@ def _joined(parts: list[Coverage], n: int) -> Coverage:
 def _distinct_sets(c: Coverage, cols: np.ndarray) -> np.ndarray:
     """Candidates (ascending) whose sets over the apples ``cols`` are distinct and not
     inside a nearby candidate's set: the rows a minimum cover and the LP need."""
-    rows = unique_rows(c.cov[:, cols])
-    return rows[drop_near_dominated(c.cands[rows], c.cov[np.ix_(rows, cols)], DOMINANCE_M)]
+    sets = c.cov[:, cols]
+    packed = packed_rows(sets)
+    rows = unique_rows(sets, packed)
+    keep = drop_near_dominated(c.cands[rows], sets[rows], DOMINANCE_M, packed[rows])
+    return rows[keep]
 
 
 def _lp_support(c: Coverage) -> np.ndarray:

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
-def _packed(cov: np.ndarray) -> np.ndarray:
+def packed_rows(cov: np.ndarray) -> np.ndarray:
     """``(m, w)`` uint64: the rows of the bool matrix ``cov`` as bit words."""
     packed = np.packbits(np.asarray(cov, dtype=bool), axis=1)
     pad = (-packed.shape[1]) % 8
@@ -23,11 +23,12 @@ def _packed(cov: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(packed).view(np.uint64)
 
 
-def unique_rows(cov: np.ndarray) -> np.ndarray:
-    """Indices of the first occurrence of each distinct row of ``cov``, ascending."""
+def unique_rows(cov: np.ndarray, packed: np.ndarray | None = None) -> np.ndarray:
+    """Indices of the first occurrence of each distinct row of ``cov``, ascending
+    (``packed``: its rows as :func:`packed_rows` gives them, when the caller has them)."""
     if len(cov) == 0:
         return np.zeros(0, dtype=np.int64)
-    packed = _packed(cov)
+    packed = packed_rows(cov) if packed is None else packed
     rows = packed.view(np.dtype((np.void, packed.shape[1] * 8))).ravel()
     _, first = np.unique(rows, return_index=True)
     return np.sort(first).astype(np.int64)
@@ -57,10 +58,14 @@ def _contained(words: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     return out
 
 
-def drop_near_dominated(cands: np.ndarray, sub: np.ndarray, radius_m: float) -> np.ndarray:
+def drop_near_dominated(
+    cands: np.ndarray, sub: np.ndarray, radius_m: float, packed: np.ndarray | None = None
+) -> np.ndarray:
     """Indices of the rows of ``sub`` (distinct sets) not strictly contained in the set of
-    a candidate within ``radius_m`` (neighbours cover nearly the same apples), ascending."""
+    a candidate within ``radius_m`` (neighbours cover nearly the same apples), ascending
+    (``packed``: the rows as :func:`packed_rows` gives them, when the caller has them)."""
     if len(sub) < 2:
         return np.arange(len(sub))
     pairs = cKDTree(cands).query_pairs(radius_m, output_type="ndarray").astype(np.int64)
-    return np.flatnonzero(~_contained(_packed(sub), np.ascontiguousarray(pairs)))
+    words = packed_rows(sub) if packed is None else packed
+    return np.flatnonzero(~_contained(words, np.ascontiguousarray(pairs)))
