@@ -87,10 +87,15 @@ def _phase(
     """
     ou.RNG.setSeed(seed)
     counter = _Counter(budget_checks)
+    # a checker that takes coordinates as floats is asked so (no arrays per check)
+    point_xyz = getattr(checker, "point_free_xyz", None)
+    segment_xyz = getattr(checker, "segment_free_xyz", None)
 
     def state_ok(s: ob.State) -> bool:
         counter.n += 1
         try:
+            if point_xyz is not None:
+                return bool(point_xyz(s[0], s[1], s[2]))
             return bool(checker.point_free(np.array([s[0], s[1], s[2]])))
         except BaseException as exc:  # must not unwind through C++
             counter.fail(exc)
@@ -101,6 +106,8 @@ def _phase(
         try:
             if overload3:
                 raise PlanningError("OMPL called the 3-argument checkMotion overload")
+            if segment_xyz is not None:
+                return bool(segment_xyz(s1[0], s1[1], s1[2], s2[0], s2[1], s2[2]))
             a = np.array([s1[0], s1[1], s1[2]])
             b = np.array([s2[0], s2[1], s2[2]])
             return bool(checker.segment_free(a, b))

@@ -57,6 +57,29 @@ class KernelChecker(CapsuleChecker):
         self.n_segment_checks += 1
         return self._free(a, b, self.sphere_radius_m)
 
+    # The OMPL callbacks' inner loop (orchard.collision.detour): the same questions with
+    # the coordinates as floats, so that no array is built per check.
+    def point_free_xyz(self, x: float, y: float, z: float) -> bool:
+        """:meth:`point_free` of the point ``(x, y, z)``."""
+        self.n_point_checks += 1
+        return self._free_xyz(x, y, z, x, y, z)
+
+    def segment_free_xyz(
+        self, ax: float, ay: float, az: float, bx: float, by: float, bz: float
+    ) -> bool:
+        """:meth:`segment_free` of the segment ``(ax, ay, az) -> (bx, by, bz)``."""
+        self.n_segment_checks += 1
+        return self._free_xyz(ax, ay, az, bx, by, bz)
+
+    def _free_xyz(self, ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> bool:
+        """:meth:`_free` of the checker's sphere, coordinates as floats."""
+        return bool(
+            segment_clear(
+                ax, ay, az, bx, by, bz, self.sphere_radius_m + self.margin_m,
+                self.p0, self.p1, self.radius_m, self.lo, self.hi,
+            )
+        )  # fmt: skip
+
     def segment_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         self.n_segment_checks += 1
         return self._free(a, b, float(radius_m))
@@ -102,6 +125,10 @@ class MeshKernelChecker(KernelChecker):
             TriangleGrids.of_mesh(mesh_vertices, mesh_faces, margin_m) if grids is None else grids
         )
         self.scene = scene
+
+    def _free_xyz(self, ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> bool:
+        """The mesh is asked with arrays: :meth:`_free` of the checker's sphere."""
+        return self._free(np.array([ax, ay, az]), np.array([bx, by, bz]), self.sphere_radius_m)
 
     def _free(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool:
         if not super()._free(a, b, radius_m):

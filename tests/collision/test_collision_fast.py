@@ -26,6 +26,10 @@ def test_kernel_checker_agrees_with_the_reference_up_to_its_margin() -> None:
     assert np.array_equal(fast.segments_free(a, b), seg)
     assert not np.any(seg & ~np.array([fcl.segment_free(a[i], b[i]) for i in range(len(a))]))
     assert fast.n_point_checks == len(a) and fast.n_segment_checks == 2 * len(a)
+    # the planners' float entry points: the same answers, counted the same way
+    assert [fast.segment_free_xyz(*a[i], *b[i]) for i in range(len(a))] == seg.tolist()
+    assert [fast.point_free_xyz(*x) for x in a] == pts.tolist()
+    assert fast.n_point_checks == 2 * len(a) and fast.n_segment_checks == 3 * len(a)
 
 
 def test_mesh_kernel_checker_agrees_with_fcl_on_mesh_and_capsules() -> None:
@@ -53,3 +57,6 @@ def test_mesh_kernel_checker_agrees_with_fcl_on_mesh_and_capsules() -> None:
     got_s = fast.segments_free(a, b)
     want_s = np.array([scene.segment_free(p, q) for p, q in zip(a, b, strict=True)])
     assert np.array_equal(got_s, want_s)
+    # the float entry points ask the mesh too (not only the capsules)
+    assert [fast.point_free_xyz(*x) for x in pts] == want.tolist()
+    assert [fast.segment_free_xyz(*p, *q) for p, q in zip(a, b, strict=True)] == want_s.tolist()
