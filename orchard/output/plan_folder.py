@@ -53,6 +53,12 @@ def _obstacles_and_digest(world: World, path: Path) -> str:
     return file_sha256(path)
 
 
+def _import_drawing() -> None:
+    """The helper's job while this process still writes plan.json: import matplotlib and
+    the pictures' modules (about 0.6 s), so that the drawing starts at once."""
+    import orchard.report.pictures  # noqa: F401
+
+
 def _drawings(world: World, folder: Path) -> list[Path]:
     """The helper's second job: the PNGs, from the plan file just written."""
     from orchard.report.pictures import write_drawings
@@ -112,6 +118,8 @@ def _write_beside_helper(
     pool = helper_pool(__name__)
     try:
         digest = submit(pool, _obstacles_and_digest, plan.world, folder / OBSTACLES_FILE)
+        if pictures:
+            submit(pool, _import_drawing)
         write_plan_json(plan, folder / "plan.json", obstacles_sha256=digest.result)
         for name, writer in (extra or {}).items():
             writer(folder / name)
