@@ -24,8 +24,8 @@ if TYPE_CHECKING:
     from orchard.report.draw_data import PlanIndex
 
 # Worlds of at least this many trees are written beside a helper process (its start
-# costs about 0.1 s with the planner's fork server running; the farm's 720 trees save
-# about 1 s of 4.4); smaller ones in this process alone.
+# costs 0.1-0.3 s with the planner's fork server running; the farm's 720 trees save
+# about 0.9 s of 5.0, medians, docs/output.md); smaller ones in this process alone.
 HELPER_MIN_TREES = 60
 
 
