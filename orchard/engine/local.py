@@ -137,7 +137,7 @@ def _children_ignore_sigint() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
 
-def _stop(pool: ProcessPoolExecutor) -> None:
+def stop_pool(pool: ProcessPoolExecutor) -> None:
     """Cancel queued work and end the workers now (they hold no state worth keeping)."""
     processes = list(getattr(pool, "_processes", {}).values())  # no public API for this
     pool.shutdown(wait=False, cancel_futures=True)
@@ -168,10 +168,11 @@ def _module_of(fn: Callable[[Any], Any]) -> str:
     return str(getattr(inner, "__module__", None) or "__main__")
 
 
-def helper_pool(preload: str, workers: int = 1) -> ProcessPoolExecutor:
-    """A pool of ``workers`` processes started like :func:`pool_map`'s (fork server
-    preloading module ``preload``, Ctrl-C the parent's, dying with the parent), for
-    work beside this process's own; end it with ``shutdown`` or :func:`stop_pool`."""
+def new_pool(preload: str, workers: int = 1) -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes, forked from a fork server preloading module
+    ``preload`` (see :func:`pool_context`); Ctrl-C is the parent's and the workers die
+    with it. :func:`pool_map` runs on one; ``orchard.output`` uses one beside its own
+    work. End it with ``shutdown``, or :func:`stop_pool` on an error."""
     with _children_ignore_sigint():
         return ProcessPoolExecutor(
             max_workers=workers,
@@ -179,11 +180,6 @@ def helper_pool(preload: str, workers: int = 1) -> ProcessPoolExecutor:
             initializer=_worker_start,
             initargs=(os.getpid(),),
         )
-
-
-def stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Cancel a pool's queued work and end its processes now."""
-    _stop(pool)
 
 
 def submit(pool: ProcessPoolExecutor, fn: Callable[..., Any], *args: Any) -> Any:
@@ -197,21 +193,14 @@ def pool_map(
 ) -> Iterator[tuple[int, Any]]:
     """Tasks in a pool of ``workers`` fresh processes, forked from a fork server that
     imported ``fn``'s module (see :func:`pool_context`)."""
-    with _children_ignore_sigint():
-        context = pool_context(_module_of(fn))
-        pool = ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=context,
-            initializer=_worker_start,
-            initargs=(os.getpid(),),
-        )
+    pool = new_pool(_module_of(fn), workers)
     try:
         with _children_ignore_sigint():
             futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
             yield futures[future], future.result()
     except BaseException:
-        _stop(pool)
+        stop_pool(pool)
         raise
     pool.shutdown(wait=True)
 

@@ -37,19 +37,27 @@ def drive_lengths(
     -1 west, 0 either); opposite headings on one aisle cost a headland turn."""
     aa, ab = np.asarray(aisle_a), np.asarray(aisle_b)
     xa, xb = np.asarray(x_a, dtype=np.float64), np.asarray(x_b, dtype=np.float64)
-    west = np.abs(xa - layout.west_x_m) + np.abs(xb - layout.west_x_m)
-    east = np.abs(layout.east_x_m - xa) + np.abs(layout.east_x_m - xb)
+    west, east = _via_headlands(layout, xa, xb)
     across = np.minimum(west, east) + layout.aisles_apart_m(aa, ab)
     turn = np.asarray(face_a) * np.asarray(face_b) < 0
     return np.where((aa == ab) & ~turn, np.abs(xa - xb), across)
+
+
+def _via_headlands(
+    layout: AisleLayout, xa: np.ndarray, xb: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Metres along the aisles from ``xa`` out to the west headland line and back in to
+    ``xb``, and the same by the east line."""
+    west = np.abs(xa - layout.west_x_m) + np.abs(xb - layout.west_x_m)
+    east = np.abs(layout.east_x_m - xa) + np.abs(layout.east_x_m - xb)
+    return west, east
 
 
 def headland_x(layout: AisleLayout, x_a: np.ndarray | float, x_b: np.ndarray | float) -> np.ndarray:
     """x of the headland line a drive between two aisles (or turning round) takes from
     ``x_a`` to ``x_b``: the cheaper one, west on ties."""
     xa, xb = np.asarray(x_a, dtype=np.float64), np.asarray(x_b, dtype=np.float64)
-    west = np.abs(xa - layout.west_x_m) + np.abs(xb - layout.west_x_m)
-    east = np.abs(layout.east_x_m - xa) + np.abs(layout.east_x_m - xb)
+    west, east = _via_headlands(layout, xa, xb)
     return np.where(west <= east, layout.west_x_m, layout.east_x_m)
 
 

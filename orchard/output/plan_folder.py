@@ -9,6 +9,7 @@ this process writes the 3D scene. The files are the same bytes either way.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -30,6 +31,8 @@ HELPER_MIN_TREES = 60
 
 
 def _index(folder: Path) -> PlanIndex:
+    """The pictures' index of the plan file just written in ``folder`` (read as
+    ``orchard show`` reads it)."""
     from orchard.plan_reader import read_plan
     from orchard.report.draw_data import index_plan
 
@@ -37,18 +40,8 @@ def _index(folder: Path) -> PlanIndex:
     return index_plan(read_plan(folder), check=False)
 
 
-def draw_pictures(plan: Plan, folder: Path) -> list[Path]:
-    """The pictures of ``plan``, drawn from the plan file just written in ``folder`` (as
-    ``orchard show`` reads it) and from the world's wood tree by tree (never the whole
-    obstacle mesh). matplotlib is imported here, only when pictures are drawn."""
-    from orchard.report.pictures import write_pictures
-    from orchard.report.wood import WorldWood
-
-    return write_pictures({}, WorldWood(plan.world), folder, index=_index(folder))
-
-
 def _obstacles_and_digest(world: World, path: Path) -> str:
-    """The helper's first job: the obstacle file, and its sha256."""
+    """The obstacle file, and its sha256 (the helper's first job)."""
     write_obstacles(world, path)
     return file_sha256(path)
 
@@ -60,7 +53,7 @@ def _import_drawing() -> None:
 
 
 def _drawings(world: World, folder: Path) -> list[Path]:
-    """The helper's second job: the PNGs, from the plan file just written."""
+    """The PNGs, from the plan file just written (the helper's second job)."""
     from orchard.report.pictures import write_drawings
     from orchard.report.wood import WorldWood
 
@@ -78,62 +71,65 @@ def write_plan(
     """Write ``out_dir`` atomically: either every file is there or the folder is untouched.
     ``out_dir`` must be new, empty or a folder orchard wrote (see ``folder``).
     Entries named in ``keep`` that already exist in ``out_dir`` are carried over.
-    ``plan.json`` is written in one pass (:func:`~orchard.plan.planfile.write_plan_json`),
-    recording the obstacle file's sha256 (``obstacles_sha256``); the pictures are drawn
-    by :func:`draw_pictures`. ``extra`` maps more file names to writers (called with the
-    path). A world of :data:`HELPER_MIN_TREES` trees or more is written beside a helper
-    process (see the module docstring)."""
-    if len(plan.world.trees) >= HELPER_MIN_TREES:
-        return write_output(
-            out_dir,
-            {},
-            keep=keep,
-            then=lambda folder: _write_beside_helper(plan, folder, pictures, extra),
-        )
+    In this order: the obstacle file; ``plan.json``, in one pass
+    (:func:`~orchard.plan.planfile.write_plan_json`), recording the obstacle file's
+    sha256 (``obstacles_sha256``); ``extra`` (more file names mapped to writers, called
+    with the path); the pictures, drawn from the plan file just written and the world's
+    wood tree by tree (never the whole obstacle mesh; matplotlib is imported only
+    then); ``summary.md``. A world of :data:`HELPER_MIN_TREES` trees or more is written
+    beside a helper process (see the module docstring)."""
 
-    def draw_and_summarise(folder: Path) -> None:
-        names = [p.name for p in draw_pictures(plan, folder)] if pictures else []
-        (folder / "summary.md").write_text(summary_markdown(plan, names), encoding="utf-8")
+    def write(folder: Path) -> None:
+        if len(plan.world.trees) < HELPER_MIN_TREES:
+            _write_files(plan, folder, pictures, extra, None)
+            return
+        from orchard.engine.local import new_pool, stop_pool
 
-    files = {  # the obstacle file first: the plan records its sha256
-        OBSTACLES_FILE: lambda p: write_obstacles(plan.world, p),
-        "plan.json": lambda p: write_plan_json(
-            plan, p, obstacles_sha256=file_sha256(p.parent / OBSTACLES_FILE)
-        ),
-        **(extra or {}),
-    }
-    return write_output(out_dir, files, keep=keep, then=draw_and_summarise)
+        pool = new_pool(__name__)
+        try:
+            _write_files(plan, folder, pictures, extra, pool)
+        except BaseException:  # ended before the folder is removed: nothing writes after
+            stop_pool(pool)
+            raise
+        pool.shutdown(wait=True)
+
+    return write_output(out_dir, {}, keep=keep, then=write)
 
 
-def _write_beside_helper(
+def _write_files(
     plan: Plan,
     folder: Path,
     pictures: bool,
     extra: Mapping[str, Callable[[Path], object]] | None,
+    pool: ProcessPoolExecutor | None,
 ) -> None:
-    """:func:`write_plan`'s files in ``folder``, with a helper process; the helper is
-    ended before an error leaves (so nothing writes into the folder after it)."""
-    from orchard.engine.local import helper_pool, stop_pool, submit
+    """:func:`write_plan`'s files in ``folder``; with a ``pool`` (one helper process) the
+    obstacle file and the PNGs are the helper's, made while this process writes
+    ``plan.json`` and ``scene.glb``."""
+    from orchard.engine.local import submit
 
-    pool = helper_pool(__name__)
-    try:
-        digest = submit(pool, _obstacles_and_digest, plan.world, folder / OBSTACLES_FILE)
+    path = folder / OBSTACLES_FILE
+    if pool is None:
+        digest: str | Callable[[], str] = _obstacles_and_digest(plan.world, path)
+    else:
+        digest = submit(pool, _obstacles_and_digest, plan.world, path).result
         if pictures:
             submit(pool, _import_drawing)
-        write_plan_json(plan, folder / "plan.json", obstacles_sha256=digest.result)
-        for name, writer in (extra or {}).items():
-            writer(folder / name)
-        names: list[str] = []
-        if pictures:
-            from orchard.report.pictures import SCENE
-            from orchard.report.scene import write_scene_glb
-            from orchard.report.wood import WorldWood
+    write_plan_json(plan, folder / "plan.json", obstacles_sha256=digest)
+    for name, writer in (extra or {}).items():
+        writer(folder / name)
+    names: list[str] = []
+    if pictures:
+        from orchard.report.pictures import SCENE, write_pictures
+        from orchard.report.scene import write_scene_glb
+        from orchard.report.wood import WorldWood
 
-            drawn = submit(pool, _drawings, plan.world, folder)
-            scene = write_scene_glb({}, WorldWood(plan.world), folder / SCENE, index=_index(folder))
-            names = [p.name for p in drawn.result()] + [scene.name]
-        (folder / "summary.md").write_text(summary_markdown(plan, names), encoding="utf-8")
-    except BaseException:
-        stop_pool(pool)
-        raise
-    pool.shutdown(wait=True)
+        wood = WorldWood(plan.world)
+        if pool is None:
+            drawn = write_pictures({}, wood, folder, index=_index(folder))
+        else:
+            later = submit(pool, _drawings, plan.world, folder)
+            scene = write_scene_glb({}, wood, folder / SCENE, index=_index(folder))
+            drawn = [*later.result(), scene]
+        names = [p.name for p in drawn]
+    (folder / "summary.md").write_text(summary_markdown(plan, names), encoding="utf-8")

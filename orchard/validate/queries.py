@@ -69,15 +69,11 @@ class QueryBook:
         self._hit.append((a, b, float(radius_m)))
         return len(self._hit) - 1
 
-    def ask_distance(self, a: np.ndarray, b: np.ndarray, below_m: float = math.inf) -> int:
-        """The distance from segment ``a -> b`` to the wood, needed exactly only when it
-        is below ``below_m``: the distances of the book are measured below the largest
-        ``below_m`` asked and answered ``inf`` from there on."""
-        return int(self.ask_distances(a, np.reshape(b, (1, 3)), below_m)[0])
-
     def ask_distances(self, a: np.ndarray, b: np.ndarray, below_m: float = math.inf) -> np.ndarray:
-        """:meth:`ask_distance` of the segments from ``a`` to each row of ``b``; their
-        indices."""
+        """The distances from ``a`` to the wood of the segments ``a -> b[i]``; their
+        indices. Each is needed exactly only when it is below ``below_m``: the book's
+        distances are measured below the largest ``below_m`` asked and answered ``inf``
+        from there on."""
         ends = np.asarray(b, dtype=np.float64).reshape(-1, 3)
         starts = np.broadcast_to(np.asarray(a, dtype=np.float64).reshape(-1, 3), ends.shape)
         self._distance.append((starts, ends))
