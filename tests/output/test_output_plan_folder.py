@@ -54,14 +54,38 @@ def _files(folder):
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
+def _watch_helper(monkeypatch):
+    """Record the helper pools made and the jobs handed to them."""
+    import orchard.engine.local as local
+
+    seen = {"pools": [], "jobs": []}
+    make, hand = local.new_pool, local.submit
+
+    def new_pool(*args, **kwargs):
+        seen["pools"].append(make(*args, **kwargs))
+        return seen["pools"][-1]
+
+    def submit(pool, fn, *args):
+        seen["jobs"].append(fn.__name__)
+        return hand(pool, fn, *args)
+
+    monkeypatch.setattr(local, "new_pool", new_pool)
+    monkeypatch.setattr(local, "submit", submit)
+    return seen
+
+
 def test_a_large_worlds_folder_written_beside_a_helper_has_the_same_bytes(
     demo_plan, tmp_path, monkeypatch
 ):
     import orchard.output.plan_folder as plan_folder
 
+    seen = _watch_helper(monkeypatch)
     alone = write_plan(demo_plan, tmp_path / "alone")
+    assert seen == {"pools": [], "jobs": []}  # a small world: this process alone
     monkeypatch.setattr(plan_folder, "HELPER_MIN_TREES", 1)  # demo's trees count as large
     beside = write_plan(demo_plan, tmp_path / "beside")
+    assert len(seen["pools"]) == 1  # the obstacle file and the PNGs were the helper's
+    assert seen["jobs"] == ["_obstacles_and_digest", "_import_drawing", "_drawings"]
     assert _files(beside) == _files(alone)
     assert json.loads((beside / "plan.json").read_text())["obstacles_sha256"] == file_sha256(
         beside / "obstacles.ply"
@@ -81,9 +105,11 @@ def test_a_failure_beside_the_helper_leaves_no_folder_and_no_helper(
 
     monkeypatch.setattr(plan_folder, "HELPER_MIN_TREES", 1)
     monkeypatch.setattr(scene, "write_scene_glb", broken)
+    seen = _watch_helper(monkeypatch)
     before = set(multiprocessing.active_children())
     with pytest.raises(InputError, match="No space left on device"):
         write_plan(demo_plan, tmp_path / "out")
+    assert len(seen["pools"]) == 1 and "_drawings" in seen["jobs"]  # it failed beside one
     assert not (tmp_path / "out").exists()
     assert list(tmp_path.iterdir()) == []  # no temporary folder either
     assert set(multiprocessing.active_children()) <= before  # the helper was ended
