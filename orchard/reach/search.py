@@ -19,9 +19,59 @@ import numpy as np
 SWAPS_PER_ZONE = 300  # swap budget of one attempt, per zone of the cover it starts from
 
 
+_ONE = np.uint64(1)
+_DEBRUIJN = np.uint64(0x03F79D71B4CB0A89)  # a de Bruijn sequence: the lowest bit's index
+_BIT_INDEX = np.zeros(64, dtype=np.int64)
+for _i in range(64):
+    _BIT_INDEX[((1 << _i) * 0x03F79D71B4CB0A89 % (1 << 64)) >> 58] = _i
+
+
+@numba.njit(cache=True, nogil=True)
+def _lowest(x: np.uint64) -> int:
+    """Index of the lowest set bit of ``x`` (nonzero)."""
+    return _BIT_INDEX[((x & (~x + _ONE)) * _DEBRUIJN) >> np.uint64(58)]
+
+
+@numba.njit(cache=True, nogil=True)
+def _flip(words: np.ndarray, j: int) -> None:
+    """Toggle bit ``j`` of the bit set ``words``."""
+    words[j >> 6] ^= _ONE << np.uint64(j & 63)
+
+
+@numba.njit(cache=True, nogil=True)
+def _weight_in(row: np.ndarray, other: np.ndarray, weight: np.ndarray) -> float:
+    """Sum of ``weight`` over the apples in both bit sets."""
+    s = 0.0
+    for q in range(row.shape[0]):
+        x = row[q] & other[q]
+        while x:
+            s += weight[(q << 6) + _lowest(x)]
+            x &= x - _ONE
+    return s
+
+
+@numba.njit(cache=True, nogil=True)
+def _nth_member(words: np.ndarray, rank: int) -> int:
+    """The member of rank ``rank`` (0 = smallest) of the bit set ``words``."""
+    seen = 0
+    for q in range(words.shape[0]):
+        x = words[q]
+        y = x
+        cnt = 0
+        while y:
+            cnt += 1
+            y &= y - _ONE
+        if seen + cnt > rank:
+            for _ in range(rank - seen):
+                x &= x - _ONE
+            return (q << 6) + _lowest(x)
+        seen += cnt
+    return -1
+
+
 @numba.njit(cache=True, nogil=True)
 def _search(
-    cov: np.ndarray,
+    bits: np.ndarray,
     indptr: np.ndarray,
     indices: np.ndarray,
     col_ptr: np.ndarray,
@@ -31,24 +81,30 @@ def _search(
     draws: np.ndarray,
 ) -> tuple[bool, np.ndarray]:
     """A cover with ``len(start)`` sets found from ``start`` within ``swaps`` (compiled).
-    The sets come as the bool matrix ``cov``, as CSR (``indptr``/``indices``: the apples
-    of each set, ascending) and as CSC (``col_ptr``/``col_rows``: the sets of each apple,
-    ascending), so a step costs the sizes of the sets it touches, not the matrix's.
-    ``draws`` (``swaps`` uniform numbers in [0, 1)) pick the uncovered apple of each
-    swap. Returns (found, rows)."""
+    The sets come as bit rows ``bits`` (:func:`_bit_rows`), as CSR (``indptr``/
+    ``indices``: the apples of each set, ascending) and as CSC (``col_ptr``/``col_rows``:
+    the sets of each apple, ascending). The apples covered by no chosen set and by
+    exactly one are kept as bit sets, so a step costs a few word operations per set it
+    weighs, not the apples' count. ``draws`` (``swaps`` uniform numbers in [0, 1)) pick
+    the uncovered apple of each swap. Returns (found, rows)."""
     n = len(col_ptr) - 1
+    w = bits.shape[1]
     t = len(start)
-    weight = np.ones(n)
+    weight = np.ones(n)  # whole numbers: their sums are exact in any order
     chosen = start.copy()
     count = np.zeros(n, dtype=np.int64)
-    n_unc = n
+    uncovered = np.zeros(w, dtype=np.uint64)  # count == 0
+    single = np.zeros(w, dtype=np.uint64)  # count == 1
     for c in chosen:
         for p in range(indptr[c], indptr[c + 1]):
-            j = indices[p]
-            if count[j] == 0:
-                n_unc -= 1
-            count[j] += 1
-    uncovered = np.empty(n, dtype=np.int64)
+            count[indices[p]] += 1
+    n_unc = 0
+    for j in range(n):
+        if count[j] == 0:
+            _flip(uncovered, j)
+            n_unc += 1
+        elif count[j] == 1:
+            _flip(single, j)
     last_added = -1
     for step in range(swaps):
         if n_unc == 0:
@@ -59,11 +115,7 @@ def _search(
             c = chosen[k]
             if c == last_added and t > 1:
                 continue
-            loss = 0.0
-            for p in range(indptr[c], indptr[c + 1]):
-                j = indices[p]
-                if count[j] == 1:
-                    loss += weight[j]
+            loss = _weight_in(bits[c], single, weight)
             if loss < best_loss:
                 best_k, best_loss = k, loss
         out = chosen[best_k]
@@ -72,12 +124,11 @@ def _search(
             count[j] -= 1
             if count[j] == 0:
                 n_unc += 1
-        q = 0
-        for j in range(n):
-            if count[j] == 0:
-                uncovered[q] = j
-                q += 1
-        pick = uncovered[min(int(draws[step] * n_unc), n_unc - 1)]
+                _flip(single, j)
+                _flip(uncovered, j)
+            elif count[j] == 1:
+                _flip(single, j)
+        pick = _nth_member(uncovered, min(int(draws[step] * n_unc), n_unc - 1))
         n_rows = col_ptr[pick + 1] - col_ptr[pick]
         # add the set covering ``pick`` with the most uncovered weight
         add, best_gain = -1, -1.0
@@ -85,10 +136,7 @@ def _search(
             r = col_rows[p]
             if r == out and n_rows > 1:
                 continue
-            gain = 0.0
-            for qq in range(n_unc):
-                if cov[r, uncovered[qq]]:
-                    gain += weight[uncovered[qq]]
+            gain = _weight_in(bits[r], uncovered, weight)
             if gain > best_gain:
                 add, best_gain = r, gain
         chosen[best_k] = add
@@ -96,12 +144,29 @@ def _search(
             j = indices[p]
             if count[j] == 0:
                 n_unc -= 1
+                _flip(uncovered, j)
+                _flip(single, j)
+            elif count[j] == 1:
+                _flip(single, j)
             count[j] += 1
         last_added = add
-        for j in range(n):
-            if count[j] == 0:
-                weight[j] += 1.0
+        for q in range(w):
+            x = uncovered[q]
+            while x:
+                weight[(q << 6) + _lowest(x)] += 1.0
+                x &= x - _ONE
     return n_unc == 0, chosen
+
+
+def _bit_rows(cov: np.ndarray) -> np.ndarray:
+    """``(m, w)`` uint64: row ``i`` of the bool matrix ``cov`` as a bit set, apple ``j``
+    at bit ``j % 64`` of word ``j // 64``."""
+    m, n = cov.shape
+    w = max((n + 63) // 64, 1)
+    pad = np.zeros((m, w * 64), dtype=np.uint8)
+    pad[:, :n] = cov
+    words = np.packbits(pad, axis=1, bitorder="little").view("<u8").reshape(m, w)
+    return np.ascontiguousarray(words, dtype=np.uint64)
 
 
 def _sparse(cov: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -126,12 +191,13 @@ def shrink_cover(
     rng = np.random.default_rng(seed)
     dense = np.ascontiguousarray(cov, dtype=np.bool_)
     sparse = _sparse(dense)
+    bits = _bit_rows(dense)
     while len(best) - 1 >= max(floor, 1):
         counts = cov[best].sum(axis=0)
         loss = [int((cov[c] & (counts == 1)).sum()) for c in best]
         start = [c for k, c in enumerate(best) if k != int(np.argmin(loss))]
         ok, rows = _search(
-            dense,
+            bits,
             *sparse,
             np.asarray(start, dtype=np.int64),
             int(swaps),

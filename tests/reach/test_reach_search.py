@@ -38,3 +38,55 @@ def test_row_generation_gives_the_full_lp_value() -> None:
     assert abs(full.value - gen.value) < 1e-6
     early = lp_bound_generated(mat, greedy_cover(mat), rounds=0)
     assert early.value <= full.value + 1e-9  # certified even when stopped early
+
+
+def _reference_search(
+    cov: np.ndarray, start: np.ndarray, swaps: int, draws: np.ndarray
+) -> tuple[bool, list[int]]:
+    """The swap rule of ``orchard.reach.search`` written plainly, apple by apple."""
+    m, n = cov.shape
+    weight = np.ones(n)
+    chosen = [int(c) for c in start]
+    count = cov[chosen].sum(axis=0).astype(int)
+    last_added = -1
+    for step in range(swaps):
+        if (count == 0).sum() == 0:
+            return True, chosen
+        losses = [
+            np.inf if (c == last_added and len(chosen) > 1) else weight[cov[c] & (count == 1)].sum()
+            for c in chosen
+        ]
+        k = int(np.argmin(losses))
+        out = chosen[k]
+        count -= cov[out]
+        uncovered = np.flatnonzero(count == 0)
+        pick = uncovered[min(int(draws[step] * len(uncovered)), len(uncovered) - 1)]
+        rows = np.flatnonzero(cov[:, pick])
+        gains = [
+            -np.inf if (r == out and len(rows) > 1) else weight[uncovered[cov[r, uncovered]]].sum()
+            for r in rows
+        ]
+        add = int(rows[int(np.argmax(gains))])
+        chosen[k] = add
+        count += cov[add]
+        last_added = add
+        weight[count == 0] += 1.0
+    return bool((count == 0).sum() == 0), chosen
+
+
+def test_compiled_swaps_agree_with_the_plain_rule() -> None:
+    from orchard.reach.search import _bit_rows, _search, _sparse
+
+    rng = np.random.default_rng(7)
+    for trial in range(12):
+        m, n = int(rng.integers(20, 90)), int(rng.integers(30, 200))  # 1 to 4 bit words
+        cov = rng.random((m, n)) < rng.uniform(0.08, 0.3)
+        cov[rng.integers(m, size=n), np.arange(n)] = True  # every apple coverable
+        cover = greedy_cover(csr_matrix(cov.astype(float)))
+        start = np.asarray(cover[1:], dtype=np.int64)  # one set short: swaps must repair
+        swaps = 60
+        draws = rng.random(swaps)
+        found, rows = _search(_bit_rows(cov), *_sparse(cov), start, swaps, draws)
+        want_found, want_rows = _reference_search(cov, start, swaps, draws)
+        assert found == want_found, trial
+        assert rows.tolist() == want_rows, trial
