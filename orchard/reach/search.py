@@ -20,16 +20,24 @@ SWAPS_PER_ZONE = 300  # swap budget of one attempt, per zone of the cover it sta
 
 
 _ONE = np.uint64(1)
-_DEBRUIJN = np.uint64(0x03F79D71B4CB0A89)  # a de Bruijn sequence: the lowest bit's index
-_BIT_INDEX = np.zeros(64, dtype=np.int64)
-for _i in range(64):
-    _BIT_INDEX[((1 << _i) * 0x03F79D71B4CB0A89 % (1 << 64)) >> 58] = _i
+_DEBRUIJN = 0x03F79D71B4CB0A89  # a de Bruijn sequence: x * it >> 58 differs for each bit x
+
+
+def _bit_index_table() -> np.ndarray:
+    """``table[(2**i * _DEBRUIJN mod 2**64) >> 58] == i`` for the 64 bits ``i``."""
+    table = np.zeros(64, dtype=np.int64)
+    for i in range(64):
+        table[((1 << i) * _DEBRUIJN % (1 << 64)) >> 58] = i
+    return table
+
+
+_BIT_INDEX = _bit_index_table()
 
 
 @numba.njit(cache=True, nogil=True)
 def _lowest(x: np.uint64) -> int:
     """Index of the lowest set bit of ``x`` (nonzero)."""
-    return _BIT_INDEX[((x & (~x + _ONE)) * _DEBRUIJN) >> np.uint64(58)]
+    return _BIT_INDEX[((x & (~x + _ONE)) * np.uint64(_DEBRUIJN)) >> np.uint64(58)]
 
 
 @numba.njit(cache=True, nogil=True)

@@ -90,3 +90,11 @@ def test_compiled_swaps_agree_with_the_plain_rule() -> None:
         want_found, want_rows = _reference_search(cov, start, swaps, draws)
         assert found == want_found, trial
         assert rows.tolist() == want_rows, trial
+
+
+def test_lowest_bit_of_every_word() -> None:
+    from orchard.reach.search import _lowest
+
+    for i in range(64):
+        below = (1 << i) - 1  # bits under i, cleared by the x & -x step
+        assert _lowest(np.uint64((1 << i) | (~below & ((1 << 64) - 1)))) == i
