@@ -156,10 +156,28 @@ def pool_context(preload: str) -> multiprocessing.context.BaseContext:
     starts (a later pool's workers import what else they need themselves)."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        # a script's own functions: its __main__ is re-imported by each worker anyway
-        context.set_forkserver_preload([] if preload == "__main__" else [preload])
+        # a script's own functions: its __main__ is re-imported by each worker anyway;
+        # first of all the server stops answering Ctrl-C (orchard._fork_quiet)
+        first = ["orchard._fork_quiet"]
+        context.set_forkserver_preload(first if preload == "__main__" else [*first, preload])
         return context
     return multiprocessing.get_context("spawn")
+
+
+def start_fork_server(preload: str) -> None:
+    """Start now the fork server that pools preloading module ``preload`` fork their
+    workers from (see :func:`pool_context`): it imports ``preload`` in the background
+    while this process goes on with other work, so that the first pool made later
+    starts its workers at once instead of waiting for that import. Started with SIGINT
+    held, as a pool's processes are. Nothing happens where there is no fork server or
+    when multiprocessing's fork server is already running."""
+    context = pool_context(preload)
+    if context.get_start_method() != "forkserver":
+        return
+    from multiprocessing import forkserver
+
+    with _children_ignore_sigint():
+        forkserver.ensure_running()
 
 
 def _module_of(fn: Callable[[Any], Any]) -> str:
@@ -210,6 +228,12 @@ class LocalEngine:
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = default_workers() if workers is None else max(1, int(workers))
+
+    def prepare(self, fn: Callable[[Any], Any]) -> None:
+        """Start the fork server for a later call with ``fn`` now, while the caller
+        still makes the tasks (:func:`start_fork_server`); nothing for one worker."""
+        if self.workers > 1:
+            start_fork_server(_module_of(fn))
 
     def __call__(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]:
         if self.workers <= 1 or len(tasks) <= 1:

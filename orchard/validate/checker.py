@@ -15,7 +15,7 @@ from typing import Any
 
 import trimesh
 
-from orchard.engine import Engine
+from orchard.engine import Engine, LocalEngine
 from orchard.errors import InputError
 from orchard.plan_reader import plan_obstacles_file, read_plan, structure_problems
 from orchard.validate.aisles import check_lanes
@@ -27,7 +27,7 @@ from orchard.validate.findings import Finding
 from orchard.validate.lift import check_lift
 from orchard.validate.moves import check_moves, check_rows
 from orchard.validate.pieces import check_digest, check_pieces
-from orchard.validate.queries import QueryBook, answer_measured, resolve
+from orchard.validate.queries import QueryBook, answer_measured, answer_task, resolve
 from orchard.validate.robots import (
     check_figures,
     check_pick_reach,
@@ -168,6 +168,8 @@ def check_plan_folder(
     problems = structure_problems(plan, full=True)
     if problems:  # do not read a mesh the plan may not even name
         return Report([Finding(p.kind, p.where, p.message) for p in problems])
+    if isinstance(engine, LocalEngine):  # the workers' import goes on while the wood is read
+        engine.prepare(answer_task)
     wood = read_wood(plan_dir, plan, pieces=pieces)
     report = _check_rules(plan, wood, robot_file, engine)
     digest = check_digest(plan, plan_obstacles_file(plan_dir, plan))

@@ -117,3 +117,77 @@ def test_workers_come_from_a_fork_server_that_imported_the_function(tmp_path: Pa
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["True"] * 12
+
+
+def _ignores_sigint(pid: int) -> bool:
+    """SIGINT is in the process's ignored set (/proc/PID/status, SigIgn)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigIgn:"):
+            return bool(int(line.split()[1], 16) & (1 << (signal.SIGINT - 1)))
+    return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux has a fork server")
+def test_the_fork_server_ignores_ctrl_c_while_it_imports_the_task_module(
+    tmp_path: Path,
+) -> None:
+    """Started early (``LocalEngine.prepare``), the fork server ignores SIGINT before it
+    imports the mapped function's module, so a Ctrl-C then neither kills it nor prints
+    its traceback; the pool made afterwards works."""
+    script = (
+        "import sys, time\n"
+        "from orchard.engine.local import LocalEngine, start_fork_server\n"
+        "if __name__ == '__main__':\n"
+        "    start_fork_server('slow_pool_toys')\n"
+        "    print('started', flush=True)\n"
+        "    sys.stdin.readline()\n"
+        "    from slow_pool_toys import own_pid\n"
+        "    pids = [pid for _, pid in LocalEngine(2)(own_pid, [0, 1, 2, 3])]\n"
+        "    print(len(pids), flush=True)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
+    parent = subprocess.Popen(
+        [sys.executable, "-c", script],
+        env=env,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert parent.stdout is not None and parent.stdin is not None
+        assert parent.stdout.readline().strip() == "started"
+        started = time.monotonic()
+
+        def server() -> int | None:  # the child running multiprocessing's fork server
+            kids = [pid for pid in _children(parent.pid) if _alive(pid)]
+            found = [p for p in kids if "forkserver" in Path(f"/proc/{p}/cmdline").read_text()]
+            return found[0] if found else None
+
+        _wait(lambda: server() is not None and _ignores_sigint(server()), "no quiet server")
+        assert time.monotonic() - started < 1.5, "SIGINT ignored only after the slow import"
+        pid = server()
+        assert pid is not None
+        os.kill(pid, signal.SIGINT)
+        out, err = parent.communicate("go\n", timeout=DEADLINE_S)
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+    assert parent.returncode == 0, err
+    assert out.split()[-1] == "4"
+    assert "KeyboardInterrupt" not in err
+
+
+def test_the_quiet_module_leaves_other_processes_alone() -> None:
+    """Imported anywhere but in the fork server's preload, it changes nothing."""
+    script = (
+        "import signal\n"
+        "import orchard._fork_quiet\n"
+        "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    done = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True"]
