@@ -365,7 +365,7 @@ def _cmd_catalog(kind: str) -> int:
 _COMMAND_MODULES = {
     "plan": "orchard.run",
     "size": "orchard.plan.sizing",
-    "validate": "orchard.validate",
+    "validate": "orchard.validate.checker",  # the package loads its names on first use
     "show": "orchard.report.pictures",
     "simulate": "orchard.field.run",
     "replan": "orchard.field.run",

@@ -47,3 +47,32 @@ def test_public_names_still_resolve() -> None:
 
     for name in orchard.__all__:
         assert getattr(orchard, name) is not None, name
+
+
+def test_plan_and_validate_import_their_native_libraries_with_ctrl_c_held() -> None:
+    """The module ``orchard.cli`` imports for a command while it holds Ctrl-C back must
+    bring in the command's native libraries: a Ctrl-C inside their import could abort
+    the process (a C++ ``terminate``) or end in a traceback instead of one line. The
+    ``orchard.validate`` package loads its names on first use, so ``validate`` names
+    the checker itself."""
+    code = (
+        "import importlib, sys\n"
+        "from orchard.cli import _COMMAND_MODULES\n"
+        "importlib.import_module(_COMMAND_MODULES[sys.argv[1]])\n"
+        "print(sorted(m for m in ('fcl', 'numba', 'orchard.validate.checker', "
+        "'orchard.plan.pipeline') if m in sys.modules))\n"
+    )
+    seen = {}
+    for command in ("plan", "validate"):
+        proc = subprocess.run(
+            [sys.executable, "-c", code, command],
+            capture_output=True,
+            text=True,
+            cwd=PACKAGE.parent,
+            timeout=120,
+        )
+        assert proc.returncode == 0, proc.stderr
+        seen[command] = proc.stdout.strip()
+    assert "'fcl', 'numba'" in seen["plan"] and "orchard.plan.pipeline" in seen["plan"]
+    assert "'fcl', 'numba'" in seen["validate"]
+    assert "orchard.validate.checker" in seen["validate"]
