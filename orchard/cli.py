@@ -417,6 +417,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("orchard: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except SystemError as exc:
+        if not _from_interrupt(exc):
+            raise
+        print("orchard: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _from_interrupt(exc: BaseException) -> bool:
+    """``exc`` was caused by a Ctrl-C: Python's handler raised ``KeyboardInterrupt``
+    inside a C call (a compiled numba kernel's dispatcher), and the interpreter turned
+    that into ``SystemError: ... returned a result with an exception set``, the
+    interrupt as its cause."""
+    seen: set[int] = set()
+    cause: BaseException | None = exc
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
 
 
 def run() -> NoReturn:

@@ -234,3 +234,37 @@ def test_quiet_silences_progress(cli: Callable[..., Any], tmp_path: Path) -> Non
     assert loud.code == 0 and "trees planned" in loud.err
     quiet = cli(*argv, "--out", str(tmp_path / "quiet"), "--quiet")
     assert quiet.code == 0 and quiet.err == ""
+
+
+def _interrupted_inside_a_kernel(_: object) -> int:
+    """What a Ctrl-C inside a compiled kernel's dispatcher looks like to Python."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as exc:
+        raise SystemError(
+            "CPUDispatcher(<function _file>) returned a result with an exception set"
+        ) from exc
+
+
+def test_a_ctrl_c_turned_into_a_system_error_is_one_line(
+    cli: Callable[..., Any], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import orchard.cli
+
+    monkeypatch.setattr(orchard.cli, "_cmd_validate", _interrupted_inside_a_kernel)
+    run = cli("validate", str(tmp_path))
+    assert run.code == 130
+    assert run.err_lines == ["orchard: interrupted"]
+
+
+def test_other_system_errors_are_not_taken_for_a_ctrl_c(
+    cli: Callable[..., Any], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import orchard.cli
+
+    def broken(_: object) -> int:
+        raise SystemError("a real bug")
+
+    monkeypatch.setattr(orchard.cli, "_cmd_validate", broken)
+    with pytest.raises(SystemError, match="a real bug"):
+        cli("validate", str(tmp_path))
