@@ -131,11 +131,11 @@ def _ignores_sigint(pid: int) -> bool:
 def test_the_fork_server_ignores_ctrl_c_while_it_imports_the_task_module(
     tmp_path: Path,
 ) -> None:
-    """Started early (``LocalEngine.prepare``), the fork server ignores SIGINT before it
-    imports the mapped function's module, so a Ctrl-C then neither kills it nor prints
-    its traceback; the pool made afterwards works."""
+    """Started early (``start_fork_server``, as ``LocalEngine.prepare`` does), the fork
+    server ignores SIGINT before it imports the mapped function's module, so a Ctrl-C
+    then neither kills it nor prints its traceback; the pool made afterwards works."""
     script = (
-        "import sys, time\n"
+        "import sys\n"
         "from orchard.engine.local import LocalEngine, start_fork_server\n"
         "if __name__ == '__main__':\n"
         "    start_fork_server('slow_pool_toys')\n"
