@@ -53,12 +53,12 @@ Digest = str | Callable[[], str]
 
 
 def _r(x: float) -> float:
-    value = round(float(x), 9)
-    return 0.0 if value == 0 else value
+    """``x`` rounded to 9 decimals (Python's correctly rounded ``round``), -0.0 as 0.0."""
+    return round(float(x), 9) or 0.0
 
 
 def _xyz(p: np.ndarray) -> list[float]:
-    return [_r(v) for v in np.asarray(p).reshape(-1)]
+    return [round(v, 9) or 0.0 for v in np.asarray(p, dtype=np.float64).reshape(-1).tolist()]
 
 
 def _steps(route: RobotRoute) -> Iterator[dict[str, Any]]:
@@ -113,12 +113,14 @@ def _route(route: RobotRoute, plan: Plan, lazy: bool) -> dict[str, Any]:
 
 def _apples(plan: Plan) -> Iterator[dict[str, Any]]:
     for tree in plan.world.trees:
-        for i, p in enumerate(tree.apple_xyz):
+        xyz = np.asarray(tree.apple_xyz, dtype=np.float64).tolist()  # plain floats, at once
+        radius = np.asarray(tree.apple_radius_m, dtype=np.float64).tolist()
+        for i, (p, r) in enumerate(zip(xyz, radius, strict=True)):
             yield {
                 "id": f"{tree.id}-a{i}",
                 "tree": tree.id,
-                "xyz": _xyz(p),
-                "radius_m": _r(tree.apple_radius_m[i]),
+                "xyz": [round(v, 9) or 0.0 for v in p],
+                "radius_m": round(r, 9) or 0.0,
             }
 
 
@@ -256,18 +258,40 @@ def _text(value: Any, level: int) -> str:
         return float.__repr__(value)
     if kind is int:
         return int.__repr__(value)
+    # in lists and dicts, finite floats and strings are written in place (most of a
+    # plan's values: a call for each was most of the writing time)
     if kind is list:
         if not value:
             return "[]"
         pad = "\n" + " " * (level + 1)
-        inner = ("," + pad).join([_text(v, level + 1) for v in value])
+        inner = ("," + pad).join(
+            [
+                float.__repr__(v)
+                if type(v) is float and v - v == 0.0
+                else _string(v)
+                if type(v) is str
+                else _text(v, level + 1)
+                for v in value
+            ]
+        )
         return "[" + pad + inner + "\n" + " " * level + "]"
     if kind is dict and all(type(k) is str for k in value):
         if not value:
             return "{}"
         pad = "\n" + " " * (level + 1)
         inner = ("," + pad).join(
-            [_string(k) + ": " + _text(v, level + 1) for k, v in value.items()]
+            [
+                _string(k)
+                + ": "
+                + (
+                    float.__repr__(v)
+                    if type(v) is float and v - v == 0.0
+                    else _string(v)
+                    if type(v) is str
+                    else _text(v, level + 1)
+                )
+                for k, v in value.items()
+            ]
         )
         return "{" + pad + inner + "\n" + " " * level + "}"
     if value is True:
