@@ -168,9 +168,10 @@ def start_fork_server(preload: str) -> None:
     """Start now the fork server that pools preloading module ``preload`` fork their
     workers from (see :func:`pool_context`): it imports ``preload`` in the background
     while this process goes on with other work, so that the first pool made later
-    starts its workers at once instead of waiting for that import. Started with SIGINT
-    held, as a pool's processes are. Nothing happens where there is no fork server or
-    when multiprocessing's fork server is already running."""
+    starts its workers at once instead of waiting for that import. A Ctrl-C meanwhile is
+    held in this thread and raised after; the server itself ignores SIGINT from its
+    first preload on (``orchard._fork_quiet``). Nothing happens where there is no fork
+    server or when multiprocessing's fork server is already running."""
     context = pool_context(preload)
     if context.get_start_method() != "forkserver":
         return

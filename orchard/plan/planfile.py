@@ -57,8 +57,13 @@ def _r(x: float) -> float:
     return round(float(x), 9) or 0.0
 
 
+def _rounded(values: list[float]) -> list[float]:
+    """:func:`_r` of each of ``values`` (plain floats)."""
+    return [round(v, 9) or 0.0 for v in values]
+
+
 def _xyz(p: np.ndarray) -> list[float]:
-    return [round(v, 9) or 0.0 for v in np.asarray(p, dtype=np.float64).reshape(-1).tolist()]
+    return _rounded(np.asarray(p, dtype=np.float64).reshape(-1).tolist())
 
 
 def _steps(route: RobotRoute) -> Iterator[dict[str, Any]]:
@@ -119,8 +124,8 @@ def _apples(plan: Plan) -> Iterator[dict[str, Any]]:
             yield {
                 "id": f"{tree.id}-a{i}",
                 "tree": tree.id,
-                "xyz": [round(v, 9) or 0.0 for v in p],
-                "radius_m": round(r, 9) or 0.0,
+                "xyz": _rounded(p),
+                "radius_m": _r(r),
             }
 
 

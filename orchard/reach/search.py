@@ -16,6 +16,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from orchard.reach.setops import packed_rows
+
 SWAPS_PER_ZONE = 300  # swap budget of one attempt, per zone of the cover it starts from
 
 
@@ -89,7 +91,8 @@ def _search(
     draws: np.ndarray,
 ) -> tuple[bool, np.ndarray]:
     """A cover with ``len(start)`` sets found from ``start`` within ``swaps`` (compiled).
-    The sets come as bit rows ``bits`` (:func:`_bit_rows`), as CSR (``indptr``/
+    The sets come as bit rows ``bits`` (:func:`~orchard.reach.setops.packed_rows`), as
+    CSR (``indptr``/
     ``indices``: the apples of each set, ascending) and as CSC (``col_ptr``/``col_rows``:
     the sets of each apple, ascending). The apples covered by no chosen set and by
     exactly one are kept as bit sets, so a step costs a few word operations per set it
@@ -166,17 +169,6 @@ def _search(
     return n_unc == 0, chosen
 
 
-def _bit_rows(cov: np.ndarray) -> np.ndarray:
-    """``(m, w)`` uint64: row ``i`` of the bool matrix ``cov`` as a bit set, apple ``j``
-    at bit ``j % 64`` of word ``j // 64``."""
-    m, n = cov.shape
-    w = max((n + 63) // 64, 1)
-    pad = np.zeros((m, w * 64), dtype=np.uint8)
-    pad[:, :n] = cov
-    words = np.packbits(pad, axis=1, bitorder="little").view("<u8").reshape(m, w)
-    return np.ascontiguousarray(words, dtype=np.uint64)
-
-
 def _sparse(cov: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """CSR and CSC index arrays of the bool matrix ``cov`` (indices ascending)."""
     m = np.asarray(cov, dtype=np.bool_)
@@ -199,7 +191,7 @@ def shrink_cover(
     rng = np.random.default_rng(seed)
     dense = np.ascontiguousarray(cov, dtype=np.bool_)
     sparse = _sparse(dense)
-    bits = _bit_rows(dense)
+    bits = packed_rows(dense)
     while len(best) - 1 >= max(floor, 1):
         counts = cov[best].sum(axis=0)
         loss = [int((cov[c] & (counts == 1)).sum()) for c in best]

@@ -15,12 +15,14 @@ from scipy.spatial import cKDTree
 
 
 def packed_rows(cov: np.ndarray) -> np.ndarray:
-    """``(m, w)`` uint64: the rows of the bool matrix ``cov`` as bit words."""
-    packed = np.packbits(np.asarray(cov, dtype=bool), axis=1)
-    pad = (-packed.shape[1]) % 8
-    if pad or packed.shape[1] == 0:
-        packed = np.pad(packed, ((0, 0), (0, pad if packed.shape[1] else 8)))
-    return np.ascontiguousarray(packed).view(np.uint64)
+    """``(m, w)`` uint64, ``w >= 1``: row ``i`` of the bool matrix ``cov`` as a bit set,
+    column ``j`` at bit ``j % 64`` of word ``j // 64`` (the cover search reads bits by
+    column)."""
+    packed = np.packbits(np.asarray(cov, dtype=bool), axis=1, bitorder="little")
+    pad = (-packed.shape[1]) % 8 or (8 if packed.shape[1] == 0 else 0)
+    if pad:
+        packed = np.pad(packed, ((0, 0), (0, pad)))
+    return np.ascontiguousarray(np.ascontiguousarray(packed).view("<u8"), dtype=np.uint64)
 
 
 def unique_rows(cov: np.ndarray, packed: np.ndarray | None = None) -> np.ndarray:

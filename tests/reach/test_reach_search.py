@@ -75,7 +75,8 @@ def _reference_search(
 
 
 def test_compiled_swaps_agree_with_the_plain_rule() -> None:
-    from orchard.reach.search import _bit_rows, _search, _sparse
+    from orchard.reach.search import _search, _sparse
+    from orchard.reach.setops import packed_rows
 
     rng = np.random.default_rng(7)
     for trial in range(12):
@@ -86,7 +87,7 @@ def test_compiled_swaps_agree_with_the_plain_rule() -> None:
         start = np.asarray(cover[1:], dtype=np.int64)  # one set short: swaps must repair
         swaps = 60
         draws = rng.random(swaps)
-        found, rows = _search(_bit_rows(cov), *_sparse(cov), start, swaps, draws)
+        found, rows = _search(packed_rows(cov), *_sparse(cov), start, swaps, draws)
         want_found, want_rows = _reference_search(cov, start, swaps, draws)
         assert found == want_found, trial
         assert rows.tolist() == want_rows, trial

@@ -10,6 +10,7 @@ for one and in the same order, and the same arm summary.
 from __future__ import annotations
 
 import copy
+import json
 import shutil
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,7 @@ from validate_world import GoodPlan
 import orchard.validate.crossings as crossings
 import orchard.validate.queries as queries
 from orchard.engine import DaskEngine, LocalEngine
+from orchard.engine.local import serial_map
 from orchard.obstacle_file import read_layout
 from orchard.plan.planfile import dumps_plan
 from orchard.validate import Report, check_plan, check_plan_folder
@@ -198,3 +200,33 @@ def test_an_obstacle_file_of_another_kind_is_read_whole(
     write_obstacles(good.world, tmp_path / "obstacles.glb")
     assert survey_file(tmp_path / "obstacles.glb") is None  # not orchard's PLY: no pieces
     _same({"pieces": check_plan_folder(pieces), "glb": check_plan_folder(tmp_path)})
+
+
+class _RecordingEngine(LocalEngine):
+    """Two workers on paper; records ``prepare`` and answers in this process."""
+
+    def __init__(self) -> None:
+        super().__init__(2)
+        self.prepared: list[str] = []
+
+    def prepare(self, fn: Any) -> None:
+        self.prepared.append(fn.__module__)
+
+    def __call__(self, fn: Any, tasks: Any) -> Any:
+        return serial_map(fn, tasks)
+
+
+def test_the_pool_is_prepared_for_a_sound_plan_only(good: GoodPlan, tmp_path: Path) -> None:
+    """The validator starts its workers' fork server once the plan is read and sound
+    (its import then overlaps the wood's reading), and not for a plan it refuses."""
+    engine = _RecordingEngine()
+    assert check_plan_folder(good.folder, engine=engine).findings == []
+    assert engine.prepared == ["orchard.validate.queries"]
+    broken = tmp_path / "broken"
+    shutil.copytree(good.folder, broken)
+    data = json.loads((broken / "plan.json").read_text(encoding="utf-8"))
+    del data["robots"]
+    (broken / "plan.json").write_text(json.dumps(data), encoding="utf-8")
+    refused = _RecordingEngine()
+    assert check_plan_folder(broken, engine=refused).findings
+    assert refused.prepared == []
