@@ -160,33 +160,62 @@ def triangle_grid(tri: np.ndarray, grow_m: float, cell_m: float | None = None) -
     is about ``grow_m``. So a grid serves one radius best: keep one per radius asked."""
     tri = np.ascontiguousarray(np.asarray(tri, dtype=np.float64).reshape(-1, 3, 3))
     pad = float(grow_m) + BORDER_M
-    v0, v1, v2 = tri[:, 0], tri[:, 1], tri[:, 2]  # (numpy reduces a short middle axis slowly)
-    lo = np.minimum(np.minimum(v0, v1), v2) - pad
-    hi = np.maximum(np.maximum(v0, v1), v2) + pad
+    lo, hi, centre, radius = _boxes(tri, pad)
     origin = lo.min(axis=0) if len(tri) else np.zeros(3)
     top = hi.max(axis=0) if len(tri) else np.ones(3)
     h = max(MIN_CELL_M, pad if cell_m is None else float(cell_m))
     while np.prod(np.floor((top - origin) / h) + 1) > MAX_CELLS:
         h *= 1.25
     shape = (np.floor((top - origin) / h) + 1).astype(np.int64)
-    i0 = np.floor((lo - origin) / h).astype(np.int64)
-    i1 = np.minimum(np.floor((hi - origin) / h).astype(np.int64), shape - 1)
-    start, items = _file(i0, i1, shape)
-    centre = (v0 + v1 + v2) / 3.0
-
-    def dist2(v: np.ndarray) -> np.ndarray:
-        d = v - centre
-        return d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-
-    radius = np.sqrt(np.maximum(np.maximum(dist2(v0), dist2(v1)), dist2(v2)))
+    start, items = _file(lo, hi, origin, h, shape)
     return TriangleGrid(tri, centre, radius, origin, h, shape, start, items, float(grow_m))
 
 
 @numba.njit(cache=True, nogil=True)
-def _file(i0: np.ndarray, i1: np.ndarray, shape: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _boxes(tri: np.ndarray, pad: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per triangle: its box grown by ``pad`` (``lo``, ``hi``), its centroid and the
+    radius of the sphere about the centroid through its farthest corner."""
+    f = tri.shape[0]
+    lo = np.empty((f, 3))
+    hi = np.empty((f, 3))
+    centre = np.empty((f, 3))
+    radius = np.empty(f)
+    for t in range(f):
+        for k in range(3):
+            a, b, c = tri[t, 0, k], tri[t, 1, k], tri[t, 2, k]
+            lo[t, k] = min(min(a, b), c) - pad
+            hi[t, k] = max(max(a, b), c) + pad
+            centre[t, k] = (a + b + c) / 3.0
+        far = 0.0
+        for j in range(3):
+            dx = tri[t, j, 0] - centre[t, 0]
+            dy = tri[t, j, 1] - centre[t, 1]
+            dz = tri[t, j, 2] - centre[t, 2]
+            far = max(far, dx * dx + dy * dy + dz * dz)
+        radius[t] = np.sqrt(far)
+    return lo, hi, centre, radius
+
+
+@numba.njit(cache=True, nogil=True)
+def _cell_floor(v: float, origin: float, h: float) -> int:
+    return int(np.floor((v - origin) / h))
+
+
+@numba.njit(cache=True, nogil=True)
+def _file(
+    lo: np.ndarray, hi: np.ndarray, origin: np.ndarray, h: float, shape: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every triangle filed in each cell its box ``lo..hi`` meets (CSR by cell)."""
     n_cells = shape[0] * shape[1] * shape[2]
+    f = lo.shape[0]
+    i0 = np.empty((f, 3), dtype=np.int64)
+    i1 = np.empty((f, 3), dtype=np.int64)
+    for t in range(f):
+        for k in range(3):
+            i0[t, k] = _cell_floor(lo[t, k], origin[k], h)
+            i1[t, k] = min(_cell_floor(hi[t, k], origin[k], h), shape[k] - 1)
     count = np.zeros(n_cells + 1, dtype=np.int64)
-    for t in range(i0.shape[0]):
+    for t in range(f):
         for x in range(i0[t, 0], i1[t, 0] + 1):
             for y in range(i0[t, 1], i1[t, 1] + 1):
                 for z in range(i0[t, 2], i1[t, 2] + 1):
@@ -195,7 +224,7 @@ def _file(i0: np.ndarray, i1: np.ndarray, shape: np.ndarray) -> tuple[np.ndarray
         count[c + 1] += count[c]
     fill = count[:-1].copy()
     items = np.empty(count[-1], dtype=np.int64)
-    for t in range(i0.shape[0]):
+    for t in range(f):
         for x in range(i0[t, 0], i1[t, 0] + 1):
             for y in range(i0[t, 1], i1[t, 1] + 1):
                 for z in range(i0[t, 2], i1[t, 2] + 1):

@@ -33,7 +33,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from typing import Any, Protocol
 
 _PR_SET_PDEATHSIG = 1
@@ -207,21 +207,59 @@ def submit(pool: ProcessPoolExecutor, fn: Callable[..., Any], *args: Any) -> Any
         return pool.submit(fn, *args)
 
 
-def pool_map(
-    fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int
-) -> Iterator[tuple[int, Any]]:
+def pool_map(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int) -> Running:
     """Tasks in a pool of ``workers`` fresh processes, forked from a fork server that
-    imported ``fn``'s module (see :func:`pool_context`)."""
+    imported ``fn``'s module (see :func:`pool_context`): every task is handed out
+    before this returns, so the caller may do other work while the workers run."""
     pool = new_pool(_module_of(fn), workers)
     try:
         with _children_ignore_sigint():
             futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
     except BaseException:
         stop_pool(pool)
         raise
-    pool.shutdown(wait=True)
+    return Running(pool, futures)
+
+
+class Running:
+    """``(task index, result)`` of tasks already handed to a pool, as each finishes.
+    The pool ends with the last result; an error, :meth:`close` or dropping the
+    iterator before then stops it (queued tasks cancelled, workers ended)."""
+
+    handed_out = True  # every task is with the workers (``orchard.validate`` relies on it)
+
+    def __init__(self, pool: ProcessPoolExecutor, futures: dict[Future[Any], int]) -> None:
+        self._pool = pool
+        self._futures = futures
+        self._pending = as_completed(futures)
+        self._open = True
+
+    def __iter__(self) -> Running:
+        return self
+
+    def __next__(self) -> tuple[int, Any]:
+        if not self._open:
+            raise StopIteration
+        try:
+            future = next(self._pending)
+            return self._futures[future], future.result()
+        except StopIteration:
+            self._open = False
+            self._pool.shutdown(wait=True)
+            raise
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        """Stop the pool now, unless every result is already back."""
+        if self._open:
+            self._open = False
+            stop_pool(self._pool)
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
 
 
 class LocalEngine:

@@ -16,6 +16,7 @@ watertight and consistent exactly when every piece is (pieces share no vertex).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 RAY_SHIFT_XY = np.array([3.14159e-10, 2.71828e-10])
@@ -59,21 +60,14 @@ class Crossings:
     does not depend on the grid."""
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray) -> None:
-        v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
-        tri = v[np.asarray(faces, dtype=np.int64).reshape(-1, 3)]
-        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
-        area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (
-            c[:, 0] - a[:, 0]
-        )
-        keep = area2 != 0.0  # faces seen edge-on are never crossed by a vertical ray
-        self._a, self._b, self._c = a[keep], b[keep], c[keep]
-        self._sign = np.sign(area2[keep]).astype(np.int64)
-        a, b, c = self._a, self._b, self._c  # (numpy reduces a short middle axis slowly)
-        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
-        self._box = np.ascontiguousarray(np.column_stack([lo[:, :2], hi[:, :2], hi[:, 2]]).T)
-        self._grid = len(lo) > GRID_FACES
+        v = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
+        f = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+        self._a, self._b, self._c, self._sign, self._box = _faces_seen(v, f)
+        self._grid = len(self._sign) > GRID_FACES
         if not self._grid:
             return
+        a, b, c = self._a, self._b, self._c  # (numpy reduces a short middle axis slowly)
+        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
         ext = hi[:, :2] - lo[:, :2]
         span = float(np.max(lo[:, :2].max(axis=0) - lo[:, :2].min(axis=0))) + 1e-9
         self._cell = max(2.0 * float(np.median(ext.max(axis=1))), span / 1024.0, 1e-6)
@@ -120,6 +114,41 @@ class Crossings:
         z = bary[:, 0] * a[hit, 2] + bary[:, 1] * b[hit, 2] + bary[:, 2] * c[hit, 2]
         above = z > p[2]
         return int(self._sign[ids][hit][above].sum()), int(np.count_nonzero(above))
+
+
+@numba.njit(cache=True, nogil=True)
+def _faces_seen(
+    v: np.ndarray, faces: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The faces a vertical ray can cross (those not seen edge-on from above): their
+    corners ``a``, ``b``, ``c`` ``(k, 3)``, the sign of their normal's z, and their
+    boxes as rows x lo, y lo, x hi, y hi, z hi ``(5, k)``."""
+    n = faces.shape[0]
+    area2 = np.empty(n)
+    k = 0
+    for t in range(n):
+        a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
+        area2[t] = (v[b, 0] - v[a, 0]) * (v[c, 1] - v[a, 1]) - (v[b, 1] - v[a, 1]) * (
+            v[c, 0] - v[a, 0]
+        )
+        if area2[t] != 0.0:
+            k += 1
+    pa, pb, pc = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
+    sign = np.empty(k, dtype=np.int64)
+    box = np.empty((5, k))
+    j = 0
+    for t in range(n):
+        if area2[t] == 0.0:
+            continue
+        for d in range(3):
+            x, y, z = v[faces[t, 0], d], v[faces[t, 1], d], v[faces[t, 2], d]
+            pa[j, d], pb[j, d], pc[j, d] = x, y, z
+            if d < 2:
+                box[d, j] = min(min(x, y), z)
+            box[2 + d, j] = max(max(x, y), z)
+        sign[j] = 1 if area2[t] > 0.0 else -1
+        j += 1
+    return pa, pb, pc, sign, box
 
 
 def is_inside(signed: int, count: int, closed: bool, orientation: float) -> bool:

@@ -239,8 +239,10 @@ def answer(
 ) -> Answers:
     """Every answer: in this process without ``engine`` (or when there is one task),
     else on ``engine``. ``meanwhile``: other work of this process, done while the
-    engine's workers answer (once the first answers are back, when every task has been
-    handed out), or after the answers without an engine."""
+    engine's workers answer: at once when the engine has handed every task out on the
+    call (the local pool says so by ``handed_out``), else once the first answers are
+    back (a lazy engine, as Dask's, hands tasks out as it is read); without an engine,
+    after the answers."""
     n_hit, n_dist, n_inside = queries.sizes()
     out = Answers(
         np.zeros(n_hit, dtype=bool), np.full(n_dist, np.inf), np.zeros(n_inside, dtype=bool)
@@ -251,6 +253,9 @@ def answer(
     else:
         results = engine(answer_task, tasks)
     try:
+        if meanwhile is not None and getattr(results, "handed_out", False):
+            meanwhile()
+            meanwhile = None
         for n, (i, (hits, dists, inside)) in enumerate(results):
             task = tasks[i]
             out.hits[task.hit] = hits
