@@ -191,3 +191,39 @@ def test_the_quiet_module_leaves_other_processes_alone() -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["True"]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
+def test_the_pool_has_every_task_on_the_call_and_closing_ends_its_workers(
+    tmp_path: Path,
+) -> None:
+    """``LocalEngine(2)(fn, tasks)`` hands the tasks out before it is read (the workers
+    start them while the caller does other work, as the validator does); closing it
+    unread ends the workers (their tasks would sleep for 10 minutes)."""
+    script = (
+        "import sys, time\n"
+        "from pathlib import Path\n"
+        "from orchard.engine.local import LocalEngine\n"
+        "from pool_toys import note_pid_then_sleep\n"
+        "if __name__ == '__main__':\n"
+        "    folder = sys.argv[1]\n"
+        "    running = LocalEngine(2)(note_pid_then_sleep, [folder] * 2)\n"
+        "    assert running.handed_out\n"
+        "    while len(list(Path(folder).glob('*.pid'))) < 2:\n"
+        "        time.sleep(0.05)\n"
+        "    running.close()\n"
+        "    print('closed')\n"
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
+    done = subprocess.run(
+        [sys.executable, "-c", script, str(tmp_path)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=DEADLINE_S,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["closed"]
+    pids = [int(p.stem) for p in tmp_path.glob("*.pid")]
+    assert len(pids) == 2
+    _wait(lambda: not any(_alive(pid) for pid in pids), "workers still running after close")
