@@ -25,32 +25,73 @@ GRID_FACES = 20000  # meshes with more faces bin them on an xy grid; fewer are s
 
 def closed_and_consistent(faces: np.ndarray) -> bool:
     """Every edge in exactly two faces, once each way (an empty mesh is not closed)."""
-    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    f = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     if len(f) == 0:
         return False
-    n = int(f.max()) + 1
-    a, b = f.reshape(-1), np.roll(f, -1, axis=1).reshape(-1)
-    undirected = np.sort(np.minimum(a, b) * n + np.maximum(a, b))
-    starts = np.flatnonzero(np.r_[True, undirected[1:] != undirected[:-1], True])
-    if not np.all(np.diff(starts) == 2):
-        return False
-    directed = np.sort(a * n + b)
-    return bool(np.all(directed[1:] != directed[:-1]))
+    if f.min() < 0:
+        raise ValueError(f"negative vertex index {int(f.min())} in the faces")
+    return bool(_closed(f, int(f.max()) + 1))
+
+
+@numba.njit(cache=True, nogil=True)
+def _closed(f: np.ndarray, n: int) -> bool:
+    """:func:`closed_and_consistent` by the edges leaving each vertex (a counting sort,
+    no comparison sort): no edge from a vertex to itself, no directed edge twice, and
+    every directed edge's reverse present. Then each undirected edge is in exactly two
+    faces, once each way."""
+    m = f.shape[0] * 3
+    start = np.zeros(n + 1, dtype=np.int64)
+    for t in range(f.shape[0]):
+        for k in range(3):
+            a, b = f[t, k], f[t, (k + 1) % 3]
+            if a == b:
+                return False
+            start[a + 1] += 1
+    for v in range(n):
+        start[v + 1] += start[v]
+    head = np.empty(m, dtype=np.int64)
+    fill = start[:-1].copy()
+    for t in range(f.shape[0]):
+        for k in range(3):
+            a = f[t, k]
+            head[fill[a]] = f[t, (k + 1) % 3]
+            fill[a] += 1
+    for a in range(n):
+        for i in range(start[a], start[a + 1]):
+            b = head[i]
+            for j in range(i + 1, start[a + 1]):
+                if head[j] == b:  # the directed edge a -> b twice
+                    return False
+            back = False
+            for j in range(start[b], start[b + 1]):
+                if head[j] == a:
+                    back = True
+                    break
+            if not back:
+                return False
+    return True
 
 
 def volume6(vertices: np.ndarray, faces: np.ndarray) -> float:
     """Six times the signed volume the faces enclose (positive: outward normals): the
-    sum of ``a . (b x c)`` over the faces, written out by component (``np.cross`` on
-    a piece's few thousand faces cost more in its argument handling than in sums)."""
+    sum of ``a . (b x c)`` over the faces (the terms compiled, summed by numpy)."""
     if len(faces) == 0:
         return 0.0
-    v = np.asarray(vertices, dtype=np.float64)
-    f = np.asarray(faces, dtype=np.int64)
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    cross_x = b[:, 1] * c[:, 2] - b[:, 2] * c[:, 1]
-    cross_y = b[:, 2] * c[:, 0] - b[:, 0] * c[:, 2]
-    cross_z = b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0]
-    return float((a[:, 0] * cross_x + a[:, 1] * cross_y + a[:, 2] * cross_z).sum())
+    v = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    return float(_volume_terms(v, f).sum())
+
+
+@numba.njit(cache=True, nogil=True)
+def _volume_terms(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    out = np.empty(f.shape[0])
+    for t in range(f.shape[0]):
+        a, b, c = v[f[t, 0]], v[f[t, 1]], v[f[t, 2]]
+        cross_x = b[1] * c[2] - b[2] * c[1]
+        cross_y = b[2] * c[0] - b[0] * c[2]
+        cross_z = b[0] * c[1] - b[1] * c[0]
+        out[t] = a[0] * cross_x + a[1] * cross_y + a[2] * cross_z
+    return out
 
 
 class Crossings:

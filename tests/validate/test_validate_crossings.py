@@ -3,9 +3,61 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import trimesh
 
 from orchard.validate.crossings import Crossings, closed_and_consistent, is_inside, volume6
+
+
+def _closed_by_sorting(faces: np.ndarray) -> bool:
+    """The rule written with sorts: every undirected edge twice, no directed edge twice."""
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    n = int(f.max()) + 1
+    a, b = f.reshape(-1), np.roll(f, -1, axis=1).reshape(-1)
+    undirected = np.sort(np.minimum(a, b) * n + np.maximum(a, b))
+    starts = np.flatnonzero(np.r_[True, undirected[1:] != undirected[:-1], True])
+    directed = np.sort(a * n + b)
+    return bool(np.all(np.diff(starts) == 2) and np.all(directed[1:] != directed[:-1]))
+
+
+def _variants() -> list[tuple[str, np.ndarray]]:
+    sphere = np.asarray(trimesh.creation.icosphere(subdivisions=2).faces)
+    box = np.asarray(trimesh.creation.box().faces)
+    two = np.concatenate([sphere, box + sphere.max() + 1])
+    flipped = sphere.copy()
+    flipped[7] = flipped[7, ::-1]
+    pinched = sphere.copy()
+    pinched[3, 1] = pinched[3, 0]
+    return [
+        ("sphere", sphere),
+        ("two shells", two),
+        ("one face missing", sphere[1:]),
+        ("one face twice", np.concatenate([sphere, sphere[:1]])),
+        ("one face twice, once flipped", np.concatenate([sphere, sphere[:1, ::-1]])),
+        ("one face flipped", flipped),
+        ("a face with a repeated corner", pinched),
+        ("a lone face", np.array([[0, 1, 2]])),
+        ("a face and its flip", np.array([[0, 1, 2], [0, 2, 1]])),
+    ]
+
+
+@pytest.mark.parametrize(("name", "faces"), _variants())
+def test_closed_agrees_with_the_sorting_rule(name: str, faces: np.ndarray) -> None:
+    assert closed_and_consistent(faces) == _closed_by_sorting(faces), name
+
+
+def test_the_volume_is_the_sum_of_the_terms() -> None:
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    terms = (
+        a[:, 0] * (b[:, 1] * c[:, 2] - b[:, 2] * c[:, 1])
+        + a[:, 1] * (b[:, 2] * c[:, 0] - b[:, 0] * c[:, 2])
+        + a[:, 2] * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+    )
+    assert volume6(v, f) == float(terms.sum())
+    assert volume6(v, f) == pytest.approx(6.0 * mesh.volume)
+    assert volume6(v, f[:, ::-1]) < 0.0
 
 
 def _mesh() -> trimesh.Trimesh:
