@@ -133,18 +133,45 @@ def stop_fork_server() -> None:
         stop()
 
 
+def _server_cpu_s() -> float:
+    """CPU seconds of multiprocessing's fork server if it runs: its own and its reaped
+    children's (the pool workers it forked and reaped), read from ``/proc``; 0 when it
+    does not run. Uses the standard library's private ``_forkserver_pid``."""
+    from multiprocessing import forkserver
+
+    pid = getattr(getattr(forkserver, "_forkserver", None), "_forkserver_pid", None)
+    if not pid:
+        return 0.0
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    ticks = sum(int(x) for x in fields[11:15])  # utime, stime, cutime, cstime
+    return ticks / os.sysconf("SC_CLK_TCK")
+
+
 class MemorySampler:
     """Peak resident memory of this process and of its descendants (pool workers and
     their fork server) while a block runs: ``with MemorySampler() as m: ...`` then
     ``m.parent_mb``, ``m.worker_mb`` (the largest descendant) and ``m.workers``
     (descendants seen). Samples ``/proc`` every ``interval_s`` on a thread (Linux); a
     peak shorter than that can be missed, so ``parent_mb`` is also at least the RSS at
-    entry and exit. The block starts and ends with no fork server
-    (:func:`stop_fork_server`), so its pool pays its own start and its CPU is reaped:
-    ``m.cpu_s`` is the block's CPU time, this process's and its reaped descendants'."""
+    entry and exit. By default the block starts and ends with no fork server
+    (:func:`stop_fork_server`), so its pool pays its own start, as a fresh ``orchard``
+    process would. ``fresh_server=False`` keeps a server already running (a block that
+    goes on in the same process, as ``orchard plan`` writes its folder after planning);
+    ``end_server=False`` leaves it running for the next block. ``m.cpu_s`` is the
+    block's CPU time: this process's, its reaped descendants' and, while the fork
+    server runs, the server's with the workers it reaped (read from ``/proc``), so a
+    server kept across blocks is counted in the block that used it."""
 
-    def __init__(self, interval_s: float = 0.05) -> None:
+    def __init__(
+        self, interval_s: float = 0.05, *, fresh_server: bool = True, end_server: bool = True
+    ) -> None:
         self.interval_s = interval_s
+        self.fresh_server = fresh_server
+        self.end_server = end_server
         self.parent_mb = 0.0
         self.worker_mb = 0.0
         self.workers: set[int] = set()
@@ -165,8 +192,9 @@ class MemorySampler:
             self._sample()
 
     def __enter__(self) -> MemorySampler:
-        stop_fork_server()  # an earlier pool's server: its CPU is not this block's
-        self._cpu0 = cpu_s()
+        if self.fresh_server:
+            stop_fork_server()  # an earlier pool's server: its CPU is not this block's
+        self._cpu0 = cpu_s() + _server_cpu_s()
         self._sample()
         self._thread.start()
         return self
@@ -175,8 +203,9 @@ class MemorySampler:
         self._stop.set()
         self._thread.join()
         self._sample()
-        stop_fork_server()
-        self.cpu_s = cpu_s() - self._cpu0
+        if self.end_server:
+            stop_fork_server()
+        self.cpu_s = cpu_s() + _server_cpu_s() - self._cpu0
 
 
 def cpu_s() -> float:

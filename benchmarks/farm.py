@@ -5,8 +5,10 @@ Unlike scaling.py's small blocks, this is the farm itself: tile_orchard -> plan_
 into the per-tree stage and what follows it) with its CPU time (this process and its
 workers) and its peak memory: this process's and the largest worker's resident set,
 sampled from /proc while the phase runs, with the parent's resident set at the
-phase's start. The validator runs on a pool of the same number of workers when it
-takes an ``engine`` (or ``workers``) argument.
+phase's start. As in ``orchard plan``, the folder is written in the process that
+planned, its helper forked by the planner's fork server; the validator starts as a
+fresh ``orchard validate`` would, with a fork server of its own, on a pool of the same
+number of workers when it takes an ``engine`` (or ``workers``) argument.
 
 The previous figures are read from the committed results file (``git show
 HEAD:benchmarks/results/farm.json``, else the file on disk) before it is
@@ -67,11 +69,12 @@ def previous_figures() -> dict[str, Any] | None:
     return None
 
 
-def phase(name: str, run: Callable[[], Any]) -> tuple[Any, dict[str, Any]]:
-    """Run one phase; its result and its figures (wall, CPU, memory)."""
+def phase(name: str, run: Callable[[], Any], **sampler: bool) -> tuple[Any, dict[str, Any]]:
+    """Run one phase; its result and its figures (wall, CPU, memory). ``sampler``: the
+    fork server's handling (:class:`MemorySampler`'s ``fresh_server``, ``end_server``)."""
     say(f"{name} ...")
     t0 = time.perf_counter()
-    with MemorySampler() as mem:
+    with MemorySampler(**sampler) as mem:
         start_mb = mem.parent_mb
         result = run()
     wall = time.perf_counter() - t0
@@ -168,12 +171,13 @@ def main() -> int:
             engine=LocalEngine(args.workers),
             progress=progress,
         ),
+        end_server=False,  # `orchard plan` writes its folder beside the planner's server
     )
     plan_ph["tree_stage_s"] = round(trees_s[0], 1)
     plan_ph["after_trees_s"] = round(plan_ph["wall_s"] - trees_s[0], 1)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "farm"
-        _, write_ph = phase("write", lambda: write_plan(plan, out))
+        _, write_ph = phase("write", lambda: write_plan(plan, out), fresh_server=False)
         files_mb = {p.name: p.stat().st_size / 2**20 for p in out.iterdir() if p.is_file()}
         findings, validate_ph = phase("validate", lambda: validate(out, args.workers))
     m = plan.metrics
@@ -232,7 +236,10 @@ def main() -> int:
             "the largest child is multiprocessing's resource tracker, about 12 MB); peak MB: "
             "the whole run's "
             "(`getrusage`). The previous run's file has no phase figures where it shows '-'. "
-            "Load: 1-minute load average at the start.",
+            "Load: 1-minute load average at the start. As `orchard plan` does, the write "
+            "phase forks its helper from the plan phase's fork server (plan and write in one "
+            "process; the server's CPU counted where it is used); the validate phase starts "
+            "with none, as a fresh `orchard validate` does.",
             "",
             "Phases (this run): "
             + "; ".join(
