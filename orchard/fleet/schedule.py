@@ -130,13 +130,19 @@ def schedule_arrays(
     priority: Sequence[int],
     deadline_s: float = np.inf,
     drives_m: Sequence[np.ndarray] | None = None,
+    memo: RouteMemo | None = None,
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]] | int:
     """Per robot ``(drive_m, leave_s, arrive_s)`` arrays, robots in ``priority`` order;
     or the first robot that cannot end before ``deadline_s`` (the schedule is given up
     there: waits only add, so its makespan would reach the deadline). ``drives_m``:
-    each route's drives (:func:`route_drives`), when known."""
+    each route's drives (:func:`route_drives`), when known; ``memo``: each route's
+    drives and stretches kept from earlier schedules of the same units."""
     if drives_m is None:
-        drives_m = route_drives(routes, units, depots, layout)
+        drives_m = (
+            [memo.drives_m(r, route) for r, route in enumerate(routes)]
+            if memo is not None
+            else route_drives(routes, units, depots, layout)
+        )
     stand = np.full((len(units), 2), np.nan)
     out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = [
         (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
@@ -152,9 +158,13 @@ def schedule_arrays(
         # A late start is a longer first drive: depots are not checked for conflicts.
         drive_s = drive_m / drive_speed_m_s
         drive_s[0] += ready[r]
+        stretches = (
+            memo.stretches(r, routes[r])
+            if memo is not None
+            else route_stretches_of(route, depots[r], units, layout)
+        )
         timed = _passing_times(
-            route, drive_m, drive_s, units, near, stand, deadline_s,
-            route_stretches_of(route, depots[r], units, layout), spots,
+            route, drive_m, drive_s, units, near, stand, deadline_s, stretches, spots,
             Occupancy.join(committed), drive_speed_m_s,
         )  # fmt: skip
         if timed is None:
@@ -228,16 +238,56 @@ def route_drives(
     layout: AisleLayout,
 ) -> list[np.ndarray]:
     """Per robot, the drive lengths (m) into each unit of its route, from its depot on."""
-    out = []
-    for r, route in enumerate(routes):
-        idx = np.asarray(route, dtype=np.int64)
-        drive_m = np.empty(len(idx))
-        if len(idx):
-            a, x, f = units.aisle[idx], units.x_m[idx], units.face[idx]
-            drive_m[0] = drive_lengths(layout, depots[r].aisle, depots[r].x_m, a[0], x[0])
-            drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:])
-        out.append(drive_m)
-    return out
+    return [route_drive_m(route, depots[r], units, layout) for r, route in enumerate(routes)]
+
+
+def route_drive_m(
+    route: Sequence[int], depot: AislePoint, units: UnitArrays, layout: AisleLayout
+) -> np.ndarray:
+    """The drive lengths (m) into each unit of one route, from ``depot`` on."""
+    idx = np.asarray(route, dtype=np.int64)
+    drive_m = np.empty(len(idx))
+    if len(idx):
+        a, x, f = units.aisle[idx], units.x_m[idx], units.face[idx]
+        drive_m[0] = drive_lengths(layout, depot.aisle, depot.x_m, a[0], x[0])
+        drive_m[1:] = drive_lengths(layout, a[:-1], x[:-1], a[1:], x[1:], f[:-1], f[1:])
+    return drive_m
+
+
+class RouteMemo:
+    """What a route's schedule needs that no other robot changes, kept per robot and
+    route: its drives (m) and the stretches of aisle they cover. A split tries
+    thousands of schedules that each change one or two routes (:mod:`orchard.fleet.waits`),
+    so the other routes' parts come from here. The arrays are read-only: they are
+    shared by every schedule of that route. One memo per set of units, depots and
+    layout."""
+
+    def __init__(
+        self, units: UnitArrays, depots: Sequence[AislePoint], layout: AisleLayout
+    ) -> None:
+        self.units, self.depots, self.layout = units, depots, layout
+        self._drives: dict[tuple[int, tuple[int, ...]], np.ndarray] = {}
+        self._stretches: dict[tuple[int, tuple[int, ...]], Stretches] = {}
+
+    def drives_m(self, robot: int, route: Sequence[int]) -> np.ndarray:
+        key = (robot, tuple(route))
+        found = self._drives.get(key)
+        if found is None:
+            found = route_drive_m(route, self.depots[robot], self.units, self.layout)
+            found.flags.writeable = False
+            self._drives[key] = found
+        return found
+
+    def stretches(self, robot: int, route: Sequence[int]) -> Stretches:
+        key = (robot, tuple(route))
+        found = self._stretches.get(key)
+        if found is None:
+            idx = np.asarray(route, dtype=np.int64)
+            found = route_stretches_of(idx, self.depots[robot], self.units, self.layout)
+            for name in ("step", "aisle", "x_lo", "x_hi", "in_m", "out_m"):
+                getattr(found, name).flags.writeable = False
+            self._stretches[key] = found
+        return found
 
 
 def unconstrained_finish(

@@ -51,6 +51,7 @@ from orchard.fleet.bounds import makespan_lower_bound
 from orchard.fleet.chunks import ChunkCosts
 from orchard.fleet.layout import AisleLayout, AislePoint, point_arrays, ready_times
 from orchard.fleet.schedule import (
+    RouteMemo,
     check_speed,
     conflict_neighbours,
     timelines_of,
@@ -293,6 +294,7 @@ def split_work(
     done: dict[Routes, Scheduled] = {}
     beaten: dict[Routes, float] = {}  # routes whose schedules reach this bound
     raw_of: dict[Routes, np.ndarray] = {}
+    memo = RouteMemo(arrays, depots, layout)  # each route's drives and stretches
 
     def raw_finish(routes: Routes) -> np.ndarray:
         """Finish times without waits (memoised)."""
@@ -311,7 +313,7 @@ def split_work(
         raw = raw_finish(routes)
         if raw.max() >= bound:
             return None
-        result = schedule_with_promotion(routes, arrays, depots, layout, v, near, bound, raw)
+        result = schedule_with_promotion(routes, arrays, depots, layout, v, near, bound, raw, memo)
         if result is None:
             beaten[routes] = bound
         else:

@@ -10,6 +10,7 @@ import numpy as np
 from orchard.fleet.layout import AisleLayout, AislePoint
 from orchard.fleet.schedule import (
     Neighbours,
+    RouteMemo,
     default_priority,
     route_drives,
     schedule_arrays,
@@ -53,6 +54,7 @@ def schedule_with_promotion(
     near: Neighbours,
     bound_s: float = np.inf,
     raw_s: np.ndarray | None = None,
+    memo: RouteMemo | None = None,
 ) -> Scheduled | None:
     """Schedule longest route first; while the critical robot had to wait, move it to
     the front of the priority and schedule again (``PROMOTIONS`` times at most).
@@ -60,14 +62,21 @@ def schedule_with_promotion(
     Only schedules with a makespan below ``bound_s`` count: a try is given up as soon
     as one robot cannot end before the bound (or before the best try so far), and that
     robot is the one promoted. None when no try beats ``bound_s``. ``raw_s``: the
-    finish times without waits, when known."""
+    finish times without waits, when known; ``memo``: the routes' parts kept from
+    earlier schedules (:class:`~orchard.fleet.schedule.RouteMemo`)."""
     raw = unconstrained_finish(routes, units, depots, layout, v) if raw_s is None else raw_s
     priority = default_priority(raw)
-    drives = route_drives(routes, units, depots, layout)
+    drives = (
+        [memo.drives_m(r, route) for r, route in enumerate(routes)]
+        if memo is not None
+        else route_drives(routes, units, depots, layout)
+    )
     best: Scheduled | None = None
     for _ in range(PROMOTIONS + 1):
         deadline = bound_s if best is None else min(bound_s, best.span_s)
-        times = schedule_arrays(routes, units, depots, layout, v, near, priority, deadline, drives)
+        times = schedule_arrays(
+            routes, units, depots, layout, v, near, priority, deadline, drives, memo
+        )
         if isinstance(times, int):
             critical = times
         else:

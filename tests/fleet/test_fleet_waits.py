@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import itertools
 
+import numpy as np
 import pytest
+from fleet_problems import orchard_units
 
 from orchard.fleet import AisleLayout, AislePoint, WorkUnit
-from orchard.fleet.schedule import conflict_neighbours, unconstrained_finish
+from orchard.fleet.layout import headland_depots
+from orchard.fleet.schedule import RouteMemo, conflict_neighbours, unconstrained_finish
 from orchard.fleet.waits import (
     Routes,
     Scheduled,
@@ -68,3 +71,30 @@ def test_relocate_units_reaches_the_hand_solved_split() -> None:
     assert best.span_s == pytest.approx(146.0)
     assert sorted(best.routes[0]) == [0, 1] and sorted(best.routes[1]) == [2, 3]
     assert relocate_units(start, evaluate, budget=0) is start  # no budget, no change
+
+
+def test_schedules_with_a_memo_are_the_schedules_without() -> None:
+    """A split's many schedules share one :class:`RouteMemo` (each route's drives and
+    stretches): every schedule of a sequence of route sets, each a unit moved from one
+    robot to another, is the same as scheduled afresh, array for array."""
+    layout, units = orchard_units(2, 12, per_side=2, seed=3)
+    arrays = UnitArrays.of(units, layout)
+    depots = tuple(headland_depots(layout, 4))
+    near = conflict_neighbours(arrays, 2.0)
+    memo = RouteMemo(arrays, depots, layout)
+    rng = np.random.default_rng(5)
+    routes = [list(range(r, len(units), 4)) for r in range(4)]
+    for _ in range(12):
+        frozen: Routes = tuple(tuple(r) for r in routes)
+        fresh = schedule_with_promotion(frozen, arrays, depots, layout, 1.0, near)
+        kept = schedule_with_promotion(frozen, arrays, depots, layout, 1.0, near, memo=memo)
+        assert fresh is not None and kept is not None
+        assert kept.span_s == fresh.span_s and kept.routes == fresh.routes
+        for a, b in zip(kept.times, fresh.times, strict=True):
+            assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+        src, dst = rng.choice(4, size=2, replace=False)
+        if routes[src]:
+            unit = routes[src].pop(int(rng.integers(len(routes[src]))))
+            routes[dst].insert(int(rng.integers(len(routes[dst]) + 1)), unit)
+    drives = memo.drives_m(0, routes[0])
+    assert not drives.flags.writeable  # shared by every schedule of that route
