@@ -76,7 +76,16 @@ class Occupancy:
             z = np.zeros(0)
             zi = np.zeros(0, dtype=np.int64)
             return Occupancy(zi, z, z, z, z, np.zeros(0, dtype=bool), zi, z)
-        return Occupancy(*(np.concatenate([getattr(p, f) for p in parts]) for f in _FIELDS))
+        return Occupancy(
+            np.concatenate([p.aisle for p in parts]),
+            np.concatenate([p.x_lo for p in parts]),
+            np.concatenate([p.x_hi for p in parts]),
+            np.concatenate([p.t0 for p in parts]),
+            np.concatenate([p.t1 for p in parts]),
+            np.concatenate([p.drive for p in parts]),
+            np.concatenate([p.step for p in parts]),
+            np.concatenate([p.in_s for p in parts]),
+        )
 
     @cached_property
     def by_aisle(
@@ -93,9 +102,6 @@ class Occupancy:
             for f in ("x_lo", "x_hi", "t0", "t1", "drive")
         )
         return ends, x_lo, x_hi, t0, t1, drive
-
-
-_FIELDS = ("aisle", "x_lo", "x_hi", "t0", "t1", "drive", "step", "in_s")
 
 
 def _clipped(

@@ -94,6 +94,7 @@ def _route_times(
     stand: np.ndarray,
     deadline_s: float = np.inf,
     floor_s: np.ndarray | None = None,
+    near_rows: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Arrival times and departures of one route around the committed ``stand`` intervals;
     None once the route cannot end before ``deadline_s`` (its time so far plus the rest
@@ -103,12 +104,13 @@ def _route_times(
     arrives after the drive, and waits where it is for whatever a committed interval
     near its next spot demands; when it cannot leave its spot in time for a robot
     arriving nearby, it goes back one step (``lower``; ``floor_s``: earliest departures
-    given, see :mod:`orchard.fleet.passing`). Compiled: :mod:`orchard.fleet.route_times`."""
+    given, see :mod:`orchard.fleet.passing`). ``near_rows``: ``near.rows(route)``, when
+    known. Compiled: :mod:`orchard.fleet.route_times`."""
     n = len(route)
     lower = np.zeros(n) if floor_s is None else np.array(floor_s, dtype=np.float64)
     drive = np.ascontiguousarray(drive_s, dtype=np.float64)
     service = np.ascontiguousarray(service_s[route], dtype=np.float64)
-    step, other = near.rows(route)
+    step, other = near.rows(route) if near_rows is None else near_rows
     hit = ~np.isnan(stand[other, 0])
     p_step, intervals = step[hit], stand[other[hit]]
     p_ptr = np.searchsorted(p_step, np.arange(n + 1))
@@ -149,7 +151,7 @@ def schedule_arrays(
     ]
     ready = ready_times(depots)
     spots = stand_ranges(units, layout)
-    committed: list[Occupancy] = []
+    committed = Occupancy.join([])  # the robots timed so far, in priority order
     for r in priority:
         route = np.asarray(routes[r], dtype=np.int64)
         if not len(route):
@@ -165,12 +167,12 @@ def schedule_arrays(
         )
         timed = _passing_times(
             route, drive_m, drive_s, units, near, stand, deadline_s, stretches, spots,
-            Occupancy.join(committed), drive_speed_m_s,
+            committed, drive_speed_m_s,
         )  # fmt: skip
         if timed is None:
             return int(r)
         arrive, leave, occupied = timed
-        committed.append(occupied)
+        committed = Occupancy.join([committed, occupied])
         leave[0] += ready[r]
         stand[route, 0] = arrive
         stand[route[:-1], 1] = leave[1:]
@@ -209,8 +211,9 @@ def _passing_times(
     extra_s = drive_s - drive_m / speed_m_s  # the first drive's wait at its depot
     # each round moves one occupancy past the end of committed ones it met, which it
     # never meets again: the rounds are bounded by the pairs; this bound is far above
+    rows = near.rows(route)  # the same every round
     for _ in range(PASSING_ROUNDS_PER_PAIR * (len(route) + 1) * (len(committed.t0) + 1)):
-        timed = _route_times(route, drive_s, units.service_s, near, stand, deadline_s, floor)
+        timed = _route_times(route, drive_s, units.service_s, near, stand, deadline_s, floor, rows)
         if timed is None:
             return None
         arrive, leave = timed
