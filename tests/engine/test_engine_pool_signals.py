@@ -37,6 +37,18 @@ def _children(pid: int) -> list[int]:
     return kids
 
 
+def _run_script(script: str, *args: str) -> subprocess.CompletedProcess[str]:
+    """``python -c script args...`` with orchard and this folder's toy modules importable."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
+    return subprocess.run(
+        [sys.executable, "-c", script, *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=DEADLINE_S,
+    )
+
+
 def _wait(condition: object, what: str) -> None:
     deadline = time.monotonic() + DEADLINE_S
     while not condition():  # type: ignore[operator]
@@ -111,10 +123,7 @@ def test_workers_come_from_a_fork_server_that_imported_the_function(tmp_path: Pa
         "    for _, (by, parent, me) in LocalEngine(2)(where_imported, [0] * 4):\n"
         "        print(by == parent, by != me, parent != os.getpid())\n"
     )
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
-    done = subprocess.run(
-        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=DEADLINE_S
-    )
+    done = _run_script(script)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["True"] * 12
 
@@ -214,14 +223,7 @@ def test_the_pool_has_every_task_on_the_call_and_closing_ends_its_workers(
         "    running.close()\n"
         "    print('closed')\n"
     )
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)])}
-    done = subprocess.run(
-        [sys.executable, "-c", script, str(tmp_path)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=DEADLINE_S,
-    )
+    done = _run_script(script, str(tmp_path))
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["closed"]
     pids = [int(p.stem) for p in tmp_path.glob("*.pid")]
