@@ -60,6 +60,10 @@ MAX_LOWEST_APPLE_M = 15.0  # no tree's lowest apple hangs higher above the groun
 MAX_BELOW_GROUND_M = 0.25  # scan noise below the ground, not apples under it
 MAX_WOOD_FACES = 5_000_000  # 1.2 million took 2.2 GB and 23 s (docs/inputs.md)
 MAX_WOOD_GAP_M = 5.0  # apples hang on their wood: a mesh farther off is another place
+# apples hang on their wood, so wood spanning less than this share of its apples' spread
+# is in other units (a metre mesh read as centimetres spans a hundredth)
+MIN_WOOD_SPAN_SHARE = 0.05
+MIN_SPREAD_FOR_SPAN_M = 0.5  # apples spread less than this say nothing of the wood's size
 MAX_GROUND_Z_M = 10_000.0  # no orchard grows 10 km above or below sea level
 
 _RADIUS_NAMES = {"r", "radius", "rad"}
@@ -441,6 +445,29 @@ def check_wood_near(wood: np.ndarray, apples: np.ndarray, source: str | Path) ->
         )
 
 
+def check_wood_scale(wood: np.ndarray, apples: np.ndarray, source: str | Path) -> None:
+    """Refuse wood whose box spans less than ``MIN_WOOD_SPAN_SHARE`` of its apples' box
+    (diagonals): apples hang on their tree's wood, so such a mesh is in other units."""
+    if len(wood) == 0 or len(apples) == 0:
+        return
+    lo_w, hi_w = wood.min(axis=0), wood.max(axis=0)
+    lo_a, hi_a = apples.min(axis=0), apples.max(axis=0)
+    spread = float(np.linalg.norm(hi_a - lo_a))
+    span = float(np.linalg.norm(hi_w - lo_w))
+    if spread >= MIN_SPREAD_FOR_SPAN_M and span < MIN_WOOD_SPAN_SHARE * spread:
+        w, a = (
+            [f"{round(float(v), 6) + 0.0:.4g}" for v in (*lo, *hi)]
+            for lo, hi in ((lo_w, hi_w), (lo_a, hi_a))
+        )
+        raise InputError(
+            f"the wood spans {span:.3g} m but its apples {spread:.3g} m (wood x {w[0]}..{w[3]}, "
+            f"y {w[1]}..{w[4]}, z {w[2]}..{w[5]} m; apples x {a[0]}..{a[3]}, y {a[1]}..{a[4]}, "
+            f"z {a[2]}..{a[5]} m); are both files in the same units (one --units applies to "
+            "both)?",
+            source,
+        )
+
+
 def check_precision(raw: np.ndarray, factor: float, source: Path | str) -> None:
     """Refuse single-precision coordinates so far from the origin that their steps
     exceed ``MAX_FLOAT32_STEP_M`` (a float32 PLY in map coordinates: 0.5 m steps at
@@ -561,6 +588,7 @@ def tree_from_files(
     if wood_mesh is not None:
         v, f = load_wood_mesh(wood_mesh, units=units, up=wood_up)
         check_wood_near(v, xyz, wood_mesh)
+        check_wood_scale(v, xyz, wood_mesh)
         check_wood_upright(v, xyz, wood_mesh, wood_up)
         parts_v.append(v)
         parts_f.append(f)

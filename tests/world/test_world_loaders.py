@@ -322,3 +322,31 @@ def test_a_mesh_too_fine_to_plan_is_refused_with_its_count(
     trimesh.creation.icosphere(subdivisions=3).export(path)  # 1,280 triangles
     with pytest.raises(InputError, match=r"scan.ply: the wood has 1,280 triangles.*simplify"):
         load_wood_mesh(path)
+
+
+def test_wood_in_other_units_than_its_apples_is_refused(tmp_path: Path) -> None:
+    """A 2.6 m tree's mesh written in metres, read with apples given in centimetres
+    (one --units for both): the wood shrinks to 2.6 cm among apples spread over 2 m."""
+    apples = tmp_path / "apples.csv"
+    apples.write_text("x,y,z\n-60,10,80\n50,-20,150\n10,30,240\n", encoding="utf-8")
+    trunk = trimesh.creation.cylinder(radius=0.08, height=2.6)
+    trunk.apply_translation([0.0, 0.0, 1.3])
+    trunk.export(tmp_path / "metres.ply")
+    with pytest.raises(InputError, match=r"metres.ply: the wood spans 0.0261 m but its apples"):
+        tree_from_files("t0", apples_csv=apples, wood_mesh=tmp_path / "metres.ply", units="cm")
+    trunk.apply_scale(100.0)
+    trunk.export(tmp_path / "centimetres.ply")
+    tree = tree_from_files(
+        "t0", apples_csv=apples, wood_mesh=tmp_path / "centimetres.ply", units="cm"
+    )
+    assert tree.wood_vertices[:, 2].max() == pytest.approx(2.6)
+    # a short stub among the apples of a small tree is kept: the rule asks for a twentieth
+    stub = trimesh.creation.cylinder(radius=0.05, height=0.3)
+    stub.apply_translation([0.0, 0.0, 0.15])
+    stub.export(tmp_path / "stub.ply")
+    metres = tmp_path / "apples_m.csv"
+    metres.write_text("x,y,z\n-0.6,0.1,0.8\n0.5,-0.2,1.5\n0.1,0.3,2.4\n", encoding="utf-8")
+    assert (
+        len(tree_from_files("t0", apples_csv=metres, wood_mesh=tmp_path / "stub.ply").apple_xyz)
+        == 3
+    )
