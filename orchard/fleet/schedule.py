@@ -140,11 +140,7 @@ def schedule_arrays(
     each route's drives (:func:`route_drives`), when known; ``memo``: each route's
     drives and stretches kept from earlier schedules of the same units."""
     if drives_m is None:
-        drives_m = (
-            [memo.drives_m(r, route) for r, route in enumerate(routes)]
-            if memo is not None
-            else route_drives(routes, units, depots, layout)
-        )
+        drives_m = route_drives(routes, units, depots, layout, memo)
     stand = np.full((len(units), 2), np.nan)
     out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = [
         (np.zeros(0), np.zeros(0), np.zeros(0)) for _ in routes
@@ -239,8 +235,12 @@ def route_drives(
     units: UnitArrays,
     depots: Sequence[AislePoint],
     layout: AisleLayout,
+    memo: RouteMemo | None = None,
 ) -> list[np.ndarray]:
-    """Per robot, the drive lengths (m) into each unit of its route, from its depot on."""
+    """Per robot, the drive lengths (m) into each unit of its route, from its depot on
+    (from ``memo`` when given: read-only arrays kept per robot and route)."""
+    if memo is not None:
+        return [memo.drives_m(r, route) for r, route in enumerate(routes)]
     return [route_drive_m(route, depots[r], units, layout) for r, route in enumerate(routes)]
 
 

@@ -66,11 +66,7 @@ def schedule_with_promotion(
     earlier schedules (:class:`~orchard.fleet.schedule.RouteMemo`)."""
     raw = unconstrained_finish(routes, units, depots, layout, v) if raw_s is None else raw_s
     priority = default_priority(raw)
-    drives = (
-        [memo.drives_m(r, route) for r, route in enumerate(routes)]
-        if memo is not None
-        else route_drives(routes, units, depots, layout)
-    )
+    drives = route_drives(routes, units, depots, layout, memo)
     best: Scheduled | None = None
     for _ in range(PROMOTIONS + 1):
         deadline = bound_s if best is None else min(bound_s, best.span_s)

@@ -248,6 +248,19 @@ def _holds_lazy(value: Any) -> bool:
 _INF = float("inf")
 
 
+def _items(values: list[Any], level: int) -> list[str]:
+    """:func:`_text` of each of ``values`` at ``level``, finite floats and strings written
+    in place (most of a plan's values: a call for each was most of the writing time)."""
+    return [
+        float.__repr__(v)
+        if type(v) is float and v - v == 0.0
+        else _string(v)
+        if type(v) is str
+        else _text(v, level)
+        for v in values
+    ]
+
+
 def _text(value: Any, level: int) -> str:
     """``json.dumps(value, indent=1)`` written ``level`` deep, for the plan's kinds of data
     (str keys; str, float, int, bool, None, lists and dicts), without the encoder's
@@ -263,42 +276,18 @@ def _text(value: Any, level: int) -> str:
         return float.__repr__(value)
     if kind is int:
         return int.__repr__(value)
-    # in lists and dicts, finite floats and strings are written in place (most of a
-    # plan's values: a call for each was most of the writing time)
     if kind is list:
         if not value:
             return "[]"
         pad = "\n" + " " * (level + 1)
-        inner = ("," + pad).join(
-            [
-                float.__repr__(v)
-                if type(v) is float and v - v == 0.0
-                else _string(v)
-                if type(v) is str
-                else _text(v, level + 1)
-                for v in value
-            ]
-        )
-        return "[" + pad + inner + "\n" + " " * level + "]"
+        return "[" + pad + ("," + pad).join(_items(value, level + 1)) + "\n" + " " * level + "]"
     if kind is dict and all(type(k) is str for k in value):
         if not value:
             return "{}"
         pad = "\n" + " " * (level + 1)
-        inner = ("," + pad).join(
-            [
-                _string(k)
-                + ": "
-                + (
-                    float.__repr__(v)
-                    if type(v) is float and v - v == 0.0
-                    else _string(v)
-                    if type(v) is str
-                    else _text(v, level + 1)
-                )
-                for k, v in value.items()
-            ]
-        )
-        return "{" + pad + inner + "\n" + " " * level + "}"
+        keys = [_string(k) + ": " for k in value]
+        parts = [k + v for k, v in zip(keys, _items(list(value.values()), level + 1), strict=True)]
+        return "{" + pad + ("," + pad).join(parts) + "\n" + " " * level + "}"
     if value is True:
         return "true"
     if value is False:

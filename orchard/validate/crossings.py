@@ -107,14 +107,13 @@ class Crossings:
         self._grid = len(self._sign) > GRID_FACES
         if not self._grid:
             return
-        a, b, c = self._a, self._b, self._c  # (numpy reduces a short middle axis slowly)
-        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
-        ext = hi[:, :2] - lo[:, :2]
-        span = float(np.max(lo[:, :2].max(axis=0) - lo[:, :2].min(axis=0))) + 1e-9
+        lo, hi = self._box[0:2].T, self._box[2:4].T  # the faces' xy boxes
+        ext = hi - lo
+        span = float(np.max(lo.max(axis=0) - lo.min(axis=0))) + 1e-9
         self._cell = max(2.0 * float(np.median(ext.max(axis=1))), span / 1024.0, 1e-6)
-        self._origin = lo[:, :2].min(axis=0)
-        i0 = np.floor((lo[:, :2] - self._origin) / self._cell).astype(np.int64)
-        i1 = np.floor((hi[:, :2] - self._origin) / self._cell).astype(np.int64)
+        self._origin = lo.min(axis=0)
+        i0 = np.floor((lo - self._origin) / self._cell).astype(np.int64)
+        i1 = np.floor((hi - self._origin) / self._cell).astype(np.int64)
         nx, ny = int(i1[:, 0].max()) + 1, int(i1[:, 1].max()) + 1
         self._shape = (nx, ny)
         cx, cy = i1[:, 0] - i0[:, 0] + 1, i1[:, 1] - i0[:, 1] + 1
