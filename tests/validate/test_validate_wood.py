@@ -230,3 +230,54 @@ def test_the_pool_is_prepared_for_a_sound_plan_only(good: GoodPlan, tmp_path: Pa
     refused = _RecordingEngine()
     assert check_plan_folder(broken, engine=refused).findings
     assert refused.prepared == []
+
+
+class _Answers:
+    """An engine's results read in this process, noting when the first is read."""
+
+    def __init__(self, results: Any, events: list[str], handed_out: bool) -> None:
+        self._results, self._events = iter(results), events
+        if handed_out:
+            self.handed_out = True
+
+    def __iter__(self) -> _Answers:
+        return self
+
+    def __next__(self) -> Any:
+        self._events.append("answer read")
+        return next(self._results)
+
+
+@pytest.mark.parametrize("handed_out", [True, False])
+def test_the_rules_without_wood_run_before_the_first_answer_when_tasks_are_out(
+    good: GoodPlan, handed_out: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An engine that has handed every task out on the call (the local pool) lets the
+    rules without wood run at once; a lazy one (Dask) once the first answer is back.
+    The findings are the same either way."""
+    import orchard.validate.checker as checker
+
+    events: list[str] = []
+    rows = checker.check_rows
+
+    def noted_rows(plan: Any) -> Any:
+        events.append("rules")
+        return rows(plan)
+
+    monkeypatch.setattr(checker, "check_rows", noted_rows)
+    monkeypatch.setattr(queries, "TASK_QUERIES", 40)  # several tasks, so the engine is asked
+
+    class Engine(LocalEngine):
+        def __init__(self) -> None:
+            super().__init__(2)
+
+        def prepare(self, fn: Any) -> None:
+            pass
+
+        def __call__(self, fn: Any, tasks: Any) -> Any:
+            return _Answers(serial_map(fn, tasks), events, handed_out)
+
+    assert check_plan_folder(good.folder, engine=Engine()).findings == []
+    first = events.index("answer read")
+    assert ("rules" in events[:first]) is handed_out
+    assert "rules" in events
