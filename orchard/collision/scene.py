@@ -26,26 +26,24 @@ from orchard.collision.inside import MeshInside
 from orchard.errors import InputError
 
 
-def _quat_z_to(d: np.ndarray) -> np.ndarray:
-    """Quaternion ``(w, x, y, z)`` turning +z onto the unit vector ``d`` or onto ``-d``.
+def _placements(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lengths ``(b,)``, quaternions ``(w, x, y, z)`` ``(b, 4)`` and centres ``(b, 3)`` of
+    FCL's z-aligned capsules whose axes are ``p0 -> p1``.
 
-    Capsules are symmetric, so the sign is chosen to keep the formula well conditioned.
-    """
-    if d[2] < 0.0:
-        d = -d
-    q = np.array([1.0 + d[2], -d[1], d[0], 0.0])
-    return q / np.linalg.norm(q)
-
-
-def _placed(p0: np.ndarray, p1: np.ndarray) -> tuple[float, fcl.Transform]:
-    """Length and transform of an FCL z-aligned capsule whose axis is ``p0 -> p1``."""
+    The quaternion turns +z onto the axis's unit vector ``d``, or onto ``-d`` where
+    ``d`` points down (capsules are symmetric; that keeps the formula well
+    conditioned). The sums of squares run left to right, as a dot product of one row
+    does, so every capsule is placed exactly as when placed on its own. A zero-length
+    axis gets length 0 and the identity rotation."""
     d = p1 - p0
-    length = float(np.sqrt(d @ d))
-    if length > 0.0:
-        tf = fcl.Transform(_quat_z_to(d / length), 0.5 * (p0 + p1))
-    else:
-        tf = fcl.Transform(p0.copy())
-    return length, tf
+    length = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
+    u = d / np.where(length > 0.0, length, 1.0)[:, None]
+    u = np.where((u[:, 2] < 0.0)[:, None], -u, u)
+    q = np.stack([1.0 + u[:, 2], -u[:, 1], u[:, 0], np.zeros(len(u))], axis=1)
+    norm = np.sqrt(q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1] + q[:, 2] * q[:, 2] + q[:, 3] * q[:, 3])
+    q = q / norm[:, None]
+    q[length <= 0.0] = (1.0, 0.0, 0.0, 0.0)
+    return length, q, 0.5 * (p0 + p1)
 
 
 def _stop_at_first(o1: fcl.CollisionObject, o2: fcl.CollisionObject, cdata: object) -> bool:
@@ -96,11 +94,13 @@ class FclScene:
         self.n_segment_checks = 0
         self._geoms: list[fcl.CollisionGeometry] = []
         objs: list[fcl.CollisionObject] = []
-        for i in range(len(p0)):
-            length, tf = _placed(p0[i], p1[i])
-            geom = fcl.Capsule(float(r[i]), length) if r[i] > 0 else fcl.Capsule(1e-12, length)
+        lengths, quats, centres = _placements(p0, p1)
+        for length, q, c, radius in zip(
+            lengths.tolist(), quats, centres, np.where(r > 0.0, r, 1e-12).tolist(), strict=True
+        ):
+            geom = fcl.Capsule(radius, length)
             self._geoms.append(geom)
-            objs.append(fcl.CollisionObject(geom, tf))
+            objs.append(fcl.CollisionObject(geom, fcl.Transform(q, c)))
         self._inside: MeshInside | None = None
         self.n_faces = 0
         if (mesh_vertices is None) != (mesh_faces is None):

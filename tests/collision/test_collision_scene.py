@@ -5,6 +5,7 @@ import pytest
 import trimesh
 
 from orchard.collision import CapsuleChecker, FclScene, MeshInside, segment_segment_distance
+from orchard.collision.scene import _placements
 from orchard.errors import InputError
 
 NO_CAPS = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
@@ -136,3 +137,29 @@ def test_open_and_misoriented_meshes() -> None:
     assert inside.watertight and not inside.winding_consistent
     assert inside.contains(np.array([0.1, 0.2, 0.05]))  # parity still works for one closed part
     assert not inside.contains(np.array([0.1, 0.2, 0.7]))
+
+
+def test_capsule_placements_turn_z_onto_each_axis_as_one_capsule_alone() -> None:
+    """All capsules are placed at once; each gets the rotation it would get alone (sums
+    of squares left to right, as one row's dot product), bit for bit, and the
+    rotation turns +z onto the axis (or its reverse)."""
+    rng = np.random.default_rng(3)
+    p0 = rng.normal(size=(300, 3))
+    p1 = p0 + rng.normal(size=(300, 3)) * rng.uniform(1e-6, 2.0, size=(300, 1))
+    p1[7] = p0[7]  # a zero-length axis
+    length, quat, centre = _placements(p0, p1)
+    for i in range(len(p0)):
+        d = p1[i] - p0[i]
+        alone = float(np.sqrt(d @ d))
+        assert length[i] == alone
+        np.testing.assert_array_equal(centre[i], 0.5 * (p0[i] + p1[i]))
+        if alone == 0.0:
+            np.testing.assert_array_equal(quat[i], [1.0, 0.0, 0.0, 0.0])
+            continue
+        u = d / alone
+        u = -u if u[2] < 0.0 else u
+        q = np.array([1.0 + u[2], -u[1], u[0], 0.0])
+        np.testing.assert_array_equal(quat[i], q / np.linalg.norm(q))
+        w, x, y, z = quat[i]
+        rot_z = np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+        np.testing.assert_allclose(rot_z, u, atol=1e-12)
