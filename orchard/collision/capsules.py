@@ -134,6 +134,15 @@ class CapsuleChecker:
         self.n_segment_checks += 1
         return self.clearance(a, b) > float(radius_m)
 
+    def segments_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
+        """``(n,)`` bools: :meth:`segment_free_radius` of each ``a[i] -> b[i]`` (one by one,
+        so a subclass's answer for one sweep is its answer here)."""
+        a = np.asarray(a, dtype=np.float64).reshape(-1, 3)
+        b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+        return np.array(
+            [self.segment_free_radius(a[i], b[i], radius_m) for i in range(len(a))], dtype=bool
+        )
+
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Vectorised ``segment_free`` for many segments ``a[i] -> b[i]`` (``(n, 3)`` each)."""
         a = np.asarray(a, dtype=np.float64).reshape(-1, 3)

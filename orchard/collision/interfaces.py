@@ -38,3 +38,7 @@ class RadiusChecker(Protocol):
     """Sweeps a sphere of any given radius along a segment (the arm check)."""
 
     def segment_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> bool: ...
+
+    def segments_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
+        """``(n,)`` bools: ``segment_free_radius`` of each ``a[i] -> b[i]``."""
+        ...

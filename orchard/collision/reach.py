@@ -50,8 +50,6 @@ def reachable_from(
         raise InputError(f"stem_allowance_m must be >= 0, got {stem_allowance_m}")
     if np.any(radius < 0.0):
         raise InputError(f"apple_radius_m must be >= 0, got {float(radius.min())}")
-    ends = approach_ends(np.broadcast_to(s, apples.shape), apples, radius, stem_allowance_m)
-    return np.array(
-        [scene.segment_free_radius(s, ends[i], arm_radius_m) for i in range(len(apples))],
-        dtype=bool,
-    )
+    starts = np.broadcast_to(s, apples.shape)
+    ends = approach_ends(starts, apples, radius, stem_allowance_m)
+    return np.asarray(scene.segments_free_radius(starts, ends, arm_radius_m), dtype=bool)

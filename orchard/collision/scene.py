@@ -21,9 +21,11 @@ import math
 import fcl
 import numpy as np
 
-from orchard.collision.capsules import as_capsules
+from orchard.collision.capsules import as_capsules, segment_segment_distance
 from orchard.collision.inside import MeshInside
 from orchard.errors import InputError
+
+NEAR_M = 1e-3  # batched sweeps: a capsule this close to touching goes to FCL's narrow phase
 
 
 def _placements(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -94,6 +96,9 @@ class FclScene:
         self.n_segment_checks = 0
         self._geoms: list[fcl.CollisionGeometry] = []
         objs: list[fcl.CollisionObject] = []
+        self._cap_p0, self._cap_p1, self._cap_r = p0, p1, r
+        self._cap_lo = np.minimum(p0, p1) - r[:, None]
+        self._cap_hi = np.maximum(p0, p1) + r[:, None]
         lengths, quats, centres = _placements(p0, p1)
         for length, q, c, radius in zip(
             lengths.tolist(), quats, centres, np.where(r > 0.0, r, 1e-12).tolist(), strict=True
@@ -201,3 +206,53 @@ class FclScene:
             raise InputError(f"radius_m must be >= 0, got {radius_m}")
         self.n_segment_checks += 1
         return not self._hits(self._point(a), self._point(b), radius_m)
+
+    def segments_free_radius(self, a: np.ndarray, b: np.ndarray, radius_m: float) -> np.ndarray:
+        """``(n,)`` bools: :meth:`segment_free_radius` of each sweep ``a[i] -> b[i]``.
+
+        For a scene of capsules only, FCL's narrow phase is asked about every capsule
+        within ``NEAR_M`` of touching the sweep (found by box overlap, then the exact
+        segment distance of :func:`~orchard.collision.capsules.segment_segment_distance`);
+        the others are further from it than FCL's own tolerance, so its broadphase would
+        hand them to the narrow phase only to hear "apart". A scene with a mesh asks the
+        whole scene, sweep by sweep."""
+        if not (np.isfinite(radius_m) and radius_m >= 0.0):
+            raise InputError(f"radius_m must be >= 0, got {radius_m}")
+        a = np.asarray(a, dtype=np.float64).reshape(-1, 3)
+        b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+        if len(a) != len(b):
+            raise InputError(f"sweep ends differ in number: {len(a)} starts, {len(b)} ends")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise InputError("sweep ends must be finite")
+        self.n_segment_checks += len(a)
+        free = np.ones(len(a), dtype=bool)
+        if self.n_faces:
+            for i in range(len(a)):
+                free[i] = not self._hits(a[i], b[i], radius_m)
+            return free
+        if not self._objects or len(a) == 0:
+            return free
+        pad = float(radius_m) + NEAR_M
+        lo, hi = np.minimum(a, b) - pad, np.maximum(a, b) + pad
+        meets = lo[:, 0, None] <= self._cap_hi[None, :, 0]
+        for ax in range(3):
+            if ax:
+                meets &= lo[:, ax, None] <= self._cap_hi[None, :, ax]
+            meets &= hi[:, ax, None] >= self._cap_lo[None, :, ax]
+        rows, caps = np.nonzero(meets)
+        gap = segment_segment_distance(a[rows], b[rows], self._cap_p0[caps], self._cap_p1[caps])
+        near = gap <= self._cap_r[caps] + pad
+        rows, caps = rows[near], caps[near]
+        if len(rows) == 0:
+            return free
+        starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+        for lo_k, hi_k in zip(starts.tolist(), np.r_[starts[1:], len(rows)].tolist(), strict=True):
+            i = int(rows[lo_k])
+            self._place_query(a[i], b[i], radius_m)
+            for k in caps[lo_k:hi_k].tolist():
+                result = fcl.CollisionResult()
+                fcl.collide(self._query, self._objects[k], self._request, result)
+                if result.is_collision:
+                    free[i] = False
+                    break
+        return free

@@ -54,6 +54,35 @@ def test_segment_free_radius_is_the_arm_check() -> None:
     assert not scene.segment_free_radius(a, b, 0.2)
 
 
+def test_batched_sweeps_equal_one_by_one_through_the_broadphase() -> None:
+    """``segments_free_radius`` (FCL's narrow phase on the capsules near each sweep only)
+    answers as the whole scene asked sweep by sweep, also within a hair of touching."""
+    rng = np.random.default_rng(5)
+    p0, p1, r = _random_capsules(rng, 150)
+    scene = FclScene(p0, p1, r, sphere_radius_m=0.1)
+    n = 2000
+    a = rng.uniform(-1.5, 1.5, (n, 3))
+    b = a + rng.normal(0, 0.3, (n, 3))
+    b[:100] = a[:100]
+    # sweeps parallel to a capsule's axis at 1e-5 m inside or outside touching
+    k = rng.integers(0, len(p0), 200)
+    axis = (p1[k] - p0[k]) / np.linalg.norm(p1[k] - p0[k], axis=1)[:, None]
+    side = np.cross(axis, rng.normal(size=(200, 3)))
+    side /= np.linalg.norm(side, axis=1)[:, None]
+    off = (r[k] + 0.04 + np.where(np.arange(200) % 2 == 0, 1e-5, -1e-5))[:, None] * side
+    a[-200:], b[-200:] = p0[k] + 0.25 * (p1[k] - p0[k]) + off, p0[k] + 0.75 * (p1[k] - p0[k]) + off
+    one_by_one = np.array([scene.segment_free_radius(a[i], b[i], 0.04) for i in range(n)])
+    batched = scene.segments_free_radius(a, b, 0.04)
+    assert np.array_equal(batched, one_by_one)
+    assert 0.2 < batched.mean() < 0.9
+    assert scene.n_segment_checks == 2 * n
+    assert not batched[-199::2].any()  # 1e-5 m into their capsule
+    assert batched[-200::2].mean() > 0.3  # 1e-5 m clear of it (some meet other capsules)
+    with pytest.raises(InputError, match="finite"):
+        scene.segments_free_radius(a[:2], np.full((2, 3), np.nan), 0.04)
+    assert scene.segments_free_radius(a[:0], b[:0], 0.04).shape == (0,)
+
+
 def test_closed_mesh_inside_is_wood() -> None:
     mesh = trimesh.creation.capsule(height=1.0, radius=0.1, count=[16, 16])  # z from -0.6 to 0.6
     scene = FclScene(*NO_CAPS, mesh.vertices, mesh.faces, sphere_radius_m=0.02)
