@@ -262,3 +262,22 @@ def test_an_apple_beyond_the_lift_and_the_arm_says_so() -> None:
     assert "lift_max_m + reach_m = 4.35 m" in str(out_of_lift(np.array([0, 0, 4.5]), [side], 0.85))
     assert out_of_lift(np.array([0.0, 0.0, 4.3]), [side], 0.85) is None
     assert out_of_lift(np.array([0.0, 0.0, -0.6]), [side], 0.85) is not None  # under 0.3 - 0.85
+
+
+def test_lattice_neighbours_sorted_once_each() -> None:
+    """``neighbours``: the 26 lattice steps of each point, rounded, each point once, sorted
+    by x, then y, then z (numpy's unique rows), with -0.0 and 0.0 one point."""
+    from orchard.reach.candidates import neighbours
+
+    rng = np.random.default_rng(2)
+    lattice = np.round(rng.integers(-4, 5, size=(60, 3)) * 0.15, 9)  # overlapping neighbours
+    shell = rng.normal(size=(40, 3))
+    for points in (lattice, shell, np.r_[lattice, lattice[:5]], np.zeros((0, 3))):
+        got = neighbours(points, 0.075)
+        steps = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1)
+                          for k in (-1, 0, 1) if (i, j, k) != (0, 0, 0)])  # fmt: skip
+        every = np.round((points[:, None, :] + 0.075 * steps).reshape(-1, 3), 9) + 0.0
+        np.testing.assert_array_equal(got, np.unique(every, axis=0).reshape(-1, 3))
+    zeros = neighbours(np.array([[0.075, -1e-12, 1.0], [-0.075, 1e-12, 1.0]]), 0.075)
+    assert len(zeros) == 2 * 26 - 9  # the 9 of the plane x = 0 are neighbours of both
+    assert not np.any(np.signbit(zeros) & (zeros == 0.0))
