@@ -179,6 +179,7 @@ def _prune(mat: csr_matrix, rows: list[int]) -> np.ndarray:
 
 def greedy_cover(mat: csr_matrix) -> np.ndarray:
     """Greedy: take the set covering most uncovered apples (lowest row on ties), then prune."""
+    m = mat.shape[0]
     uncovered = np.ones(mat.shape[1], dtype=bool)
     csc = mat.tocsc()
     gain = np.asarray(mat.sum(axis=1)).ravel()
@@ -191,7 +192,10 @@ def greedy_cover(mat: csr_matrix) -> np.ndarray:
         cols = mat.indices[mat.indptr[r] : mat.indptr[r + 1]]
         newly = cols[uncovered[cols]]
         uncovered[newly] = False
-        gain -= np.asarray(csc[:, newly].sum(axis=1)).ravel()
+        # each set loses one for every newly covered apple it holds (the entries are 1)
+        holders = [csc.indices[csc.indptr[j] : csc.indptr[j + 1]] for j in newly.tolist()]
+        if holders:
+            gain -= np.bincount(np.concatenate(holders), minlength=m)
     return _prune(mat, chosen)
 
 

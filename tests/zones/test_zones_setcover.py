@@ -77,3 +77,26 @@ def test_bool_csr_is_the_float_csr_of_the_sets(shape: tuple[int, int]) -> None:
     assert fast.shape == plain.shape and fast.has_sorted_indices
     assert np.array_equal(fast.indptr, plain.indptr) and np.array_equal(fast.indices, plain.indices)
     assert np.array_equal(fast.data, plain.data)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_greedy_takes_the_set_covering_most_uncovered_apples(seed: int) -> None:
+    """``greedy_cover`` agrees with greedy done by hand on the dense matrix: the set with
+    most apples still uncovered, the lowest row on ties, then sets made redundant by
+    later ones dropped (last chosen first)."""
+    rng = np.random.default_rng(seed)
+    sets = rng.random((rng.integers(20, 200), rng.integers(5, 60))) < rng.uniform(0.05, 0.4)
+    sets[rng.integers(0, len(sets), sets.shape[1]), np.arange(sets.shape[1])] = True
+    uncovered = np.ones(sets.shape[1], dtype=bool)
+    chosen: list[int] = []
+    while uncovered.any():
+        r = int(np.argmax((sets & uncovered).sum(axis=1)))
+        chosen.append(r)
+        uncovered &= ~sets[r]
+    count = sets[chosen].sum(axis=0)
+    kept = list(chosen)
+    for r in reversed(chosen):
+        if np.all(count[sets[r]] > 1):
+            count[sets[r]] -= 1
+            kept.remove(r)
+    assert greedy_cover(bool_csr(sets)).tolist() == sorted(kept)
