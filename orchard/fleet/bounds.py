@@ -87,9 +87,9 @@ def clique_partition(order: np.ndarray, near: Neighbours) -> list[np.ndarray]:
     a unit joins the current clique when it conflicts with every member, else it
     starts the next one. Units of one clique are pairwise in conflict."""
     cliques: list[list[int]] = []
+    idx, ptr = near.idx, near.ptr.tolist()
     for u in order.tolist():
-        row = near.idx[near.ptr[u] : near.ptr[u + 1]]
-        if cliques and np.isin(cliques[-1], row).all():
+        if cliques and set(idx[ptr[u] : ptr[u + 1]].tolist()).issuperset(cliques[-1]):
             cliques[-1].append(u)
         else:
             cliques.append([u])
