@@ -222,8 +222,10 @@ class FclScene:
         b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
         if len(a) != len(b):
             raise InputError(f"sweep ends differ in number: {len(a)} starts, {len(b)} ends")
-        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-            raise InputError("sweep ends must be finite")
+        bad = ~(np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1))
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise InputError(f"sweep ends must be finite, got {a[i].tolist()} -> {b[i].tolist()}")
         self.n_segment_checks += len(a)
         free = np.ones(len(a), dtype=bool)
         if self.n_faces:

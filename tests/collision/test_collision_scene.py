@@ -78,7 +78,7 @@ def test_batched_sweeps_equal_one_by_one_through_the_broadphase() -> None:
     assert scene.n_segment_checks == 2 * n
     assert not batched[-199::2].any()  # 1e-5 m into their capsule
     assert batched[-200::2].mean() > 0.3  # 1e-5 m clear of it (some meet other capsules)
-    with pytest.raises(InputError, match="finite"):
+    with pytest.raises(InputError, match=r"finite, got .* -> \[nan, nan, nan\]"):
         scene.segments_free_radius(a[:2], np.full((2, 3), np.nan), 0.04)
     assert scene.segments_free_radius(a[:0], b[:0], 0.04).shape == (0,)
 
