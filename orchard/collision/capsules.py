@@ -35,6 +35,13 @@ def as_capsules(
     return a, b, r
 
 
+def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned bounding boxes ``(lo, hi)`` of capsules, radius included."""
+    lo = np.minimum(p0, p1) - r[:, None]
+    hi = np.maximum(p0, p1) + r[:, None]
+    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+
+
 def point_segment_distance(x: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
     """Distance from points ``x`` to segments ``p0 -> p1`` (arrays broadcast on ``(..., 3)``)."""
     x = np.asarray(x, dtype=np.float64)

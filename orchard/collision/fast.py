@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from orchard.collision.capsules import CapsuleChecker
-from orchard.collision.kernels import capsule_boxes, segment_clear, segments_clear
+from orchard.collision.capsules import CapsuleChecker, capsule_boxes
+from orchard.collision.kernels import segment_clear, segments_clear
 from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.collision.scene import FclScene
 

@@ -156,13 +156,6 @@ def segments_clear(
     return out
 
 
-def capsule_boxes(p0: np.ndarray, p1: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Axis-aligned bounding boxes ``(lo, hi)`` of capsules, radius included."""
-    lo = np.minimum(p0, p1) - r[:, None]
-    hi = np.maximum(p0, p1) + r[:, None]
-    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
-
-
 @numba.njit(cache=True, nogil=True)
 def reach_matrix(
     shoulders: np.ndarray,

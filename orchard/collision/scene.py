@@ -21,7 +21,7 @@ import math
 import fcl
 import numpy as np
 
-from orchard.collision.capsules import as_capsules, segment_segment_distance
+from orchard.collision.capsules import as_capsules, capsule_boxes, segment_segment_distance
 from orchard.collision.inside import MeshInside
 from orchard.errors import InputError
 
@@ -97,8 +97,7 @@ class FclScene:
         self._geoms: list[fcl.CollisionGeometry] = []
         objs: list[fcl.CollisionObject] = []
         self._cap_p0, self._cap_p1, self._cap_r = p0, p1, r
-        self._cap_lo = np.minimum(p0, p1) - r[:, None]
-        self._cap_hi = np.maximum(p0, p1) + r[:, None]
+        self._cap_lo, self._cap_hi = capsule_boxes(p0, p1, r)
         lengths, quats, centres = _placements(p0, p1)
         for length, q, c, radius in zip(
             lengths.tolist(), quats, centres, np.where(r > 0.0, r, 1e-12).tolist(), strict=True

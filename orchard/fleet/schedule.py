@@ -20,8 +20,9 @@ beyond the last committed interval nothing blocks, so this always terminates.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -139,6 +140,7 @@ def schedule_arrays(
     there: waits only add, so its makespan would reach the deadline). ``drives_m``:
     each route's drives (:func:`route_drives`), when known; ``memo``: each route's
     drives and stretches kept from earlier schedules of the same units."""
+    memo = RouteMemo(units, depots, layout) if memo is None else memo
     if drives_m is None:
         drives_m = route_drives(routes, units, depots, layout, memo)
     stand = np.full((len(units), 2), np.nan)
@@ -156,14 +158,9 @@ def schedule_arrays(
         # A late start is a longer first drive: depots are not checked for conflicts.
         drive_s = drive_m / drive_speed_m_s
         drive_s[0] += ready[r]
-        stretches = (
-            memo.stretches(r, routes[r])
-            if memo is not None
-            else route_stretches_of(route, depots[r], units, layout)
-        )
         timed = _passing_times(
-            route, drive_m, drive_s, units, near, stand, deadline_s, stretches, spots,
-            committed, drive_speed_m_s,
+            route, drive_m, drive_s, units, near, stand, deadline_s,
+            memo.stretches(r, routes[r]), spots, committed, drive_speed_m_s,
         )  # fmt: skip
         if timed is None:
             return int(r)
@@ -245,7 +242,7 @@ def route_drives(
 
 
 def route_drive_m(
-    route: Sequence[int], depot: AislePoint, units: UnitArrays, layout: AisleLayout
+    route: Sequence[int] | np.ndarray, depot: AislePoint, units: UnitArrays, layout: AisleLayout
 ) -> np.ndarray:
     """The drive lengths (m) into each unit of one route, from ``depot`` on."""
     idx = np.asarray(route, dtype=np.int64)
@@ -273,24 +270,41 @@ class RouteMemo:
         self._stretches: dict[tuple[int, tuple[int, ...]], Stretches] = {}
 
     def drives_m(self, robot: int, route: Sequence[int]) -> np.ndarray:
-        key = (robot, tuple(route))
-        found = self._drives.get(key)
-        if found is None:
-            found = route_drive_m(route, self.depots[robot], self.units, self.layout)
-            found.flags.writeable = False
-            self._drives[key] = found
-        return found
+        return self._kept(self._drives, robot, route, _frozen_drives)
 
     def stretches(self, robot: int, route: Sequence[int]) -> Stretches:
+        return self._kept(self._stretches, robot, route, _frozen_stretches)
+
+    def _kept(
+        self,
+        store: dict[tuple[int, tuple[int, ...]], Any],
+        robot: int,
+        route: Sequence[int],
+        make: Callable[[np.ndarray, AislePoint, UnitArrays, AisleLayout], Any],
+    ) -> Any:
         key = (robot, tuple(route))
-        found = self._stretches.get(key)
+        found = store.get(key)
         if found is None:
             idx = np.asarray(route, dtype=np.int64)
-            found = route_stretches_of(idx, self.depots[robot], self.units, self.layout)
-            for name in ("step", "aisle", "x_lo", "x_hi", "in_m", "out_m"):
-                getattr(found, name).flags.writeable = False
-            self._stretches[key] = found
+            found = store[key] = make(idx, self.depots[robot], self.units, self.layout)
         return found
+
+
+def _frozen_drives(
+    route: np.ndarray, depot: AislePoint, units: UnitArrays, layout: AisleLayout
+) -> np.ndarray:
+    drive_m = route_drive_m(route, depot, units, layout)
+    drive_m.flags.writeable = False
+    return drive_m
+
+
+def _frozen_stretches(
+    route: np.ndarray, depot: AislePoint, units: UnitArrays, layout: AisleLayout
+) -> Stretches:
+    found = route_stretches_of(route, depot, units, layout)
+    for name in ("step", "aisle", "x_lo", "x_hi", "in_m", "out_m"):
+        getattr(found, name).flags.writeable = False
+    return found
 
 
 def unconstrained_finish(

@@ -32,7 +32,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
-from orchard.collision.kernels import capsule_boxes, segments_clear
+from orchard.collision.capsules import capsule_boxes
+from orchard.collision.kernels import segments_clear
 from orchard.collision.reach import approach_ends
 from orchard.zones.setcover import greedy_cover, lp_bound_generated
 

@@ -23,7 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from orchard.collision import FclScene, MeshInside
-from orchard.collision.kernels import capsule_boxes, reach_matrix, segments_clear
+from orchard.collision.capsules import capsule_boxes
+from orchard.collision.kernels import reach_matrix, segments_clear
 from orchard.collision.mesh_kernels import TriangleGrids
 from orchard.collision.reach import approach_ends
 
