@@ -20,6 +20,7 @@ from orchard.errors import PlanningError
 from orchard.fleet.robot import Robot
 from orchard.params import PlanParams
 from orchard.plan.base_moves import base_follows_m, zones_service_s
+from orchard.plan.lift_checker import LiftChecker
 from orchard.plan.results import PlannedMove, SidePlan, TreePlan, TreeStats, ZonePlan
 from orchard.reach.approach import arm_sweep
 from orchard.reach.oracle import MARGIN_M, ReachOracle
@@ -74,6 +75,19 @@ def _scene(wood: Wood, radius_m: float) -> FclScene:
 
 
 BOX_SLACK_M = 0.05
+
+
+def _planning_box(side: Side, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box a side's moves are planned in: the side's box, grown to hold ``nodes``
+    (the access point and the zones' positions; relocated centres may lie just outside
+    the side's box) with ``BOX_SLACK_M`` around them across the ground, but not in
+    height: there the box is the side's lift range (held by every node the zoning
+    places), so no detour climbs above the lift or sinks below it."""
+    lo = np.minimum(side.lo, nodes.min(axis=0) - BOX_SLACK_M)
+    hi = np.maximum(side.hi, nodes.max(axis=0) + BOX_SLACK_M)
+    lo[2] = min(side.lo[2], nodes[:, 2].min())
+    hi[2] = max(side.hi[2], nodes[:, 2].max())
+    return lo, hi
 
 
 def reach_oracle(
@@ -156,15 +170,15 @@ def plan_tree(
         )
     for s, (side, work) in enumerate(zip(all_sides, work_by_side, strict=True)):
         # Relocated centres may lie just outside the side's box: the planning space holds them.
-        nodes = np.vstack([side.access_xyz, *[z.center for z in work]])
+        lo, hi = _planning_box(side, np.vstack([side.access_xyz, *[z.center for z in work]]))
         planner = MovePlanner(
-            search,
-            np.minimum(side.lo, nodes.min(axis=0) - BOX_SLACK_M),
-            np.maximum(side.hi, nodes.max(axis=0) + BOX_SLACK_M),
+            search if side.ground.is_flat else LiftChecker(search, side),
+            lo,
+            hi,
             seed=seed + s,
             budget_checks=params.ompl_budget_checks,
             optimize_checks=params.ompl_optimize_checks,
-            confirm=scene,
+            confirm=scene if side.ground.is_flat else LiftChecker(scene, side),
         )
         side_plan, side_zones, dropped = _route_side(
             tree, side, work, planner, robot, params, len(zones), seed
