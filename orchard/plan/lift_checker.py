@@ -18,15 +18,31 @@ import numpy as np
 from orchard.collision.interfaces import Checker
 from orchard.reach.sides import Side, in_lift
 
+SPAN_STEP_M = 0.25
+
 
 class LiftChecker:
-    """``checker``'s answers restricted to points the lift of ``side`` reaches."""
+    """``checker``'s answers restricted to points the lift of ``side`` reaches.
+
+    Heights inside the band the lift reaches over the whole box (above its highest
+    ground plus the lift's bottom, below its lowest ground plus the lift's top, the
+    ground's span widened by what its steepest slope allows between the span's samples)
+    are accepted without looking up the ground; the rest are measured above the ground
+    under them."""
 
     def __init__(self, checker: Checker, side: Side) -> None:
         self.checker = checker
         self.side = side
+        # the span is sampled every SPAN_STEP_M: between samples the ground may rise or
+        # fall by up to half a step at its steepest slope
+        g_lo, g_hi = side.ground.span_m(side.lo, side.hi, step_m=SPAN_STEP_M)
+        slack = side.ground.max_slope() * SPAN_STEP_M / 2.0 + 1e-9
+        self._sure_m = (g_hi + slack + side.lift_m[0], g_lo - slack + side.lift_m[1])
 
     def _lifted(self, *points: np.ndarray) -> bool:
+        lo, hi = self._sure_m
+        if all(lo <= p[2] <= hi for p in points):
+            return True
         return bool(in_lift(self.side, np.vstack(points)).all())
 
     def point_free(self, xyz: np.ndarray) -> bool:

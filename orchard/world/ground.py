@@ -87,6 +87,11 @@ class Ground:
         z = np.r_[self.heights_m(q), self.points_xyz[inside, 2]]
         return float(z.min()), float(z.max())
 
+    def max_slope(self) -> float:
+        """The steepest slope of the ground (metres of height per metre across): no two
+        points' heights differ by more than this times their distance seen from above."""
+        return float(self._surface.max_slope())  # type: ignore[attr-defined]
+
     def mapped(self, f: Callable[[np.ndarray], np.ndarray]) -> Ground:
         """The ground with its points moved by ``f`` (a turn about z: heights kept)."""
         if self.is_flat:
@@ -151,6 +156,24 @@ class _Surface:
         if (~inside).any():
             out[~inside] = self._outline(q[~inside])
         return out
+
+    def max_slope(self) -> float:
+        """The largest gradient of the surface: of its triangles (a TIN; outside it the
+        height is the nearest outline point's, which changes no faster), of the line's
+        pieces, or 0."""
+        if self.kind in ("flat", "point"):
+            return 0.0
+        if self.kind == "line":
+            dt, dz = np.diff(self.t), np.diff(self.tz)
+            steep = np.abs(dz[dt > 0]) / dt[dt > 0]
+            return float(steep.max()) if len(steep) else 0.0
+        p = self.pts[self.tri.simplices]  # (k, 3, 3)
+        e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        n = np.cross(e1, e2)
+        seen = np.abs(n[:, 2]) > 1e-12  # triangles that are not slivers seen from above
+        if not seen.any():
+            return 0.0
+        return float((np.hypot(n[seen, 0], n[seen, 1]) / np.abs(n[seen, 2])).max())
 
     def _outline(self, q: np.ndarray) -> np.ndarray:
         """Heights at the nearest point of the outline (the hull's edges)."""

@@ -10,7 +10,7 @@ from orchard.collision import MovePlanner
 from orchard.collision.capsules import CapsuleChecker
 from orchard.plan.lift_checker import LiftChecker
 from orchard.plan.tree_stage import BOX_SLACK_M, _planning_box
-from orchard.reach.sides import Side
+from orchard.reach.sides import Side, in_lift
 from orchard.world.ground import FLAT, Ground
 
 LIFT_M = (0.3, 3.5)
@@ -79,3 +79,20 @@ def test_on_a_slope_the_checker_refuses_what_the_lift_does_not_reach() -> None:
     assert lifted.segment_free(high_high_end, low_low_end)
     assert not lifted.segment_free(high_high_end, high_low_end)
     assert not lifted.segment_free(low_high_end, low_low_end)
+
+
+def test_the_lift_checkers_shortcut_agrees_with_the_ground_lookup() -> None:
+    gx, gy = np.meshgrid(np.arange(-3.0, 3.1, 0.5), np.arange(-3.0, 3.1, 0.5))
+    bumps = 0.3 * gx + 0.2 * np.sin(2.0 * gy)
+    ground = Ground(np.column_stack([gx.ravel(), gy.ravel(), bumps.ravel()]), "file")
+    side = _side(ground)
+    free = CapsuleChecker(
+        np.array([[0.0, 5.0, 0.0]]), np.array([[0.0, 5.0, 1.0]]), np.array([0.01]), 0.1
+    )
+    lifted = LiftChecker(free, side)
+    rng = np.random.default_rng(4)
+    pts = rng.uniform([-1.0, -1.75, -0.5], [1.0, 0.0, 4.5], size=(400, 3))
+    expected = in_lift(side, pts)
+    got = np.array([lifted.point_free(p) for p in pts])
+    np.testing.assert_array_equal(got, expected)
+    assert 50 < expected.sum() < 350  # both answers are common

@@ -185,3 +185,21 @@ def test_bad_ground_keys_are_refused_naming_the_world_file(
     with pytest.raises(InputError) as err:
         load_world(str(path))
     assert problem in str(err.value) and "w.toml" in str(err.value)
+
+
+def test_max_slope_bounds_every_height_difference() -> None:
+    rng = np.random.default_rng(8)
+    pts = np.column_stack([rng.uniform(-5, 5, (60, 2)), rng.normal(0.0, 0.4, 60)])
+    for ground in (
+        Ground(pts, "file"),
+        Ground(np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 1.0], [3.0, 0.0, 1.0]]), "file"),
+        Ground(),
+    ):
+        q = rng.uniform(-7, 7, (300, 2))
+        z = ground.heights_m(q)
+        d = np.hypot(*(q[:, None, :] - q[None, :, :]).transpose(2, 0, 1))
+        dz = np.abs(z[:, None] - z[None, :])
+        assert np.all(dz <= ground.max_slope() * d + 1e-9)
+    plane = Ground(np.column_stack([pts[:, :2], 0.3 * pts[:, 0] - 0.4 * pts[:, 1]]), "file")
+    assert abs(plane.max_slope() - 0.5) < 1e-9
+    assert Ground().max_slope() == 0.0
