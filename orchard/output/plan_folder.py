@@ -2,8 +2,9 @@
 
 A large world's folder is written by this process and one helper process side by side
 (both cores of a laptop): the helper writes the obstacle file and its digest while this
-process writes ``plan.json`` (the digest is its last field), then draws the PNGs while
-this process writes the 3D scene. The files are the same bytes either way.
+process writes ``plan.json`` (the digest is its last field), then draws the top view
+and the tree while this process writes the 3D scene and draws the Gantt chart (the
+halves take about the same time on the farm). The files are the same bytes either way.
 """
 
 from __future__ import annotations
@@ -53,11 +54,20 @@ def _import_drawing() -> None:
 
 
 def _drawings(world: World, folder: Path) -> list[Path]:
-    """The PNGs, from the plan file just written (the helper's second job)."""
-    from orchard.report.pictures import write_drawings
+    """The top view and the tree's PNG, from the plan file just written (the helper's
+    second job)."""
+    from orchard.report.draw_data import default_tree
+    from orchard.report.pictures import TOP_VIEW, tree_picture_name
+    from orchard.report.topview import draw_top_view
+    from orchard.report.treeview import draw_tree_view
     from orchard.report.wood import WorldWood
 
-    return write_drawings({}, WorldWood(world), folder, index=_index(folder))
+    index = _index(folder)
+    tree = default_tree(index)
+    return [
+        draw_top_view({}, folder / TOP_VIEW, index=index),
+        draw_tree_view({}, WorldWood(world), tree, folder / tree_picture_name(tree), index=index),
+    ]
 
 
 def write_plan(
@@ -128,8 +138,13 @@ def _write_files(
         if pool is None:
             drawn = write_pictures({}, wood, folder, index=_index(folder))
         else:
+            from orchard.report.gantt import draw_gantt
+            from orchard.report.pictures import GANTT
+
             later = submit(pool, _drawings, plan.world, folder)
-            scene = write_scene_glb({}, wood, folder / SCENE, index=_index(folder))
-            drawn = [*later.result(), scene]
+            index = _index(folder)
+            scene = write_scene_glb({}, wood, folder / SCENE, index=index)
+            gantt = draw_gantt({}, folder / GANTT, index=index)
+            drawn = [*later.result(), gantt, scene]
         names = [p.name for p in drawn]
     (folder / "summary.md").write_text(summary_markdown(plan, names), encoding="utf-8")
