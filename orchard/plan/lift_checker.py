@@ -13,35 +13,53 @@ z range is the lift range and the box alone keeps moves in it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from orchard.collision.interfaces import Checker
 from orchard.reach.sides import Side, in_lift
 
-SPAN_STEP_M = 0.25
+CELL_M = 0.25  # the ground's heights are kept at the centres of cells this wide
+PAD_M = 0.5  # the cells reach this far beyond the side's box (the planning box is larger)
 
 
 class LiftChecker:
     """``checker``'s answers restricted to points the lift of ``side`` reaches.
 
-    Heights inside the band the lift reaches over the whole box (above its highest
-    ground plus the lift's bottom, below its lowest ground plus the lift's top, the
-    ground's span widened by what its steepest slope allows between the span's samples)
-    are accepted without looking up the ground; the rest are measured above the ground
-    under them."""
+    The ground's height is kept at the centre of each cell of a grid over the side's
+    box; under any point of a cell it differs from that by at most the ground's
+    steepest slope times half the cell's diagonal (:meth:`Ground.max_slope`). A
+    height that is in the lift range however the ground lies within that is accepted
+    at once; the others (within about a centimetre of the lift's ends on a gentle
+    slope, or off the grid) are measured above the ground under them."""
 
     def __init__(self, checker: Checker, side: Side) -> None:
         self.checker = checker
         self.side = side
-        # the span is sampled every SPAN_STEP_M: between samples the ground may rise or
-        # fall by up to half a step at its steepest slope
-        g_lo, g_hi = side.ground.span_m(side.lo, side.hi, step_m=SPAN_STEP_M)
-        slack = side.ground.max_slope() * SPAN_STEP_M / 2.0 + 1e-9
-        self._sure_m = (g_hi + slack + side.lift_m[0], g_lo - slack + side.lift_m[1])
+        self._x0, self._y0 = float(side.lo[0]) - PAD_M, float(side.lo[1]) - PAD_M
+        nx = max(1, math.ceil((float(side.hi[0]) + PAD_M - self._x0) / CELL_M))
+        ny = max(1, math.ceil((float(side.hi[1]) + PAD_M - self._y0) / CELL_M))
+        cx = self._x0 + (np.arange(nx) + 0.5) * CELL_M
+        cy = self._y0 + (np.arange(ny) + 0.5) * CELL_M
+        gx, gy = np.meshgrid(cx, cy, indexing="ij")
+        centres = np.column_stack([gx.ravel(), gy.ravel()])
+        self._ground_m = side.ground.heights_m(centres).reshape(nx, ny).tolist()
+        self._n = (nx, ny)
+        slack = side.ground.max_slope() * CELL_M * math.sqrt(0.5) + 1e-9
+        self._band_m = (side.lift_m[0] + slack, side.lift_m[1] - slack)
+
+    def _sure(self, p: np.ndarray) -> bool:
+        """``p`` is in the lift range whatever the ground within its cell."""
+        i = math.floor((float(p[0]) - self._x0) / CELL_M)
+        j = math.floor((float(p[1]) - self._y0) / CELL_M)
+        if not (0 <= i < self._n[0] and 0 <= j < self._n[1]):
+            return False
+        h = float(p[2]) - self._ground_m[i][j]
+        return self._band_m[0] <= h <= self._band_m[1]
 
     def _lifted(self, *points: np.ndarray) -> bool:
-        lo, hi = self._sure_m
-        if all(lo <= p[2] <= hi for p in points):
+        if all(self._sure(p) for p in points):
             return True
         return bool(in_lift(self.side, np.vstack(points)).all())
 

@@ -91,8 +91,13 @@ def test_the_lift_checkers_shortcut_agrees_with_the_ground_lookup() -> None:
     )
     lifted = LiftChecker(free, side)
     rng = np.random.default_rng(4)
-    pts = rng.uniform([-1.0, -1.75, -0.5], [1.0, 0.0, 4.5], size=(400, 3))
+    # across the box and beyond its cells, and close to the lift's ends over the ground
+    pts = rng.uniform([-2.5, -2.5, -0.5], [2.5, 0.8, 4.5], size=(600, 3))
+    near = rng.uniform([-1.0, -1.75, 0.0], [1.0, 0.0, 0.0], size=(400, 3))
+    ends = np.where(np.arange(400) % 2 == 0, LIFT_M[0], LIFT_M[1])
+    near[:, 2] = ground.heights_m(near) + ends + rng.uniform(-0.02, 0.02, 400)
+    pts = np.vstack([pts, near])
     expected = in_lift(side, pts)
     got = np.array([lifted.point_free(p) for p in pts])
     np.testing.assert_array_equal(got, expected)
-    assert 50 < expected.sum() < 350  # both answers are common
+    assert 300 < expected.sum() < 700  # both answers are common
