@@ -49,25 +49,49 @@ class LiftChecker:
         slack = side.ground.max_slope() * CELL_M * math.sqrt(0.5) + 1e-9
         self._band_m = (side.lift_m[0] + slack, side.lift_m[1] - slack)
 
-    def _sure(self, p: np.ndarray) -> bool:
-        """``p`` is in the lift range whatever the ground within its cell."""
-        i = math.floor((float(p[0]) - self._x0) / CELL_M)
-        j = math.floor((float(p[1]) - self._y0) / CELL_M)
+    def _sure(self, x: float, y: float, z: float) -> bool:
+        """``(x, y, z)`` is in the lift range whatever the ground within its cell."""
+        i = math.floor((x - self._x0) / CELL_M)
+        j = math.floor((y - self._y0) / CELL_M)
         if not (0 <= i < self._n[0] and 0 <= j < self._n[1]):
             return False
-        h = float(p[2]) - self._ground_m[i][j]
+        h = z - self._ground_m[i][j]
         return self._band_m[0] <= h <= self._band_m[1]
 
-    def _lifted(self, *points: np.ndarray) -> bool:
-        if all(self._sure(p) for p in points):
+    def _lifted(self, *points: tuple[float, float, float]) -> bool:
+        if all(self._sure(*p) for p in points):
             return True
-        return bool(in_lift(self.side, np.vstack(points)).all())
+        return bool(in_lift(self.side, np.array(points, dtype=np.float64)).all())
 
     def point_free(self, xyz: np.ndarray) -> bool:
         p = np.asarray(xyz, dtype=np.float64).reshape(3)
-        return self._lifted(p) and self.checker.point_free(p)
+        return self._lifted((p[0], p[1], p[2])) and self.checker.point_free(p)
 
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         a = np.asarray(a, dtype=np.float64).reshape(3)
         b = np.asarray(b, dtype=np.float64).reshape(3)
-        return self._lifted(a, b) and self.checker.segment_free(a, b)
+        return self._lifted((a[0], a[1], a[2]), (b[0], b[1], b[2])) and self.checker.segment_free(
+            a, b
+        )
+
+    # The OMPL callbacks ask with plain floats (orchard.collision.detour); the wood is
+    # then asked the same way when its checker can be.
+    def point_free_xyz(self, x: float, y: float, z: float) -> bool:
+        """:meth:`point_free` of the point ``(x, y, z)``."""
+        if not self._lifted((x, y, z)):
+            return False
+        inner = getattr(self.checker, "point_free_xyz", None)
+        if inner is not None:
+            return bool(inner(x, y, z))
+        return self.checker.point_free(np.array([x, y, z]))
+
+    def segment_free_xyz(
+        self, ax: float, ay: float, az: float, bx: float, by: float, bz: float
+    ) -> bool:
+        """:meth:`segment_free` of the segment ``(ax, ay, az) -> (bx, by, bz)``."""
+        if not self._lifted((ax, ay, az), (bx, by, bz)):
+            return False
+        inner = getattr(self.checker, "segment_free_xyz", None)
+        if inner is not None:
+            return bool(inner(ax, ay, az, bx, by, bz))
+        return self.checker.segment_free(np.array([ax, ay, az]), np.array([bx, by, bz]))

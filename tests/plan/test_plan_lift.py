@@ -101,3 +101,24 @@ def test_the_lift_checkers_shortcut_agrees_with_the_ground_lookup() -> None:
     got = np.array([lifted.point_free(p) for p in pts])
     np.testing.assert_array_equal(got, expected)
     assert 300 < expected.sum() < 700  # both answers are common
+
+
+def test_the_lift_checkers_float_questions_answer_as_its_array_ones() -> None:
+    from orchard.collision.fast import KernelChecker
+
+    gx, gy = np.meshgrid(np.arange(-3.0, 3.1, 1.0), np.arange(-3.0, 3.1, 1.0))
+    ground = Ground(np.column_stack([gx.ravel(), gy.ravel(), 0.3 * gx.ravel()]), "file")
+    side = _side(ground)
+    wood = (np.array([[0.0, -1.0, 0.0]]), np.array([[0.0, -1.0, 3.0]]), np.array([0.1]))
+    rng = np.random.default_rng(6)
+    a = rng.uniform([-1.5, -2.0, -0.2], [1.5, 0.3, 4.2], size=(300, 3))
+    b = rng.uniform([-1.5, -2.0, -0.2], [1.5, 0.3, 4.2], size=(300, 3))
+    for inner in (KernelChecker(*wood, sphere_radius_m=0.05), CapsuleChecker(*wood, 0.05)):
+        lifted = LiftChecker(inner, side)
+        points = [lifted.point_free_xyz(*p) for p in a.tolist()]
+        assert points == [lifted.point_free(p) for p in a]
+        sweeps = [
+            lifted.segment_free_xyz(*p, *q) for p, q in zip(a.tolist(), b.tolist(), strict=True)
+        ]
+        assert sweeps == [lifted.segment_free(p, q) for p, q in zip(a, b, strict=True)]
+        assert 0 < sum(points) < len(points) and 0 < sum(sweeps) < len(sweeps)
