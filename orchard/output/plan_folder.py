@@ -55,19 +55,11 @@ def _import_drawing() -> None:
 
 def _drawings(world: World, folder: Path) -> list[Path]:
     """The top view and the tree's PNG, from the plan file just written (the helper's
-    second job)."""
-    from orchard.report.draw_data import default_tree
-    from orchard.report.pictures import TOP_VIEW, tree_picture_name
-    from orchard.report.topview import draw_top_view
-    from orchard.report.treeview import draw_tree_view
+    second job; this process draws the Gantt chart)."""
+    from orchard.report.pictures import write_drawings
     from orchard.report.wood import WorldWood
 
-    index = _index(folder)
-    tree = default_tree(index)
-    return [
-        draw_top_view({}, folder / TOP_VIEW, index=index),
-        draw_tree_view({}, WorldWood(world), tree, folder / tree_picture_name(tree), index=index),
-    ]
+    return write_drawings({}, WorldWood(world), folder, index=_index(folder), gantt=False)
 
 
 def write_plan(

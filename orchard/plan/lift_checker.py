@@ -24,6 +24,34 @@ CELL_M = 0.25  # the ground's heights are kept at the centres of cells this wide
 PAD_M = 0.5  # the cells reach this far beyond the side's box (the planning box is larger)
 
 
+class _LiftGrid:
+    """The ground's height at the centres of ``CELL_M`` cells over a side's box, and the
+    band of heights above it that are in the lift range wherever the ground lies
+    within a cell."""
+
+    def __init__(self, side: Side) -> None:
+        self.x0, self.y0 = float(side.lo[0]) - PAD_M, float(side.lo[1]) - PAD_M
+        nx = max(1, math.ceil((float(side.hi[0]) + PAD_M - self.x0) / CELL_M))
+        ny = max(1, math.ceil((float(side.hi[1]) + PAD_M - self.y0) / CELL_M))
+        cx = self.x0 + (np.arange(nx) + 0.5) * CELL_M
+        cy = self.y0 + (np.arange(ny) + 0.5) * CELL_M
+        gx, gy = np.meshgrid(cx, cy, indexing="ij")
+        centres = np.column_stack([gx.ravel(), gy.ravel()])
+        self.ground_m = side.ground.heights_m(centres).reshape(nx, ny).tolist()
+        self.n = (nx, ny)
+        slack = side.ground.max_slope() * CELL_M * math.sqrt(0.5) + 1e-9
+        self.band_m = (side.lift_m[0] + slack, side.lift_m[1] - slack)
+
+    def sure(self, x: float, y: float, z: float) -> bool:
+        """``(x, y, z)`` is in the lift range whatever the ground within its cell."""
+        i = math.floor((x - self.x0) / CELL_M)
+        j = math.floor((y - self.y0) / CELL_M)
+        if not (0 <= i < self.n[0] and 0 <= j < self.n[1]):
+            return False
+        h = z - self.ground_m[i][j]
+        return self.band_m[0] <= h <= self.band_m[1]
+
+
 class LiftChecker:
     """``checker``'s answers restricted to points the lift of ``side`` reaches.
 
@@ -32,47 +60,31 @@ class LiftChecker:
     steepest slope times half the cell's diagonal (:meth:`Ground.max_slope`). A
     height that is in the lift range however the ground lies within that is accepted
     at once; the others (within about a centimetre of the lift's ends on a gentle
-    slope, or off the grid) are measured above the ground under them."""
+    slope, or off the grid) are measured above the ground under them. :meth:`over`
+    gives the same lift range over another checker (the grid made once)."""
 
-    def __init__(self, checker: Checker, side: Side) -> None:
+    def __init__(self, checker: Checker, side: Side, _grid: _LiftGrid | None = None) -> None:
         self.checker = checker
         self.side = side
-        self._x0, self._y0 = float(side.lo[0]) - PAD_M, float(side.lo[1]) - PAD_M
-        nx = max(1, math.ceil((float(side.hi[0]) + PAD_M - self._x0) / CELL_M))
-        ny = max(1, math.ceil((float(side.hi[1]) + PAD_M - self._y0) / CELL_M))
-        cx = self._x0 + (np.arange(nx) + 0.5) * CELL_M
-        cy = self._y0 + (np.arange(ny) + 0.5) * CELL_M
-        gx, gy = np.meshgrid(cx, cy, indexing="ij")
-        centres = np.column_stack([gx.ravel(), gy.ravel()])
-        self._ground_m = side.ground.heights_m(centres).reshape(nx, ny).tolist()
-        self._n = (nx, ny)
-        slack = side.ground.max_slope() * CELL_M * math.sqrt(0.5) + 1e-9
-        self._band_m = (side.lift_m[0] + slack, side.lift_m[1] - slack)
+        self._grid = _LiftGrid(side) if _grid is None else _grid
 
-    def _sure(self, x: float, y: float, z: float) -> bool:
-        """``(x, y, z)`` is in the lift range whatever the ground within its cell."""
-        i = math.floor((x - self._x0) / CELL_M)
-        j = math.floor((y - self._y0) / CELL_M)
-        if not (0 <= i < self._n[0] and 0 <= j < self._n[1]):
-            return False
-        h = z - self._ground_m[i][j]
-        return self._band_m[0] <= h <= self._band_m[1]
+    def over(self, checker: Checker) -> LiftChecker:
+        """This lift range over ``checker``."""
+        return LiftChecker(checker, self.side, self._grid)
 
     def _lifted(self, *points: tuple[float, float, float]) -> bool:
-        if all(self._sure(*p) for p in points):
+        if all(self._grid.sure(*p) for p in points):
             return True
         return bool(in_lift(self.side, np.array(points, dtype=np.float64)).all())
 
     def point_free(self, xyz: np.ndarray) -> bool:
-        p = np.asarray(xyz, dtype=np.float64).reshape(3)
-        return self._lifted((p[0], p[1], p[2])) and self.checker.point_free(p)
+        x, y, z = np.asarray(xyz, dtype=np.float64).reshape(3).tolist()
+        return self.point_free_xyz(x, y, z)
 
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        a = np.asarray(a, dtype=np.float64).reshape(3)
-        b = np.asarray(b, dtype=np.float64).reshape(3)
-        return self._lifted((a[0], a[1], a[2]), (b[0], b[1], b[2])) and self.checker.segment_free(
-            a, b
-        )
+        ax, ay, az = np.asarray(a, dtype=np.float64).reshape(3).tolist()
+        bx, by, bz = np.asarray(b, dtype=np.float64).reshape(3).tolist()
+        return self.segment_free_xyz(ax, ay, az, bx, by, bz)
 
     # The OMPL callbacks ask with plain floats (orchard.collision.detour); the wood is
     # then asked the same way when its checker can be.

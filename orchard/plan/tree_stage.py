@@ -171,14 +171,16 @@ def plan_tree(
     for s, (side, work) in enumerate(zip(all_sides, work_by_side, strict=True)):
         # Relocated centres may lie just outside the side's box: the planning space holds them.
         lo, hi = _planning_box(side, np.vstack([side.access_xyz, *[z.center for z in work]]))
+        # on flat ground the box's height is the lift range; on a slope the checkers add it
+        lifted = None if side.ground.is_flat else LiftChecker(search, side)
         planner = MovePlanner(
-            search if side.ground.is_flat else LiftChecker(search, side),
+            search if lifted is None else lifted,
             lo,
             hi,
             seed=seed + s,
             budget_checks=params.ompl_budget_checks,
             optimize_checks=params.ompl_optimize_checks,
-            confirm=scene if side.ground.is_flat else LiftChecker(scene, side),
+            confirm=scene if lifted is None else lifted.over(scene),
         )
         side_plan, side_zones, dropped = _route_side(
             tree, side, work, planner, robot, params, len(zones), seed

@@ -63,18 +63,19 @@ def write_drawings(
     *,
     tree_id: str | None = None,
     index: PlanIndex | None = None,
+    gantt: bool = True,
 ) -> list[Path]:
-    """The PNGs of :func:`write_pictures` (top view, tree, Gantt chart): the pictures
-    drawn with matplotlib, without the 3D scene."""
+    """The PNGs of :func:`write_pictures` (top view, tree, Gantt chart, the last left out
+    with ``gantt=False``): the pictures drawn with matplotlib, without the 3D scene."""
     out = Path(out_dir)
     index = index if index is not None else index_plan(plan)
     obstacles = as_wood(obstacles)
     tree = tree_id if tree_id is not None else default_tree(index)
-    return [
+    drawn = [
         draw_top_view(plan, out / TOP_VIEW, index=index),
         draw_tree_view(plan, obstacles, tree, out / tree_picture_name(tree), index=index),
-        draw_gantt(plan, out / GANTT, index=index),
     ]
+    return [*drawn, draw_gantt(plan, out / GANTT, index=index)] if gantt else drawn
 
 
 # The one reader of plan folders (orchard.plan_reader), under the names report exports.
